@@ -15,6 +15,7 @@ lists every registered predicate; :func:`table_markdown` writes that table.
 from __future__ import annotations
 
 import importlib
+import threading
 from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
@@ -51,6 +52,7 @@ class UnknownPredicate(IrasError):
 
 
 _registry: dict[str, PredicateSpec] | None = None
+_pending = threading.local()
 
 
 def registry() -> dict[str, PredicateSpec]:
@@ -77,14 +79,29 @@ def dispatch(name: str, args: list[Any]) -> Any:
     """
     spec = registry().get(name)
     if spec is None:
-        raise UnknownPredicate(name, list(registry()))
+        _pending.error = UnknownPredicate(name, list(registry()))
+        raise _pending.error
     inputs = [a for a in spec.args if not a.startswith("-")]
     if len(args) != len(inputs):
-        raise IrasError(
+        _pending.error = IrasError(
             f"Python predicate {name!r} takes {len(inputs)} input argument(s) "
             f"({', '.join(spec.args)}), got {len(args)}: {args!r}"
         )
-    return spec.func(*args)
+        raise _pending.error
+    try:
+        return spec.func(*args)
+    except IrasError as exc:
+        # janus hands Prolog only the class name and message; keep the object so that
+        # the engine can re-raise it, with its attributes, when it reaches Python again.
+        _pending.error = exc
+        raise
+
+
+def take_pending_error() -> IrasError | None:
+    """Return (and forget) the last IrasError a predicate raised in this thread."""
+    exc = getattr(_pending, "error", None)
+    _pending.error = None
+    return exc
 
 
 def table_markdown() -> str:

@@ -1,0 +1,59 @@
+"""The ``iras`` command: ``iras <command> [--json]``.
+
+Each command lives in ``iras/commands/<name>.py``. Every :class:`~iras.errors.IrasError`
+becomes one line on stderr (``iras: error: ...``) and the error's exit code (2 for bad
+input or environment, 1 for a run that failed); with ``--json`` the same error is also the
+one JSON object on stdout (``{"ok": false, "error": ..., "type": ...}``).
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import sys
+from collections.abc import Sequence
+
+from iras import __version__
+from iras.errors import IrasError
+
+#: Sub-command modules under ``iras.commands``, in the order ``--help`` lists them.
+COMMANDS: tuple[str, ...] = ("doctor",)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """Return the argument parser with every sub-command registered."""
+    parser = argparse.ArgumentParser(
+        prog="iras",
+        description="IRAS: integrated robotic assembly with a PUMA 762 "
+        "(task planning in SWI-Prolog, execution planning, monitoring, sensing).",
+    )
+    parser.add_argument("--version", action="version", version=f"iras {__version__}")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND")
+    for name in COMMANDS:
+        module = importlib.import_module(f"iras.commands.{name}")
+        p = sub.add_parser(name, help=module.HELP, description=module.HELP)
+        p.add_argument("--json", action="store_true", help="print exactly one JSON object on stdout")
+        module.add_arguments(p)
+        p.set_defaults(_run=module.run)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Run the CLI; return the process exit code."""
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    if not getattr(args, "command", None):
+        parser.print_help(sys.stderr)
+        return 2
+    try:
+        return int(args._run(args) or 0)
+    except IrasError as exc:
+        print(f"iras: error: {exc}", file=sys.stderr)
+        if getattr(args, "json", False):
+            from iras.commands._output import emit_json
+
+            emit_json({"ok": False, "error": str(exc), "type": type(exc).__name__})
+        return exc.exit_code
+    except KeyboardInterrupt:
+        print("iras: interrupted", file=sys.stderr)
+        return 130

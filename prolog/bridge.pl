@@ -1,0 +1,161 @@
+:- module(bridge,
+          [ iras_call/3,               % +Name, +Args, -Result
+            iras_true/2,               % +Name, +Args
+            load_rule_file/3,          % +File, +Module, -Problems
+            run_test_file/2            % +PltFile, -Report
+          ]).
+
+/** <module> The one way from Prolog into iras' Python predicates
+
+Prolog reaches Python only through iras_call/3, which calls
+`iras.logic.registry.dispatch(Name, Args)`; the registry (one table,
+`docs/predicates.md`) binds each name to one Python function. Strings that
+Python returns arrive as atoms, Python tuples `(A, B)` as `A-B` pairs,
+lists as lists.
+
+A Python exception raised inside such a call arrives here as the ISO error
+term `error(python_error(Class, Message), _)`, so it can be caught like any
+other Prolog error.
+
+This module also loads rule files while collecting their syntax errors and
+warnings with file and line (load_rule_file/3), and runs a plunit file,
+reporting each failed test by name (run_test_file/2).
+*/
+
+:- use_module(library(janus), [py_call/3]).
+:- use_module(library(error), [must_be/2]).
+:- use_module(library(lists), [member/2]).
+:- use_module(library(plunit), [run_tests/2, load_test_files/1]).
+
+%!  iras_call(+Name:atom, +Args:list, -Result) is det.
+%
+%   Call the registered Python predicate Name with the input arguments Args
+%   and unify Result with what it returns.
+%
+%   ```
+%   ?- iras_call(hypot, [3, 4], H).
+%   H = 5.0.
+%   ```
+%
+%   @error type_error(atom, Name) if Name is not an atom.
+%   @error python_error(Class, Message) if the Python function raises.
+iras_call(Name, Args, Result) :-
+    must_be(atom, Name),
+    must_be(list, Args),
+    py_call('iras.logic.registry':dispatch(Name, Args), Result0,
+            [py_string_as(atom)]),
+    Result = Result0.
+
+%!  iras_true(+Name:atom, +Args:list) is semidet.
+%
+%   True when the registered Python test Name returns a true value for Args;
+%   the form for geometric and kinematic tests that succeed or fail.
+%
+%   ```
+%   ?- iras_true(hypot, [0, 1]).
+%   true.
+%   ```
+iras_true(Name, Args) :-
+    iras_call(Name, Args, Result),
+    Result \== false,
+    Result \== @(false),
+    Result \== [],
+    Result \== 0.
+
+:- dynamic collecting/1, problem/4.
+
+%!  load_rule_file(+File:atom, +Module:atom, -Problems:list) is det.
+%
+%   Load File into Module and unify Problems with the list of
+%   `[Kind, File, Line, Message]` lists, one for each error or warning
+%   SWI-Prolog reported while loading it (syntax errors, singleton warnings
+%   of clauses that cannot work, exceptions from directives). Kind is
+%   `error` or `warning`; Line is 0 where Prolog names none.
+%
+%   ```
+%   ?- load_rule_file('my_rules.pl', user, P).
+%   P = [].
+%   ```
+%
+%   @error existence_error(source_sink, File) if File does not exist.
+load_rule_file(File, Module, Problems) :-
+    must_be(atom, File),
+    must_be(atom, Module),
+    (   exists_file(File)
+    ->  true
+    ;   existence_error(source_sink, File)
+    ),
+    retractall(problem(_, _, _, _)),
+    setup_call_cleanup(
+        assertz(collecting(File)),
+        catch(load_files(Module:File, [if(true)]), E,
+              record_exception(File, E)),
+        retractall(collecting(File))),
+    findall([K, F, L, M], retract(problem(K, F, L, M)), Problems).
+
+record_exception(File, E) :-
+    message_to_codes(E, Msg),
+    error_location(E, File, F, L),
+    assertz(problem(error, F, L, Msg)).
+
+:- multifile user:message_hook/3.
+user:message_hook(Term, Kind, _Lines) :-
+    memberchk(Kind, [error, warning]),
+    collecting(File),
+    message_to_codes(Term, Msg),
+    error_location(Term, File, F, L),
+    assertz(problem(Kind, F, L, Msg)),
+    Kind == error.                       % errors are reported by iras, not printed
+
+message_to_codes(Term, Msg) :-
+    (   catch(( '$messages':translate_message(Term, Lines, []),
+                with_output_to(string(Msg0),
+                               print_message_lines(current_output, '', Lines)),
+                split_string(Msg0, "", "\n ", [Msg])
+              ), _, fail)
+    ->  true
+    ;   format(string(Msg), "~q", [Term])
+    ).
+
+error_location(Term, Default, F, L) :-
+    (   sub_term(file(F0, L0, _, _), Term), atom(F0), integer(L0)
+    ->  F = F0, L = L0
+    ;   sub_term(file(F0, L0), Term), atom(F0), integer(L0)
+    ->  F = F0, L = L0
+    ;   source_location(F0, L0)
+    ->  F = F0, L = L0
+    ;   F = Default, L = 0
+    ).
+
+%!  run_test_file(+PltFile:atom, -Report:dict) is det.
+%
+%   Load the plunit file PltFile and run its units. Report is a dict
+%   `_{passed: P, failed: FailedNames, blocked: B}` where FailedNames lists
+%   `Unit:Test` atoms of the tests that failed, raised or timed out.
+%
+%   ```
+%   ?- run_test_file('prolog/bridge.plt', R).
+%   R = _{blocked:0, failed:[], passed:4}.
+%   ```
+run_test_file(PltFile, Report) :-
+    must_be(atom, PltFile),
+    load_files(user:PltFile, [if(changed)]),
+    file_units(PltFile, Units),
+    run_tests(Units, [summary(Summary), silent(true), cleanup(false)]),
+    findall(Name,
+            ( member(U, Units),
+              (   plunit:failed(U, T, _, _, _)
+              ;   plunit:timeout(U, T, _, _, _)
+              ),
+              format(atom(Name), "~w:~w", [U, T])
+            ),
+            Failed),
+    Report = _{passed: Summary.passed, failed: Failed, blocked: Summary.blocked}.
+
+file_units(File, Units) :-
+    absolute_file_name(File, Abs),
+    findall(U, ( plunit:current_unit(U, _, _, _),
+                 plunit:unit_file(U, Abs0),
+                 absolute_file_name(Abs0, Abs)
+               ), Units0),
+    sort(Units0, Units).
