@@ -1,0 +1,362 @@
+"""Closed-form inverse kinematics of the PUMA 762 (Paul & Zhang's decomposition).
+
+The arm has a spherical wrist (joints 4-6 axes meet at the wrist centre, the origin of
+``link6``), so the position of ``link6`` fixes joints 1-3 and its rotation fixes joints 4-6.
+
+Joints 1-3 (wrist centre ``p`` in the base frame, shoulder offset d3, upper arm a2,
+forearm a3/d4). From the DH table the wrist centre is::
+
+    px = c1 X + s1 d3,   py = s1 X - c1 d3,   pz = Y
+    X = a2 c2 + a3 c23 - d4 s23,   Y = a2 s2 + a3 s23 + d4 c23
+
+so ``X = +-sqrt(px^2 + py^2 - d3^2)`` (arm branch), ``(c1, s1)`` follows from a 2x2 linear
+system, and ``(X, Y)`` is a planar two-link problem with links a2 and L3 = hypot(a3, d4)
+offset by gamma = atan2(d4, a3): ``cos(q3 + gamma) = (X^2 + Y^2 - a2^2 - L3^2) / (2 a2 L3)``
+(elbow branch, the sign of the sine), then
+``q2 = atan2(Y, X) - atan2(L3 sin(q3 + gamma), a2 + L3 cos(q3 + gamma))``.
+
+Joints 4-6: with ``M = R_03^T R_06`` the wrist is ``M = Rz(q4) Ry(-q5) Rz(q6)``, a ZYZ Euler
+triple: ``q4 = atan2(M12, M02)``, ``q5 = -atan2(hypot(M02, M12), M22)``, and q6 from the
+first column of ``(Rz(q4) Ry(-q5))^T M``, which stays exact when the wrist is nearly
+singular. The flipped wrist is ``(q4 + pi, -q5, q6 + pi)``.
+
+Solutions are indexed ``k = 4 * arm + 2 * elbow + wrist`` (:data:`CONFIGS`):
+
+* arm ``right`` (0) / ``left`` (1): X > 0 / X < 0, i.e. the wrist centre in front of / behind
+  the plane through joint 1's axis perpendicular to the upper arm's plane of motion;
+* elbow ``up`` (0) / ``down`` (1): the elbow above / below the shoulder-wrist line;
+* wrist ``noflip`` (0) / ``flip`` (1): q5 >= 0 / q5 < 0.
+
+Each angle is then replaced by the equivalent angle (mod 2 pi) nearest a reference
+configuration that is inside the joint limits; a solution with a joint that has no such
+equivalent, or a pose out of reach, is marked invalid (its angles are zeros, never NaN).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from iras.errors import InvalidValue
+from iras.kinematics.model import DH_A, DH_D, JOINT_LOWER, JOINT_UPPER
+from iras.kinematics.tolerances import IK_REACH_EPS, JOINT_LIMIT_EPS, WRIST_SINGULAR_EPS
+from iras.types import FloatArray, Mat4, Mat4Batch, Vec6
+
+TWO_PI = 2.0 * np.pi
+
+#: (arm, elbow, wrist) of solution k.
+CONFIGS: tuple[tuple[str, str, str], ...] = tuple(
+    (arm, elbow, wrist)
+    for arm in ("right", "left")
+    for elbow in ("up", "down")
+    for wrist in ("noflip", "flip")
+)
+#: ``"right-up-noflip"`` ... , the name of solution k.
+CONFIG_NAMES: tuple[str, ...] = tuple("-".join(c) for c in CONFIGS)
+
+
+@dataclass(frozen=True)
+class ArmGeometry:
+    """The lengths the closed form needs (m) and the joint limits (rad).
+
+    Defaults are the PUMA 762 of :mod:`iras.kinematics.model`; another PUMA-type arm (the 560,
+    with a3 != 0) is described by other values.
+    """
+
+    a2: float = float(DH_A[1])
+    a3: float = float(DH_A[2])
+    d3: float = float(DH_D[2])
+    d4: float = float(DH_D[3])
+    lower: tuple[float, ...] = tuple(JOINT_LOWER)
+    upper: tuple[float, ...] = tuple(JOINT_UPPER)
+
+
+PUMA762 = ArmGeometry()
+
+
+@dataclass(frozen=True)
+class IKSolutions:
+    """All closed-form solutions of a batch of poses.
+
+    Attributes:
+        q: joint angles (K, 8, 6), rad; zeros where not ``valid``.
+        valid: (K, 8) the solution reaches the pose and is within the joint limits.
+        reached: (K, 8) the pose is within reach for this arm/elbow branch (limits ignored).
+    """
+
+    q: FloatArray
+    valid: FloatArray
+    reached: FloatArray
+
+    def __len__(self) -> int:
+        return len(self.q)
+
+
+def _into_range(x: FloatArray, lo: float, hi: float) -> tuple[FloatArray, FloatArray]:
+    """Map angles into [lo, lo + 2 pi) and flag those that land within [lo, hi].
+
+    For a joint whose range spans less than 2 pi at most one equivalent angle is in range,
+    so no reference is needed.
+    """
+    y = x - TWO_PI * np.floor((x - (lo - JOINT_LIMIT_EPS)) / TWO_PI)
+    ok = y <= hi + JOINT_LIMIT_EPS
+    return np.clip(y, lo, hi), ok
+
+
+def _nearest_in_range(
+    x: FloatArray, ref: FloatArray | float, lo: float, hi: float
+) -> tuple[FloatArray, FloatArray]:
+    """Return the angle equivalent to x nearest ref that lies within [lo, hi], and ok flags.
+
+    Used for joints whose range exceeds 2 pi (joints 4 and 6, +-266 deg), where two
+    equivalents may be in range.
+    """
+    y = x - TWO_PI * np.rint((x - ref) / TWO_PI)
+    y = np.where(y > hi + JOINT_LIMIT_EPS, y - TWO_PI, y)
+    y = np.where(y < lo - JOINT_LIMIT_EPS, y + TWO_PI, y)
+    ok = (y >= lo - JOINT_LIMIT_EPS) & (y <= hi + JOINT_LIMIT_EPS)
+    return np.clip(y, lo, hi), ok
+
+
+def _wrap_joint(
+    x: FloatArray, j: int, ref: FloatArray | float, lower: FloatArray, upper: FloatArray
+) -> tuple[FloatArray, FloatArray]:
+    lo, hi = float(lower[j]), float(upper[j])
+    if hi - lo < _TURN_MINUS:
+        return _into_range(x, lo, hi)
+    return _nearest_in_range(x, ref, lo, hi)
+
+
+def _ref_rows(ref: FloatArray, j: int, K: int, n: int) -> FloatArray | float:
+    """Reference angle of joint j laid out (n, K) like the branch arrays (or a scalar)."""
+    if ref.ndim == 1:
+        return float(ref[j])
+    if ref.ndim == 2:
+        return ref[:, j][None, :]
+    # (K, 8, 6): branch k of an (n, K) array covers solutions k * 8 / n ... ; take the first.
+    step = 8 // n
+    return ref[:, ::step, j].T
+
+
+def solve_batch(
+    T_base_link6: Mat4Batch,
+    q_ref: FloatArray | None = None,
+    arm: ArmGeometry = PUMA762,
+) -> IKSolutions:
+    """Solve the closed-form IK for a batch of ``link6`` poses in the base frame.
+
+    Args:
+        T_base_link6: target poses (K, 4, 4) or (4, 4): rotation and wrist-centre position.
+        q_ref: reference configuration(s) (6,), (K, 6) or (K, 8, 6): joints 4 and 6, whose
+            range exceeds a turn, take the equivalent angle nearest the reference (zeros
+            when omitted); the other joints have at most one equivalent within limits.
+        arm: lengths and limits.
+
+    Returns:
+        :class:`IKSolutions` with K rows (1 for a single (4, 4) pose).
+
+    Raises:
+        InvalidValue: a pose contains NaN or infinity.
+    """
+    T = np.asarray(T_base_link6, dtype=float)
+    if T.ndim == 2:
+        T = T[None]
+    if not np.all(np.isfinite(T)):
+        raise InvalidValue("IK target pose", "non-finite entries", "poses must be finite")
+    K = len(T)
+    ref = np.zeros(6) if q_ref is None else np.asarray(q_ref, dtype=float)
+    lower = np.asarray(arm.lower)
+    upper = np.asarray(arm.upper)
+    a2, a3, d3, d4 = arm.a2, arm.a3, arm.d3, arm.d4
+    L3 = math.hypot(a3, d4)
+    gamma = math.atan2(d4, a3)
+    # All branch arrays are laid out (branches, K), contiguous per branch.
+    E = T[:, :3, :].reshape(K, 12).T.copy()
+    R00, R01, R02, px, R10, R11, R12, py, R20, R21, R22, pz = E
+    del R01, R11, R21
+
+    r2 = px * px + py * py
+    x2 = r2 - d3 * d3
+    arm_ok = x2 >= -IK_REACH_EPS * max(d3 * d3, 1.0)
+    Xa = np.sqrt(np.maximum(x2, 0.0))
+    X = np.stack([Xa, -Xa])  # (2, K): right arm X > 0, left arm X < 0
+    inv_r2 = 1.0 / np.where(r2 > 0.0, r2, 1.0)
+    c1 = (X * px - d3 * py) * inv_r2
+    s1 = (d3 * px + X * py) * inv_r2
+    q1, ok1 = _wrap_joint(np.arctan2(s1, c1), 0, _ref_rows(ref, 0, K, 2), lower, upper)
+
+    D = (x2 + pz * pz - a2 * a2 - L3 * L3) / (2.0 * a2 * L3)
+    elbow_ok = np.abs(D) <= 1.0 + IK_REACH_EPS
+    Dc = np.clip(D, -1.0, 1.0)
+    S = np.sqrt((1.0 - Dc) * (1.0 + Dc))
+    # elbow up: sign(X) * sin(q3 + gamma) < 0. Rows: right-up, right-down, left-up, left-down.
+    S4 = np.stack([-S, S, S, -S])
+    X4 = X[[0, 0, 1, 1]]
+    q3r = np.arctan2(S4, Dc) - gamma
+    q2r = np.arctan2(pz, X4) - np.arctan2(L3 * S4, a2 + L3 * Dc)
+    q23 = q2r + q3r
+    c23, s23 = np.cos(q23), np.sin(q23)
+    q2, ok2 = _wrap_joint(q2r, 1, _ref_rows(ref, 1, K, 4), lower, upper)
+    q3, ok3 = _wrap_joint(q3r, 2, _ref_rows(ref, 2, K, 4), lower, upper)
+    c1_4, s1_4 = c1[[0, 0, 1, 1]], s1[[0, 0, 1, 1]]
+
+    # M = R_03^T R: rows M0 = c23 A0 + s23 R2, M1 = A1, M2 = -s23 A0 + c23 R2 with
+    # A0 = c1 R0 + s1 R1 and A1 = -s1 R0 + c1 R1 (R_i: rows of the target rotation).
+    A00 = c1_4 * R00 + s1_4 * R10
+    A02 = c1_4 * R02 + s1_4 * R12
+    M02 = c23 * A02 + s23 * R22
+    M12 = c1_4 * R12 - s1_4 * R02
+    M22 = c23 * R22 - s23 * A02
+    M00 = c23 * A00 + s23 * R20
+    M10 = c1_4 * R10 - s1_4 * R00
+    M20 = c23 * R20 - s23 * A00
+
+    sb = np.hypot(M02, M12)
+    b = np.arctan2(sb, M22)  # q5 of the noflip branch; the flip branch has q5 = -b
+    nb = 1.0 / np.hypot(sb, M22)
+    cb, sbn = M22 * nb, sb * nb
+    singular = sb < WRIST_SINGULAR_EPS
+    if np.any(singular):
+        ref4 = np.broadcast_to(_ref_rows(ref, 3, K, 4), sb.shape)
+        q4f = np.where(singular, ref4, np.arctan2(M12, M02))
+        c4, s4 = np.cos(q4f), np.sin(q4f)
+    else:
+        q4f = np.arctan2(M12, M02)
+        inv_sb = 1.0 / sb
+        c4, s4 = M02 * inv_sb, M12 * inv_sb
+    u = c4 * M00 + s4 * M10
+    v = c4 * M10 - s4 * M00
+    q6f = np.arctan2(v, cb * u - sbn * M20)
+    # noflip (q5 = b >= 0) is (q4 + pi, b, q6 + pi); at an exactly singular wrist both
+    # branches keep the reference q4.
+    shift = np.where(singular, 0.0, np.pi)
+    q4_8 = np.empty((8, K))
+    q5_8 = np.empty((8, K))
+    q6_8 = np.empty((8, K))
+    q4_8[0::2], q4_8[1::2] = q4f + shift, q4f
+    q5_8[0::2], q5_8[1::2] = b, -b
+    q6_8[0::2], q6_8[1::2] = q6f + shift, q6f
+    q4, ok4 = _wrap_joint(q4_8, 3, _ref_rows(ref, 3, K, 8), lower, upper)
+    q5, ok5 = _wrap_joint(q5_8, 4, _ref_rows(ref, 4, K, 8), lower, upper)
+    q6, ok6 = _wrap_joint(q6_8, 5, _ref_rows(ref, 5, K, 8), lower, upper)
+
+    reached4 = (arm_ok & elbow_ok)[None, :]
+    ok_arm4 = ok1[[0, 0, 1, 1]] & ok2 & ok3 & reached4
+    valid8 = np.repeat(ok_arm4, 2, axis=0) & ok4 & ok5 & ok6
+    Q = np.empty((K, 8, 6))
+    Q[:, :, 0] = np.repeat(q1, 4, axis=0).T
+    Q[:, :, 1] = np.repeat(q2, 2, axis=0).T
+    Q[:, :, 2] = np.repeat(q3, 2, axis=0).T
+    Q[:, :, 3] = q4.T
+    Q[:, :, 4] = q5.T
+    Q[:, :, 5] = q6.T
+    valid = valid8.T
+    Q[~valid] = 0.0
+    reached = np.broadcast_to((arm_ok & elbow_ok)[:, None], (K, 8)).copy()
+    return IKSolutions(q=Q, valid=valid, reached=reached)
+
+
+def _wrap1(x: float, ref: float, lo: float, hi: float) -> float | None:
+    """Scalar twin of :func:`_wrap_joint`; None when no equivalent angle is within limits."""
+    if hi - lo < _TURN_MINUS:
+        y = x - _TWO_PI_F * math.floor((x - lo + JOINT_LIMIT_EPS) / _TWO_PI_F)
+        if y > hi + JOINT_LIMIT_EPS:
+            return None
+    else:
+        y = x - _TWO_PI_F * round((x - ref) / _TWO_PI_F)
+        if y > hi + JOINT_LIMIT_EPS:
+            y -= _TWO_PI_F
+        elif y < lo - JOINT_LIMIT_EPS:
+            y += _TWO_PI_F
+        if y < lo - JOINT_LIMIT_EPS or y > hi + JOINT_LIMIT_EPS:
+            return None
+    return lo if y < lo else (hi if y > hi else y)
+
+
+_TWO_PI_F = 2.0 * math.pi
+_TURN_MINUS = _TWO_PI_F - 2.0 * JOINT_LIMIT_EPS
+
+
+def solve_single(
+    T_base_link6: Mat4, q_ref: Vec6 | None = None, arm: ArmGeometry = PUMA762
+) -> list[tuple[int, tuple[float, ...]]]:
+    """Solve one pose with scalar arithmetic (no numpy overhead): the same solutions as
+    :func:`solve_batch`, returned as ``[(k, q), ...]`` for the valid ones, ascending k.
+
+    Args:
+        T_base_link6: target (4, 4) array or nested sequence.
+        q_ref: reference configuration for wrapping (zeros when omitted).
+        arm: lengths and limits.
+
+    Raises:
+        InvalidValue: the pose contains NaN or infinity.
+    """
+    rows = T_base_link6.tolist() if isinstance(T_base_link6, np.ndarray) else T_base_link6
+    (R00, _, R02, px), (R10, _, R12, py), (R20, _, R22, pz) = rows[0], rows[1], rows[2]
+    if not all(map(math.isfinite, (R00, R02, R10, R12, R20, R22, px, py, pz))):
+        raise InvalidValue("IK target pose", "non-finite entries", "poses must be finite")
+    ref = (0.0,) * 6 if q_ref is None else tuple(float(v) for v in q_ref)
+    a2, a3, d3, d4 = arm.a2, arm.a3, arm.d3, arm.d4
+    L3 = math.hypot(a3, d4)
+    gamma = math.atan2(d4, a3)
+    lo, hi = arm.lower, arm.upper
+    r2 = px * px + py * py
+    x2 = r2 - d3 * d3
+    if x2 < -IK_REACH_EPS * max(d3 * d3, 1.0):
+        return []
+    D = (x2 + pz * pz - a2 * a2 - L3 * L3) / (2.0 * a2 * L3)
+    if abs(D) > 1.0 + IK_REACH_EPS:
+        return []
+    D = min(max(D, -1.0), 1.0)
+    S = math.sqrt((1.0 - D) * (1.0 + D))
+    Xa = math.sqrt(max(x2, 0.0))
+    if r2 <= 0.0:
+        r2 = 1.0
+    out: list[tuple[int, tuple[float, ...]]] = []
+    atan2, cos, sin, pi = math.atan2, math.cos, math.sin, math.pi
+    for ia, X in ((0, Xa), (1, -Xa)):
+        c1 = (X * px - d3 * py) / r2
+        s1 = (d3 * px + X * py) / r2
+        w1 = _wrap1(atan2(s1, c1), ref[0], lo[0], hi[0])
+        if w1 is None:
+            continue
+        A00 = c1 * R00 + s1 * R10
+        A02 = c1 * R02 + s1 * R12
+        M12 = -s1 * R02 + c1 * R12
+        M10 = -s1 * R00 + c1 * R10
+        for ie, Sg in ((0, -S if ia == 0 else S), (1, S if ia == 0 else -S)):
+            q3 = atan2(Sg, D) - gamma
+            w3 = _wrap1(q3, ref[2], lo[2], hi[2])
+            if w3 is None:
+                continue
+            q2 = atan2(pz, X) - atan2(L3 * Sg, a2 + L3 * D)
+            w2 = _wrap1(q2, ref[1], lo[1], hi[1])
+            if w2 is None:
+                continue
+            c23, s23 = cos(q2 + q3), sin(q2 + q3)
+            M02 = c23 * A02 + s23 * R22
+            M22 = -s23 * A02 + c23 * R22
+            M00 = c23 * A00 + s23 * R20
+            M20 = -s23 * A00 + c23 * R20
+            sb = math.hypot(M02, M12)
+            singular = sb < WRIST_SINGULAR_EPS
+            q4 = ref[3] if singular else atan2(M12, M02)
+            b = atan2(sb, M22)
+            c4, s4 = cos(q4), sin(q4)
+            u = c4 * M00 + s4 * M10
+            v = -s4 * M00 + c4 * M10
+            q6 = atan2(v, cos(b) * u - sin(b) * M20)
+            base = 4 * ia + 2 * ie
+            branches = (
+                ((q4, b, q6), (q4, -b, q6)) if singular else ((q4 + pi, b, q6 + pi), (q4, -b, q6))
+            )
+            for iw, (t4, t5, t6) in enumerate(branches):
+                w4 = _wrap1(t4, ref[3], lo[3], hi[3])
+                w5 = _wrap1(t5, ref[4], lo[4], hi[4])
+                w6 = _wrap1(t6, ref[5], lo[5], hi[5])
+                if w4 is None or w5 is None or w6 is None:
+                    continue
+                out.append((base + iw, (w1, w2, w3, w4, w5, w6)))
+    return out

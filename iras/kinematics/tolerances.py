@@ -1,0 +1,53 @@
+"""Tolerances and resolutions of the kinematics layer, named once.
+
+Lengths in metres, angles in radians. Tests, the simulator and ``docs/kinematics.md`` refer
+to these names; no other module repeats the numbers.
+"""
+
+#: A closed-form IK argument (cosine of the elbow angle) may exceed 1 by this much through
+#: rounding and still count as reached (the pose is then on the workspace boundary).
+IK_REACH_EPS = 1e-12
+
+#: Below this sin(theta5) the wrist is treated as exactly singular: joint 4 is taken from the
+#: reference configuration and joint 6 absorbs the rest of the rotation about the forearm.
+WRIST_SINGULAR_EPS = 1e-12
+
+#: A wrapped joint angle this far outside a limit is clipped onto it rather than dropped.
+JOINT_LIMIT_EPS = 1e-9
+
+#: Forward-kinematics round trip the IK must meet (position, m; rotation angle, rad).
+IK_ROUNDTRIP_POS_TOL = 1e-9
+IK_ROUNDTRIP_ROT_TOL = 1e-9
+
+#: Iterative IK (Pinocchio, damped least squares): stop when the 6-D error is below this.
+ITERATIVE_IK_TOL = 1e-12
+ITERATIVE_IK_MAX_ITER = 200
+ITERATIVE_IK_DAMPING = 1e-10
+
+#: Joint-space path checks: the largest change of any joint between two configurations that
+#: are checked for collision (rad). At the PUMA 762's 1.39 m flange reach 0.01 rad moves the
+#: flange at most 14 mm, less than the smallest gripper finger dimension (12 mm) plus margin.
+PATH_JOINT_RESOLUTION = 0.01
+
+#: Straight-line Cartesian moves (approach, retreat): the largest translation (m) and rotation
+#: (rad) of the TCP between two poses that are solved by IK and checked for collision.
+CARTESIAN_STEP = 0.005
+CARTESIAN_ROT_STEP = 0.02
+
+#: Along a Cartesian line, consecutive IK solutions of one configuration family may differ by
+#: at most this much in any joint (rad); a larger jump means the line crosses a singularity or
+#: a limit and the move is refused.
+CARTESIAN_MAX_JOINT_STEP = 0.15
+
+#: Default approach distance (m): the approach pose is the grasp pose moved back along the
+#: gripper's approach axis (-z of the TCP frame) by this much.
+APPROACH_DISTANCE = 0.10
+
+#: The gripper approaches a part opened this much wider than the grasp width (m), capped at
+#: the gripper's maximum opening.
+GRASP_CLEARANCE = 0.01
+
+#: Every collision object of the arm and gripper is checked against the world inflated by
+#: nothing; contacts closer than this (m) count as touching, not colliding, for parts the
+#: gripper is meant to touch (the grasped part at the grasp, the mate partner at the mate).
+CONTACT_EPS = 1e-4
