@@ -1,8 +1,11 @@
 """Tolerances and resolutions of the kinematics layer, named once.
 
 Lengths in metres, angles in radians. Tests, the simulator and ``docs/kinematics.md`` refer
-to these names; no other module repeats the numbers.
+to these names; no other module repeats the numbers. Values the geometry layer already names
+(the approach sweep, the pre-grasp clearance) are taken from :mod:`iras.geometry.tolerances`.
 """
+
+from iras.geometry.tolerances import APPROACH_SWEEP, FINGER_PREGRASP_CLEARANCE
 
 #: A closed-form IK argument (cosine of the elbow angle) may exceed 1 by this much through
 #: rounding and still count as reached (the pose is then on the workspace boundary).
@@ -40,12 +43,12 @@ CARTESIAN_ROT_STEP = 0.02
 CARTESIAN_MAX_JOINT_STEP = 0.15
 
 #: Default approach distance (m): the approach pose is the grasp pose moved back along the
-#: gripper's approach axis (-z of the TCP frame) by this much.
-APPROACH_DISTANCE = 0.10
+#: gripper's approach axis (-z of the TCP frame) by this much (geometry's sweep length).
+APPROACH_DISTANCE = APPROACH_SWEEP
 
-#: The gripper approaches a part opened this much wider than the grasp width (m), capped at
-#: the gripper's maximum opening.
-GRASP_CLEARANCE = 0.01
+#: The gripper approaches a part opened this much wider than the grasp width (m): a clearance
+#: on each finger, as geometry checks its grasps; capped at the gripper's maximum opening.
+GRASP_CLEARANCE = 2.0 * FINGER_PREGRASP_CLEARANCE
 
 #: Every collision object of the arm and gripper is checked against the world inflated by
 #: nothing; contacts closer than this (m) count as touching, not colliding, for parts the
