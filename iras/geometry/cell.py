@@ -1,0 +1,227 @@
+"""The cell layout (``iras/data/cell.json``) as arrays: table, robot base, gripper, fixtures,
+areas and cameras.
+
+World frame: on the table top, z up. :func:`load_cell` reads and validates the file once per
+path; the kinematics, simulation and sensing layers read the layout only through it.
+"""
+
+from __future__ import annotations
+
+import functools
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from iras.geometry._io import Reader, read_json
+from iras.geometry.errors import UnknownName
+from iras.geometry.fixtures import FixtureModel, load_fixture
+from iras.geometry.gripper import GripperModel
+from iras.geometry.transforms import invert, transform_points, xyz_rpy_to_transform
+from iras.types import Mat4, Vec3
+
+#: The cell file shipped with iras.
+CELL_PATH = Path(__file__).resolve().parents[1] / "data" / "cell.json"
+
+FORMAT = "iras-cell/1"
+
+
+@dataclass(frozen=True)
+class Area:
+    """An axis-aligned rectangle of the table top (world frame, m)."""
+
+    name: str
+    x_min: float
+    x_max: float
+    y_min: float
+    y_max: float
+
+    @property
+    def center(self) -> Vec3:
+        """Centre of the rectangle on the table top (z = 0), m."""
+        return np.array([(self.x_min + self.x_max) / 2, (self.y_min + self.y_max) / 2, 0.0])
+
+    @property
+    def size(self) -> tuple[float, float]:
+        """Extent along world x and y (m)."""
+        return (self.x_max - self.x_min, self.y_max - self.y_min)
+
+    def contains(self, xy: Any) -> bool:
+        """True when the point ``(x, y[, z])`` lies inside the rectangle (edges included)."""
+        x, y = float(xy[0]), float(xy[1])
+        return self.x_min <= x <= self.x_max and self.y_min <= y <= self.y_max
+
+
+@dataclass(frozen=True)
+class Table:
+    """The table: its top is the world plane z = 0 over the rectangle; thickness below (m)."""
+
+    x_min: float
+    x_max: float
+    y_min: float
+    y_max: float
+    thickness: float
+
+    @property
+    def box(self) -> tuple[Vec3, Mat4]:
+        """The table as a box ``(size, T_world_box)``."""
+        size = np.array([self.x_max - self.x_min, self.y_max - self.y_min, self.thickness])
+        T = np.eye(4)
+        T[:3, 3] = [
+            (self.x_min + self.x_max) / 2,
+            (self.y_min + self.y_max) / 2,
+            -self.thickness / 2,
+        ]
+        return size, T
+
+
+@dataclass(frozen=True)
+class FixtureInstance:
+    """A fixture placed in the cell.
+
+    Attributes:
+        name: the fixture's name in the cell (``"clamp"``).
+        model: its model (boxes and faces in the fixture frame).
+        T_world_fixture: its pose in the world frame.
+    """
+
+    name: str
+    model: FixtureModel
+    T_world_fixture: Mat4
+
+    @property
+    def approach_point_world(self) -> Vec3:
+        """The approach point in the world frame (m)."""
+        return transform_points(self.T_world_fixture, self.model.approach_point)
+
+    @property
+    def T_fixture_world(self) -> Mat4:
+        return invert(self.T_world_fixture)
+
+
+@dataclass(frozen=True)
+class CellModel:
+    """The work cell (world frame on the table top, z up; metres, radians).
+
+    Attributes:
+        path: the cell file.
+        table: the table.
+        robot_name: robot model name (``"puma762"``).
+        T_world_base: robot base frame in the world.
+        pedestal_radius, pedestal_bottom_z: the robot pedestal cylinder (base frame z).
+        gripper: the parallel-jaw gripper.
+        fixtures: fixtures by name.
+        areas: named table areas (``throw_region``, ``regrasp_area``).
+        cameras: the raw camera entries of the file (used by the sensing layer).
+    """
+
+    path: Path
+    table: Table
+    robot_name: str
+    T_world_base: Mat4
+    pedestal_radius: float
+    pedestal_bottom_z: float
+    gripper: GripperModel
+    fixtures: dict[str, FixtureInstance]
+    areas: dict[str, Area]
+    cameras: dict[str, Any] = field(default_factory=dict)
+
+    def fixture(self, name: str) -> FixtureInstance:
+        """The fixture named ``name``; raises :class:`UnknownName` otherwise."""
+        try:
+            return self.fixtures[name]
+        except (KeyError, TypeError):
+            raise UnknownName("fixture", name, list(self.fixtures)) from None
+
+    def area(self, name: str) -> Area:
+        """The area named ``name``; raises :class:`UnknownName` otherwise."""
+        try:
+            return self.areas[name]
+        except (KeyError, TypeError):
+            raise UnknownName("area", name, list(self.areas)) from None
+
+
+def _pose(r: Reader, key: str) -> Mat4:
+    p = r.sub(key)
+    return xyz_rpy_to_transform(p.vector("xyz"), p.vector("rpy"))
+
+
+def _readonly(a: np.ndarray) -> np.ndarray:
+    a.setflags(write=False)
+    return a
+
+
+def load_cell(path: str | Path | None = None) -> CellModel:
+    """Load and validate the cell file (the shipped one if ``path`` is None); cached per path.
+
+    Raises:
+        ModelFileError: missing key, wrong type, NaN, or a malformed fixture model, naming
+            the file and the key.
+    """
+    return _load_cell(Path(path).resolve() if path is not None else CELL_PATH)
+
+
+@functools.lru_cache(maxsize=8)
+def _load_cell(path: Path) -> CellModel:
+    r = Reader(path, read_json(path))
+    if r.str("format") != FORMAT:
+        r.fail(f"format is {r.raw('format')!r}, expected {FORMAT!r}")
+    t = r.sub("table")
+    table = Table(
+        t.number("x_min"),
+        t.number("x_max"),
+        t.number("y_min"),
+        t.number("y_max"),
+        t.number("thickness", positive=True),
+    )
+    if table.x_min >= table.x_max or table.y_min >= table.y_max:
+        t.fail("table: x_min < x_max and y_min < y_max are required")
+    rob = r.sub("robot")
+    ped = rob.sub("pedestal")
+    g = r.sub("gripper")
+    ft, palm, finger = g.sub("ft_sensor"), g.sub("palm"), g.sub("finger")
+    gripper = GripperModel(
+        name=g.str("name"),
+        max_opening=g.number("max_opening", positive=True),
+        T_flange_tcp=_readonly(_pose(g, "T_flange_tcp")),
+        ft_radius=ft.number("radius", positive=True),
+        ft_z=(ft.number("z_min"), ft.number("z_max")),
+        palm_size=_readonly(palm.vector("size")),
+        palm_z_min=palm.number("z_min"),
+        finger_size=_readonly(finger.vector("size")),
+        finger_z_min=finger.number("z_min"),
+    )
+    for name, v in (("palm", gripper.palm_size), ("finger", gripper.finger_size)):
+        if np.any(v <= 0):
+            g.fail(f"gripper.{name}.size must be positive, got {v.tolist()}")
+    fixtures: dict[str, FixtureInstance] = {}
+    for fr in r.items("fixtures"):
+        name = fr.str("name")
+        if name in fixtures:
+            fr.fail(f"fixture {name!r} is named twice")
+        fixtures[name] = FixtureInstance(
+            name, load_fixture(fr.str("model")), _readonly(_pose(fr, "T_world_fixture"))
+        )
+    areas: dict[str, Area] = {}
+    ar = r.sub("areas")
+    for name in ar.data:
+        a = ar.sub(name)
+        area = Area(
+            name, a.number("x_min"), a.number("x_max"), a.number("y_min"), a.number("y_max")
+        )
+        if area.x_min >= area.x_max or area.y_min >= area.y_max:
+            a.fail(f"areas.{name}: x_min < x_max and y_min < y_max are required")
+        areas[name] = area
+    return CellModel(
+        path=path,
+        table=table,
+        robot_name=rob.str("name"),
+        T_world_base=_readonly(_pose(rob, "T_world_base")),
+        pedestal_radius=ped.number("radius", positive=True),
+        pedestal_bottom_z=ped.number("bottom_z"),
+        gripper=gripper,
+        fixtures=fixtures,
+        areas=areas,
+        cameras=dict(r.raw("cameras", {})),
+    )

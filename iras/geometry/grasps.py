@@ -1,0 +1,325 @@
+"""Quantized parallel-jaw grasps of a part and the checks that keep the gripper free.
+
+A grasp is a TCP pose in the part frame, ``T_part_tcp``, in the gripper convention of
+``cell.json`` (z = approach, y = jaw closing axis), and the jaw width. Grasps are enumerated
+from the part's grasp features (Sec. VIII quantizes the grasp space):
+
+- ``parallel_faces`` (faces f1, f2 with opposite normals): closing axis y = normal of f1,
+  grasp points on a grid of :data:`GRASP_POSITION_STEP` on the mid-plane, approach
+  directions in the mid-plane every :data:`GRASP_APPROACH_STEP`;
+- ``cylinder``: closing axis perpendicular to the cylinder axis every
+  :data:`GRASP_CYLINDER_ROLL_STEP` (over half a turn), grasp points on the axis every
+  :data:`GRASP_POSITION_STEP`, approach directions perpendicular to the closing axis every
+  :data:`GRASP_APPROACH_STEP`.
+
+A candidate becomes a grasp (with a stable id ``<part>_g<k>``, k counting from 1 in
+enumeration order) when both jaw pads touch their faces (at least :data:`MIN_CONTACT_AREA`,
+or :data:`MIN_CONTACT_LENGTH` on a cylinder), the pre-grasp opening fits the gripper, and the
+gripper, grown by :data:`COLLISION_MARGIN` and swept back along its approach by
+:data:`APPROACH_SWEEP`, is free of the part itself. Which grasps are usable in a situation
+(on the table in a pose class, in the clamp, mated) is decided by :func:`grasp_is_free`.
+"""
+
+from __future__ import annotations
+
+import functools
+import math
+from collections.abc import Iterable, Iterator
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from iras.geometry.collision import (
+    Box,
+    PartCollider,
+    box_corners,
+    boxes_collide,
+    grow_and_sweep,
+    transform_boxes,
+)
+from iras.geometry.errors import UnknownName
+from iras.geometry.gripper import GripperModel, named_gripper_boxes
+from iras.geometry.parts import Face, GraspFeature, PartModel
+from iras.geometry.stable_poses import StablePoseClass
+from iras.geometry.tolerances import (
+    APPROACH_SWEEP,
+    COLLISION_MARGIN,
+    FINGER_PREGRASP_CLEARANCE,
+    GRASP_APPROACH_STEP,
+    GRASP_CYLINDER_ROLL_STEP,
+    GRASP_POSITION_STEP,
+    MIN_CONTACT_AREA,
+    MIN_CONTACT_LENGTH,
+    PAD_SAMPLES,
+)
+from iras.geometry.transforms import make_transform, perpendicular_basis, unit
+from iras.types import Mat4
+
+
+@dataclass(frozen=True)
+class GraspQuantization:
+    """The steps that quantize the grasp space (m, rad); part of the G* cache key."""
+
+    position_step: float = GRASP_POSITION_STEP
+    approach_step: float = GRASP_APPROACH_STEP
+    roll_step: float = GRASP_CYLINDER_ROLL_STEP
+
+    def key(self) -> tuple[float, float, float]:
+        return (
+            round(self.position_step, 12),
+            round(self.approach_step, 12),
+            round(self.roll_step, 12),
+        )
+
+
+@dataclass(frozen=True, eq=False)
+class Grasp:
+    """One parallel-jaw grasp.
+
+    Attributes:
+        id: stable id, ``<part>_g<k>``.
+        part: part name.
+        feature: the grasp feature it closes on.
+        T_part_tcp: TCP pose in the part frame (z approach, y closing axis).
+        width: distance between the jaw pads when closed on the part (m).
+        pregrasp_opening: jaw opening on approach: width + 2 × FINGER_PREGRASP_CLEARANCE (m).
+        boxes_part: the gripper's boxes at the pre-grasp opening, grown and swept (part frame).
+    """
+
+    id: str
+    part: str
+    feature: str
+    T_part_tcp: Mat4
+    width: float
+    pregrasp_opening: float
+    boxes_part: tuple[Box, ...] = field(repr=False)
+
+    @property
+    def approach(self) -> np.ndarray:
+        """Approach direction (part frame)."""
+        return self.T_part_tcp[:3, 2]
+
+    @property
+    def closing_axis(self) -> np.ndarray:
+        """Jaw closing axis (part frame)."""
+        return self.T_part_tcp[:3, 1]
+
+
+def _grid(lo: float, hi: float, step: float) -> np.ndarray:
+    """Points every ``step`` centred in [lo, hi]."""
+    centre, half = (lo + hi) / 2.0, (hi - lo) / 2.0
+    k = math.floor(half / step + 1e-9)
+    return centre + step * np.arange(-k, k + 1)
+
+
+def _angles(step: float, span: float = 2 * math.pi) -> np.ndarray:
+    n = max(1, round(span / step))
+    return span * np.arange(n) / n
+
+
+def _pad_points(gripper: GripperModel, side: float, half_width: float) -> np.ndarray:
+    """Sample points (TCP frame) of the pad of the finger at ``side`` (+1/-1)."""
+    nx, nz = PAD_SAMPLES
+    x0, x1 = gripper.pad_x
+    z0, z1 = gripper.pad_z
+    xs = x0 + (x1 - x0) * (np.arange(nx) + 0.5) / nx
+    zs = z0 + (z1 - z0) * (np.arange(nz) + 0.5) / nz
+    X, Z = np.meshgrid(xs, zs, indexing="ij")
+    return np.column_stack([X.ravel(), np.full(X.size, side * half_width), Z.ravel()])
+
+
+def _pad_area(gripper: GripperModel) -> float:
+    return (gripper.pad_x[1] - gripper.pad_x[0]) * (gripper.pad_z[1] - gripper.pad_z[0])
+
+
+def _face_candidates(
+    part: PartModel, feat: GraspFeature, gripper: GripperModel, q: GraspQuantization
+) -> Iterator[tuple[Mat4, float]]:
+    f1, f2 = part.face(feat.faces[0]), part.face(feat.faces[1])
+    n = f1.normal
+    width = f1.offset + f2.offset
+    mid = (f1.offset - f2.offset) / 2.0
+    u, v = perpendicular_basis(n)
+    lo_u, hi_u = _overlap(part, (f1, f2), u)
+    lo_v, hi_v = _overlap(part, (f1, f2), v)
+    pad_pos = _pad_points(gripper, 1.0, width / 2.0)
+    pad_neg = _pad_points(gripper, -1.0, width / 2.0)
+    need = MIN_CONTACT_AREA / _pad_area(gripper) * len(pad_pos)
+    for su in _grid(lo_u, hi_u, q.position_step):
+        for sv in _grid(lo_v, hi_v, q.position_step):
+            p = mid * n + su * u + sv * v
+            if not (
+                part.points_on_face(f1.id, p[None])[0] and part.points_on_face(f2.id, p[None])[0]
+            ):
+                continue
+            for phi in _angles(q.approach_step):
+                a = math.cos(phi) * u + math.sin(phi) * v
+                R = np.column_stack([np.cross(n, a), n, a])
+                T = make_transform(R, p)
+                on1 = part.points_on_face(f1.id, pad_pos @ R.T + p).sum()
+                on2 = part.points_on_face(f2.id, pad_neg @ R.T + p).sum()
+                if on1 >= need and on2 >= need:
+                    yield T, width
+
+
+def _overlap(part: PartModel, faces: tuple[Face, Face], axis: np.ndarray) -> tuple[float, float]:
+    spans = []
+    for f in faces:
+        s = part.mesh.triangles[f.triangles].reshape(-1, 3) @ axis
+        spans.append((s.min(), s.max()))
+    return max(a for a, _ in spans), min(b for _, b in spans)
+
+
+def _cylinder_candidates(
+    part: PartModel, feat: GraspFeature, gripper: GripperModel, q: GraspQuantization
+) -> Iterator[tuple[Mat4, float]]:
+    f = part.face(feat.faces[0])
+    ax = f.normal
+    e1, e2 = perpendicular_basis(ax)
+    width = 2.0 * f.radius
+    x0, x1 = gripper.pad_x
+    z0, z1 = gripper.pad_z
+    ts = np.linspace(0.0, f.length, 201)
+    dt = ts[1] - ts[0]
+    for alpha in _angles(q.roll_step, math.pi):
+        y = math.cos(alpha) * e1 + math.sin(alpha) * e2
+        w = np.cross(y, ax)
+        # at least three positions along a short cylinder, so one lies near each end
+        for t in _grid(0.0, f.length, min(q.position_step, f.length / 3.0)):
+            p = f.point + t * ax
+            for phi in _angles(q.approach_step):
+                a = unit(math.cos(phi) * ax + math.sin(phi) * w)
+                R = np.column_stack([np.cross(y, a), y, a])
+                # contact line of each pad: axis points at distance r along ±y, TCP frame
+                line = (ts - t)[:, None] * (R.T @ ax)[None, :]
+                inside = (
+                    (line[:, 0] >= x0)
+                    & (line[:, 0] <= x1)
+                    & (line[:, 2] >= z0)
+                    & (line[:, 2] <= z1)
+                )
+                if inside.sum() * dt >= MIN_CONTACT_LENGTH:
+                    yield make_transform(R, p), width
+
+
+def _candidates(
+    part: PartModel, gripper: GripperModel, q: GraspQuantization
+) -> Iterator[tuple[str, Mat4, float]]:
+    for feat in part.grasp_features.values():
+        gen = _face_candidates if feat.kind == "parallel_faces" else _cylinder_candidates
+        for T, width in gen(part, feat, gripper, q):
+            yield feat.id, T, width
+
+
+def gripper_boxes_for(
+    gripper: GripperModel,
+    opening: float,
+    margin: float = COLLISION_MARGIN,
+    sweep: float = APPROACH_SWEEP,
+) -> list[Box]:
+    """The gripper's boxes at ``opening`` (TCP frame), grown by ``margin`` and swept back
+    along the approach axis by ``sweep`` (m)."""
+    boxes = [(s, T) for _, s, T in named_gripper_boxes(gripper, opening)]
+    return grow_and_sweep(boxes, margin, sweep)
+
+
+def enumerate_grasps(
+    part: PartModel, gripper: GripperModel, quantization: GraspQuantization | None = None
+) -> list[Grasp]:
+    """All grasps of ``part`` for ``gripper`` (see the module docstring), in id order."""
+    q = quantization or GraspQuantization()
+    collider = PartCollider(part)
+    out: list[Grasp] = []
+    for feature, T, width in _candidates(part, gripper, q):
+        opening = width + 2.0 * FINGER_PREGRASP_CLEARANCE
+        if opening > gripper.max_opening + 1e-12:
+            continue
+        boxes = transform_boxes(T, gripper_boxes_for(gripper, opening))
+        if collider.collides(boxes):
+            continue
+        out.append(
+            Grasp(
+                id=f"{part.name}_g{len(out) + 1}",
+                part=part.name,
+                feature=feature,
+                T_part_tcp=T,
+                width=width,
+                pregrasp_opening=opening,
+                boxes_part=tuple(boxes),
+            )
+        )
+    return out
+
+
+@functools.lru_cache(maxsize=16)
+def _cached_grasps(part: PartModel, q: GraspQuantization) -> tuple[Grasp, ...]:
+    from iras.geometry.cell import load_cell
+
+    return tuple(enumerate_grasps(part, load_cell().gripper, q))
+
+
+def grasps(part: PartModel, quantization: GraspQuantization | None = None) -> list[Grasp]:
+    """The grasps of ``part`` with the cell's gripper (cached per part and quantization)."""
+    return list(_cached_grasps(part, quantization or GraspQuantization()))
+
+
+def grasp_by_id(part: PartModel, grasp_id: str) -> Grasp:
+    """The grasp ``grasp_id`` of ``part``; raises :class:`UnknownName` otherwise."""
+    for g in _cached_grasps(part, GraspQuantization()):
+        if g.id == grasp_id:
+            return g
+    raise UnknownName(
+        f"grasp of {part.name}", grasp_id, [g.id for g in _cached_grasps(part, GraspQuantization())]
+    )
+
+
+def _corners_part(gs: Iterable[Grasp]) -> np.ndarray:
+    """Box corners of every grasp, shape (G, B·8, 3), part frame."""
+    return np.array([np.vstack([box_corners(s, T) for s, T in g.boxes_part]) for g in gs])
+
+
+def table_free_mask(gs: list[Grasp], T_world_part: Mat4, table_z: float = 0.0) -> np.ndarray:
+    """Mask of the grasps whose gripper stays above the table plane with the part at
+    ``T_world_part`` (vectorized over grasps)."""
+    if not gs:
+        return np.zeros(0, dtype=bool)
+    corners = _corners_part(gs)
+    z = corners @ T_world_part[2, :3] + T_world_part[2, 3]
+    return z.min(axis=1) >= table_z
+
+
+def grasp_is_free(
+    grasp: Grasp,
+    T_world_part: Mat4,
+    *,
+    table: bool = True,
+    boxes: list[Box] = (),
+    parts: Iterable[tuple[PartCollider, Mat4]] = (),
+) -> bool:
+    """True when the gripper at ``grasp`` (part at ``T_world_part``) is free of the table
+    (if ``table``), of the world-frame ``boxes`` and of other ``parts`` ``(collider,
+    T_world_other)``. The gripper is grown and swept as for enumeration."""
+    world_boxes = transform_boxes(T_world_part, list(grasp.boxes_part))
+    if table and any(box_corners(s, T)[:, 2].min() < 0.0 for s, T in world_boxes):
+        return False
+    if boxes and boxes_collide(world_boxes, list(boxes)):
+        return False
+    return all(not collider.collides_at(T_other, world_boxes) for collider, T_other in parts)
+
+
+@functools.lru_cache(maxsize=64)
+def _pickup_ids(part: PartModel, cls_name: str) -> tuple[str, ...]:
+    from iras.geometry.stable_poses import pose_class
+
+    cls = pose_class(part, cls_name)
+    gs = grasps(part)
+    mask = table_free_mask(gs, cls.T_table_part)
+    return tuple(g.id for g, ok in zip(gs, mask, strict=True) if ok)
+
+
+def pickup_grasps(part: PartModel, cls: StablePoseClass | str) -> list[Grasp]:
+    """Grasps whose gripper is free of the table and the part with the part resting in pose
+    class ``cls`` (any yaw and position: the table is a plane)."""
+    name = cls if isinstance(cls, str) else cls.name
+    ids = set(_pickup_ids(part, name))
+    return [g for g in grasps(part) if g.id in ids]

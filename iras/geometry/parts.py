@@ -1,0 +1,541 @@
+"""Part models: mesh, named faces, fiducial marks, grasp features and mate features.
+
+A part file (``iras/data/parts/<name>.json``, format ``iras-part/1``, described in
+``docs/geometry.md``) holds, in the part frame (metres):
+
+- ``shape``: a parametric solid (``box_with_round_feature``, :mod:`iras.geometry.meshgen`) or
+  an explicit ``mesh`` (``vertices``, ``faces``);
+- ``faces``: named faces, ``plane`` (outward unit normal, a point) or ``cylinder`` (axis
+  point, axis, radius, length); every mesh triangle must lie on exactly one named face;
+- ``fiducials``: triangular marks (three vertices on a named planar face), Fig. 15;
+- ``grasp_features``: ``parallel_faces`` (two opposite planar faces) or ``cylinder``;
+- ``mate_features``: ``round_hole`` / ``round_peg`` axes and radii; ``mates`` join a
+  feature of this part with one of another part.
+
+:func:`load_part` validates all of it and raises :class:`ModelFileError` naming the file and
+the problem (missing key, NaN, a face named twice, a non-watertight mesh, a face the mesh does
+not have, a mesh triangle on no named face, ...).
+"""
+
+from __future__ import annotations
+
+import functools
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import trimesh
+
+from iras.errors import UnknownPart
+from iras.geometry._io import Reader, read_json
+from iras.geometry.errors import ModelFileError, UnknownFace
+from iras.geometry.meshgen import box_with_round_feature, box_with_round_feature_contains
+from iras.geometry.tolerances import DIRECTION_TOL, MODEL_FACE_TOL
+from iras.geometry.transforms import perpendicular_basis
+from iras.types import Vec3
+
+#: Where the part files live.
+PART_DIR = Path(__file__).resolve().parents[1] / "data" / "parts"
+
+FORMAT = "iras-part/1"
+
+
+@dataclass(frozen=True)
+class Face:
+    """A named face of a part (part frame, m).
+
+    Attributes:
+        id: face id, unique within the part (``"bottom"``).
+        kind: ``"plane"`` or ``"cylinder"``.
+        normal: outward unit normal (plane) or the unit axis (cylinder).
+        point: a point on the plane, or the axis point at the start of the cylinder.
+        radius: cylinder radius (0 for a plane).
+        length: cylinder length along ``normal`` from ``point`` (0 for a plane).
+        triangles: indices of the mesh triangles that make up the face.
+    """
+
+    id: str
+    kind: str
+    normal: Vec3
+    point: Vec3
+    radius: float = 0.0
+    length: float = 0.0
+    triangles: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=np.int64), repr=False)
+
+    @property
+    def offset(self) -> float:
+        """Plane offset ``d`` of ``normal · x = d`` (m)."""
+        return float(self.normal @ self.point)
+
+
+@dataclass(frozen=True)
+class Fiducial:
+    """A triangular fiducial mark (Fig. 15): three vertices on a planar face (part frame, m).
+
+    The first vertex is the right-angle corner; the mark points from it along its two legs.
+    """
+
+    face: str
+    vertices: np.ndarray
+
+
+@dataclass(frozen=True)
+class GraspFeature:
+    """Where the parallel jaws may close: two opposite planar faces, or one cylinder.
+
+    Attributes:
+        id: feature id (``"x_pair"``).
+        kind: ``"parallel_faces"`` or ``"cylinder"``.
+        faces: the face ids (two for a pair, one for a cylinder).
+    """
+
+    id: str
+    kind: str
+    faces: tuple[str, ...]
+
+
+@dataclass(frozen=True)
+class MateFeature:
+    """A round hole or round peg (part frame, m).
+
+    Attributes:
+        id: feature id.
+        kind: ``"round_hole"`` or ``"round_peg"``.
+        face: the cylindrical face it is made of.
+        point: hole entry point (on the face around the hole) or peg base point (where the
+            shaft leaves the shoulder).
+        axis: unit axis: out of the hole, or from the peg's base towards its tip.
+        radius: R_h or R_p.
+        length: hole depth or shaft length.
+    """
+
+    id: str
+    kind: str
+    face: str
+    point: Vec3
+    axis: Vec3
+    radius: float
+    length: float
+
+
+@dataclass(frozen=True)
+class Mate:
+    """A mate of this part's feature with another part's feature.
+
+    Attributes:
+        id: mate id, unique across parts (``"peg_in_block_hole"``).
+        part: this (the held, inserted) part.
+        feature: this part's round peg feature.
+        other_part: the part with the hole.
+        other_feature: that part's round hole feature.
+        angle: rotation of this part about the common axis (rad), from the alignment of the
+            two part frames' x axes.
+        description: one sentence.
+    """
+
+    id: str
+    part: str
+    feature: str
+    other_part: str
+    other_feature: str
+    angle: float
+    description: str = ""
+
+
+@dataclass(frozen=True, eq=False)
+class PartModel:
+    """A part of the model database (see the module docstring for the file format).
+
+    Attributes:
+        name: part name (the file's stem).
+        path: the file.
+        description: what the part is.
+        mesh: watertight triangle mesh in the part frame (m); do not modify it.
+        faces: named faces by id.
+        fiducials: fiducial marks.
+        grasp_features: grasp features by id.
+        mate_features: mate features by id.
+        mates: mates by id.
+        density: kg/m³ (uniform).
+        shape: the parametric shape entry of the file (``None`` for an explicit mesh).
+    """
+
+    name: str
+    path: Path
+    description: str
+    mesh: trimesh.Trimesh = field(repr=False)
+    faces: dict[str, Face] = field(repr=False)
+    fiducials: tuple[Fiducial, ...] = field(repr=False)
+    grasp_features: dict[str, GraspFeature] = field(repr=False)
+    mate_features: dict[str, MateFeature] = field(repr=False)
+    mates: dict[str, Mate] = field(repr=False)
+    density: float = 2700.0
+    shape: dict[str, Any] | None = field(default=None, repr=False)
+
+    @property
+    def center_mass(self) -> Vec3:
+        """Centre of mass (part frame, m), uniform density."""
+        return np.asarray(self.mesh.center_mass, dtype=float)
+
+    @property
+    def mass(self) -> float:
+        """Mass (kg)."""
+        return float(self.mesh.volume * self.density)
+
+    def face(self, face_id: str) -> Face:
+        """The face ``face_id`` (``"bottom"`` or the prefixed ``"block_bottom"``).
+
+        Raises:
+            UnknownFace: no such face.
+        """
+        if isinstance(face_id, str):
+            if face_id in self.faces:
+                return self.faces[face_id]
+            prefix = self.name + "_"
+            if face_id.startswith(prefix) and face_id[len(prefix) :] in self.faces:
+                return self.faces[face_id[len(prefix) :]]
+        raise UnknownFace(f"part {self.name}", face_id, list(self.faces))
+
+    def plane_faces(self) -> list[Face]:
+        """The planar faces, in file order."""
+        return [f for f in self.faces.values() if f.kind == "plane"]
+
+    def contains(self, points: np.ndarray, tol: float = 0.0) -> np.ndarray:
+        """Mask of the points ``(N, 3)`` (part frame) inside the solid by more than ``tol``.
+
+        Exact for the parametric shape; for an explicit mesh, a point counts as inside when
+        it is inside the mesh (trimesh's ray test) and farther than ``tol`` from its surface.
+        """
+        pts = np.atleast_2d(np.asarray(points, dtype=float))
+        if self.shape is not None:
+            return box_with_round_feature_contains(
+                pts, self.shape["size"], self.shape["radius"], self.shape["height"], tol
+            )
+        inside = self.mesh.contains(pts)
+        if tol > 0 and inside.any():
+            _, dist, _ = trimesh.proximity.closest_point(self.mesh, pts[inside])
+            inside[np.flatnonzero(inside)[dist <= tol]] = False
+        return inside
+
+    def points_on_face(self, face_id: str, points: np.ndarray) -> np.ndarray:
+        """Mask of the points ``(N, 3)`` whose projection onto the plane of face ``face_id``
+        falls inside that face (its mesh triangles), part frame.
+
+        Raises:
+            UnknownFace: no such face, or it is not planar.
+        """
+        f = self.face(face_id)
+        if f.kind != "plane":
+            raise UnknownFace(
+                f"part {self.name} (planar faces)", face_id, [g.id for g in self.plane_faces()]
+            )
+        return _points_in_planar_triangles(
+            self.mesh.triangles[f.triangles], f.normal, np.atleast_2d(points)
+        )
+
+
+def _points_in_planar_triangles(tris: np.ndarray, normal: Vec3, pts: np.ndarray) -> np.ndarray:
+    u, v = perpendicular_basis(normal)
+    basis = np.column_stack([u, v])
+    t2 = tris @ basis  # (K, 3, 2)
+    p2 = pts @ basis  # (N, 2)
+    a, b, c = t2[:, 0], t2[:, 1], t2[:, 2]
+    v0, v1 = b - a, c - a
+    d00 = np.einsum("ij,ij->i", v0, v0)
+    d01 = np.einsum("ij,ij->i", v0, v1)
+    d11 = np.einsum("ij,ij->i", v1, v1)
+    den = d00 * d11 - d01 * d01
+    w = p2[:, None, :] - a[None, :, :]  # (N, K, 2)
+    d20 = np.einsum("nkj,kj->nk", w, v0)
+    d21 = np.einsum("nkj,kj->nk", w, v1)
+    beta = (d11 * d20 - d01 * d21) / den
+    gamma = (d00 * d21 - d01 * d20) / den
+    eps = 1e-12
+    inside = (beta >= -eps) & (gamma >= -eps) & (beta + gamma <= 1 + eps)
+    return inside.any(axis=1)
+
+
+def part_path(name: str) -> Path:
+    """Path of the part file for ``name``."""
+    return PART_DIR / f"{name}.json"
+
+
+def known_parts() -> list[str]:
+    """Names of the part files present."""
+    return sorted(p.stem for p in PART_DIR.glob("*.json"))
+
+
+def load_part(name_or_path: str | Path) -> PartModel:
+    """Load a part by name (``"block"``) or from a file path; cached per file.
+
+    Raises:
+        UnknownPart: no part file of that name.
+        ModelFileError: the file is malformed, naming the file and the problem.
+    """
+    path = Path(name_or_path)
+    if path.suffix != ".json":
+        path = part_path(str(name_or_path))
+        if not path.is_file():
+            raise UnknownPart(str(name_or_path), known_parts())
+    stat = path.stat()
+    return _load_part(path.resolve(), stat.st_mtime_ns, stat.st_size)
+
+
+def load_parts() -> dict[str, PartModel]:
+    """All parts of the database by name."""
+    return {name: load_part(name) for name in known_parts()}
+
+
+@functools.lru_cache(maxsize=32)
+def _load_part(path: Path, _mtime: int, _size: int) -> PartModel:
+    r = Reader(path, read_json(path))
+    if r.str("format") != FORMAT:
+        r.fail(f"format is {r.raw('format')!r}, expected {FORMAT!r}")
+    name = r.str("name")
+    if name != path.stem:
+        r.fail(f"name {name!r} differs from the file name {path.stem!r}")
+    mesh, shape = _read_shape(r)
+    faces = _read_faces(r, mesh)
+    fiducials = _read_fiducials(r, faces, mesh)
+    grasp_features = _read_grasp_features(r, faces)
+    mate_features = _read_mate_features(r, faces)
+    mates = _read_mates(r, name, mate_features)
+    mesh.vertices.flags.writeable = False
+    mesh.faces.flags.writeable = False
+    return PartModel(
+        name=name,
+        path=path,
+        description=r.str("description", "-"),
+        mesh=mesh,
+        faces=faces,
+        fiducials=fiducials,
+        grasp_features=grasp_features,
+        mate_features=mate_features,
+        mates=mates,
+        density=r.number("density_kg_m3", 2700.0, positive=True),
+        shape=shape,
+    )
+
+
+def _read_shape(r: Reader) -> tuple[trimesh.Trimesh, dict[str, Any] | None]:
+    s = r.sub("shape")
+    kind = s.str("kind")
+    shape: dict[str, Any] | None = None
+    if kind == "box_with_round_feature":
+        size = s.vector("size")
+        feat = s.sub("feature")
+        radius, height = feat.number("radius", positive=True), feat.number("height")
+        sections = s.integer("sections", 32, minimum=8)
+        try:
+            vertices, tris = box_with_round_feature(size, radius, height, sections)
+        except ValueError as exc:
+            s.fail(f"shape: {exc}")
+        shape = {"size": size, "radius": radius, "height": height}
+    elif kind == "mesh":
+        try:
+            vertices = np.asarray(s.raw("vertices"), dtype=float)
+            tris = np.asarray(s.raw("faces"), dtype=np.int64)
+        except (TypeError, ValueError):
+            s.fail("shape.vertices and shape.faces must be arrays of numbers")
+        if vertices.ndim != 2 or vertices.shape[1] != 3 or tris.ndim != 2 or tris.shape[1] != 3:
+            s.fail("shape.vertices must be (N, 3) and shape.faces (M, 3)")
+        if not np.all(np.isfinite(vertices)):
+            s.fail("shape.vertices contains NaN or infinity")
+        if tris.min() < 0 or tris.max() >= len(vertices):
+            s.fail("shape.faces refers to a vertex that does not exist")
+    else:
+        s.fail(f"shape.kind {kind!r} is not 'box_with_round_feature' or 'mesh'")
+    mesh = trimesh.Trimesh(vertices, tris, process=True, validate=False)
+    if not mesh.is_watertight:
+        r.fail("mesh is not watertight (some edge is not shared by exactly two triangles)")
+    if not mesh.is_winding_consistent:
+        r.fail("mesh winding is not consistent")
+    if mesh.volume <= 0:
+        r.fail(f"mesh encloses no positive volume ({mesh.volume:.3g} m^3): normals point inward")
+    return mesh, shape
+
+
+def _read_faces(r: Reader, mesh: trimesh.Trimesh) -> dict[str, Face]:
+    faces: dict[str, Face] = {}
+    normals = mesh.face_normals
+    tris = mesh.triangles
+    claimed = np.full(len(mesh.faces), "", dtype=object)
+    for fr in r.items("faces"):
+        fid = fr.str("id")
+        if fid in faces:
+            fr.fail(f"face {fid!r} is named twice")
+        kind = fr.str("kind")
+        if kind == "plane":
+            n = fr.vector("normal", unit=True)
+            p = fr.vector("point")
+            on_plane = np.all(np.abs((tris - p) @ n) <= MODEL_FACE_TOL, axis=1)
+            sel = np.flatnonzero(on_plane & (normals @ n > 1 - DIRECTION_TOL))
+            face = Face(fid, "plane", n, p, triangles=sel)
+        elif kind == "cylinder":
+            a = fr.vector("axis", unit=True)
+            p = fr.vector("axis_point")
+            radius, length = fr.number("radius", positive=True), fr.number("length", positive=True)
+            rel = tris - p
+            along = rel @ a
+            radial = np.linalg.norm(rel - along[..., None] * a, axis=2)
+            sel = np.flatnonzero(
+                np.all(np.abs(radial - radius) <= MODEL_FACE_TOL, axis=1)
+                & np.all((along >= -MODEL_FACE_TOL) & (along <= length + MODEL_FACE_TOL), axis=1)
+            )
+            face = Face(fid, "cylinder", a, p, radius, length, triangles=sel)
+        else:
+            fr.fail(f"{fr.where}.kind {kind!r} is not 'plane' or 'cylinder'")
+        if len(face.triangles) == 0:
+            fr.fail(
+                f"face {fid!r} ({kind}) matches no triangle of the mesh: check its "
+                "normal/axis, point and radius"
+            )
+        twice = [i for i in face.triangles if claimed[i]]
+        if twice:
+            fr.fail(
+                f"face {fid!r} overlaps face {claimed[twice[0]]!r} (mesh triangle "
+                f"{twice[0]} lies on both)"
+            )
+        claimed[face.triangles] = fid
+        faces[fid] = face
+    orphans = np.flatnonzero(claimed == "")
+    if len(orphans):
+        c = mesh.triangles_center[orphans[0]]
+        r.fail(
+            f"{len(orphans)} mesh triangle(s) lie on no named face (first: triangle "
+            f"{orphans[0]} centred at {np.round(c, 6).tolist()}, normal "
+            f"{np.round(normals[orphans[0]], 6).tolist()})"
+        )
+    return faces
+
+
+def _read_fiducials(
+    r: Reader, faces: dict[str, Face], mesh: trimesh.Trimesh
+) -> tuple[Fiducial, ...]:
+    out = []
+    for fr in r.items("fiducials"):
+        fid = fr.str("face")
+        face = faces.get(fid)
+        if face is None or face.kind != "plane":
+            fr.fail(f"{fr.where}.face {fid!r} is not a planar face of the part")
+        verts = fr.raw("vertices")
+        if not isinstance(verts, list) or len(verts) != 3:
+            fr.fail(f"{fr.where}.vertices must be three points")
+        v = np.array([fr.as_vector(p, f"{fr.where}.vertices[{i}]") for i, p in enumerate(verts)])
+        if np.any(np.abs((v - face.point) @ face.normal) > MODEL_FACE_TOL):
+            fr.fail(f"{fr.where}: a vertex is off the plane of face {fid!r}")
+        if np.linalg.norm(np.cross(v[1] - v[0], v[2] - v[0])) < 1e-10:
+            fr.fail(f"{fr.where}: the triangle is degenerate")
+        inside = _points_in_planar_triangles(mesh.triangles[face.triangles], face.normal, v)
+        if not inside.all():
+            fr.fail(f"{fr.where}: a vertex lies outside face {fid!r}")
+        out.append(Fiducial(fid, v))
+    return tuple(out)
+
+
+def _read_grasp_features(r: Reader, faces: dict[str, Face]) -> dict[str, GraspFeature]:
+    out: dict[str, GraspFeature] = {}
+    for gr in r.items("grasp_features"):
+        gid = gr.str("id")
+        if gid in out:
+            gr.fail(f"grasp feature {gid!r} is named twice")
+        kind = gr.str("kind")
+        if kind == "parallel_faces":
+            ids = gr.raw("faces")
+            if not isinstance(ids, list) or len(ids) != 2:
+                gr.fail(f"{gr.where}.faces must name two faces")
+            f = [faces.get(i) for i in ids]
+            if any(x is None or x.kind != "plane" for x in f):
+                gr.fail(f"{gr.where}.faces {ids} must be planar faces of the part")
+            if f[0].normal @ f[1].normal > -1 + DIRECTION_TOL:
+                gr.fail(f"{gr.where}: faces {ids} are not opposite and parallel")
+            if f[0].offset + f[1].offset <= 0:
+                gr.fail(f"{gr.where}: faces {ids} face each other (no material between)")
+            out[gid] = GraspFeature(gid, kind, tuple(ids))
+        elif kind == "cylinder":
+            fid = gr.str("face")
+            if fid not in faces or faces[fid].kind != "cylinder":
+                gr.fail(f"{gr.where}.face {fid!r} is not a cylindrical face of the part")
+            out[gid] = GraspFeature(gid, kind, (fid,))
+        else:
+            gr.fail(f"{gr.where}.kind {kind!r} is not 'parallel_faces' or 'cylinder'")
+    return out
+
+
+def _read_mate_features(r: Reader, faces: dict[str, Face]) -> dict[str, MateFeature]:
+    out: dict[str, MateFeature] = {}
+    for mr in r.items("mate_features"):
+        mid = mr.str("id")
+        if mid in out:
+            mr.fail(f"mate feature {mid!r} is named twice")
+        kind = mr.str("kind")
+        fid = mr.str("face")
+        face = faces.get(fid)
+        if face is None or face.kind != "cylinder":
+            mr.fail(f"{mr.where}.face {fid!r} is not a cylindrical face of the part")
+        axis = mr.vector("axis", unit=True)
+        radius = mr.number("radius", positive=True)
+        if abs(abs(axis @ face.normal) - 1) > DIRECTION_TOL:
+            mr.fail(f"{mr.where}.axis is not the axis of face {fid!r}")
+        if abs(radius - face.radius) > MODEL_FACE_TOL:
+            mr.fail(f"{mr.where}.radius {radius} differs from face {fid!r} ({face.radius})")
+        if kind == "round_hole":
+            point, length = mr.vector("entry_point"), mr.number("depth", positive=True)
+        elif kind == "round_peg":
+            point, length = mr.vector("base_point"), mr.number("length", positive=True)
+        else:
+            mr.fail(f"{mr.where}.kind {kind!r} is not 'round_hole' or 'round_peg'")
+        off_axis = (point - face.point) - ((point - face.point) @ face.normal) * face.normal
+        if np.linalg.norm(off_axis) > MODEL_FACE_TOL:
+            mr.fail(f"{mr.where}: the point is not on the axis of face {fid!r}")
+        out[mid] = MateFeature(mid, kind, fid, point, axis, radius, length)
+    return out
+
+
+def _read_mates(r: Reader, name: str, features: dict[str, MateFeature]) -> dict[str, Mate]:
+    out: dict[str, Mate] = {}
+    for mr in r.items("mates") if r.has("mates") else []:
+        mid = mr.str("id")
+        if mid in out:
+            mr.fail(f"mate {mid!r} is named twice")
+        feat = mr.str("feature")
+        if feat not in features or features[feat].kind != "round_peg":
+            mr.fail(f"{mr.where}.feature {feat!r} is not a round_peg feature of {name}")
+        out[mid] = Mate(
+            mid,
+            name,
+            feat,
+            mr.str("other_part"),
+            mr.str("other_feature"),
+            mr.number("angle", 0.0),
+            str(mr.raw("description", "")),
+        )
+    return out
+
+
+def check_model(name_or_path: str | Path) -> None:
+    """Load a part file and raise :class:`ModelFileError` if it or its mates are malformed.
+
+    Checks, beyond :func:`load_part`, that each mate names an existing part and hole feature.
+    """
+    part = load_part(name_or_path)
+    for mate in part.mates.values():
+        try:
+            other = load_part(mate.other_part)
+        except UnknownPart:
+            raise ModelFileError(
+                part.path, f"mate {mate.id!r}: unknown other_part {mate.other_part!r}"
+            ) from None
+        f = other.mate_features.get(mate.other_feature)
+        if f is None or f.kind != "round_hole":
+            raise ModelFileError(
+                part.path,
+                f"mate {mate.id!r}: {mate.other_part} has no "
+                f"round_hole feature {mate.other_feature!r}",
+            )
+
+
+def face_error(part: PartModel, face_id: Any) -> UnknownFace:
+    """The error for an unknown face of ``part`` (for callers that validate ids)."""
+    return UnknownFace(f"part {part.name}", face_id, list(part.faces))

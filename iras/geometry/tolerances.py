@@ -1,0 +1,89 @@
+"""Tolerances, clearances and quantization steps of the geometry layer, named once.
+
+Lengths in metres, angles in radians, areas in square metres. Every other geometry module,
+the tests and ``docs/geometry.md`` refer to these names; none repeats the numbers. Changing a
+quantization step or clearance changes the grasp and placement sets, and therefore the cache
+key of the grasp-placement graph (:mod:`iras.geometry.gstar`).
+"""
+
+import math
+
+# -- numerical ---------------------------------------------------------------------------
+#: Two unit vectors are parallel (or a vector is a unit vector) to this tolerance.
+DIRECTION_TOL = 1e-9
+
+#: A point lies on a plane, or two points coincide, to this distance (m).
+POINT_TOL = 1e-7
+
+#: The mesh of a model is checked against its named faces to this distance (m).
+MODEL_FACE_TOL = 1e-6
+
+#: ``|c| - hypot(a, b)`` below this counts as the double root of a·cosθ + b·sinθ + c = 0.
+TRIG_DOUBLE_ROOT_TOL = 1e-12
+
+#: Brent's method stops when the bracket is narrower than this (rad).
+BRENT_XTOL = 1e-14
+
+#: Two face normals whose cross product is shorter than this are parallel: their faces
+#: cannot fix the orientation about them (the "coplanar" pairs of Sec. V).
+PARALLEL_NORMALS_TOL = 1e-6
+
+#: The angle between two object normals must equal the angle between the two fixture normals
+#: they touch; cosines differing by more than this make the face pairs impossible.
+FACE_ANGLE_TOL = 1e-6
+
+#: Two poses are the same pose (same_pose/2) within this translation (m) and rotation (rad).
+SAME_POSE_POS_TOL = 1e-6
+SAME_POSE_ROT_TOL = 1e-6
+
+#: A pose is in a stable pose class when the world down direction, seen in the part frame,
+#: is within this angle (rad) of the class's contact normal.
+POSE_CLASS_ANGLE_TOL = math.radians(2.0)
+
+#: A rotation maps a mesh onto itself (a symmetry) when every vertex lands this close to a
+#: vertex (m).
+SYMMETRY_TOL = 1e-6
+
+# -- gripper and collision ---------------------------------------------------------------
+#: Each finger stands this far off its contact face when a grasp is checked for collision
+#: (the pre-grasp opening is the object width plus twice this), m.
+FINGER_PREGRASP_CLEARANCE = 0.005
+
+#: Gripper primitives are grown by this margin in every direction before collision checks,
+#: so that a grasp that merely grazes the table or a jaw is rejected (m).
+COLLISION_MARGIN = 0.001
+
+#: The gripper is swept back along its approach axis by this distance (m), so a grasp is only
+#: accepted when the straight approach to it and the retreat from it are free as well.
+APPROACH_SWEEP = 0.10
+
+#: A jaw pad must touch a planar grasp face over at least this area (m²) ...
+MIN_CONTACT_AREA = 1.5e-4
+#: ... and a cylindrical grasp face along at least this length (m).
+MIN_CONTACT_LENGTH = 0.010
+
+#: Number of sample points along each side of a jaw pad when its contact area is measured.
+PAD_SAMPLES = (9, 21)
+
+# -- quantization (Sec. VIII) --------------------------------------------------------------
+#: Grasp points are placed on a grid of this step on the mid-plane of a face pair (m).
+GRASP_POSITION_STEP = 0.015
+
+#: Approach directions are quantized at this step about the jaw closing axis (rad).
+GRASP_APPROACH_STEP = math.radians(45.0)
+
+#: Rotations of a cylindrical grasp's closing axis about the cylinder axis (rad).
+GRASP_CYLINDER_ROLL_STEP = math.radians(45.0)
+
+#: Placement orientations (rotation about world Z) of each stable pose class are quantized at
+#: this step for regrasping (rad).
+PLACEMENT_YAW_STEP = math.radians(30.0)
+
+# -- fixture ------------------------------------------------------------------------------
+#: When a part is set down in a fixture (pose PTm) it stands this far off the fixed jaw; the
+#: moving jaw then pushes it onto the fixed jaw (pose FTm), m.
+FIXTURE_PLACEMENT_OFFSET = 0.004
+
+#: Fixture and part surfaces that touch in a fixtured pose are shrunk by this much before the
+#: penetration check, so that contact does not count as collision (m).
+CONTACT_SHRINK = 1e-4
