@@ -1,0 +1,136 @@
+:- module(cell,
+          [ cell_tool/2,               % ?Tool, ?Kind
+            cell_fixture/2,            % ?Fixture, ?Kind
+            cell_area/3,               % ?Area, ?Purpose, ?Capacity
+            area_slot/2,               % ?Area, ?Slot
+            rack_slot/3,               % ?Rack, ?Slot, ?Tool
+            initial_fact/1,            % ?Fact
+            cell_signature/1           % -Signature
+          ]).
+
+/** <module> Static knowledge of the IRAS work cell
+
+The part of the paper's Database (Fig. 4) that does not change while the
+robot works: the tools the cell owns and where they are kept, the fixtures
+on the table, the storage and regrasp areas and how many parts each can
+hold. It is the cell as the *task planner* sees it: names and capacities,
+no geometry (the geometry of the same cell is in `iras/data/cell.json`,
+read by the geometry layer).
+
+Areas are divided into slots, one part per slot, so that a capacity is a
+set of `slot_free(Area, Slot)` facts that putdown consumes and pickup
+frees again; two parts put down in the same area are then kept apart by a
+non-codesignation constraint on their slot variables.
+
+initial_fact/1 lists what is known about the cell before anything is
+sensed: the gripper is open and empty, every fixture is free, every area
+slot is free and every rack tool is in its rack slot. Nothing is known
+about the parts: their poses are never given, the planner inserts locate
+actions for them.
+
+A user's rule file may add clauses to the dynamic, multifile predicates
+below (a new tool in the rack, a second fixture) and the planner uses them.
+*/
+
+:- dynamic cell_tool/2, cell_fixture/2, cell_area/3, rack_slot/3.
+:- multifile cell_tool/2, cell_fixture/2, cell_area/3, rack_slot/3.
+
+:- use_module(library(lists), [member/2, numlist/3, append/2]).
+:- use_module(library(apply), [maplist/3]).
+
+%!  cell_tool(?Tool:atom, ?Kind:atom) is nondet.
+%
+%   Tool is a tool of the cell of kind Kind. The parallel-jaw gripper is
+%   the one mounted on the arm; the others wait in the tool rack.
+%
+%   ```
+%   ?- cell_tool(parallel_jaw, K).
+%   K = gripper.
+%   ```
+cell_tool(parallel_jaw, gripper).
+cell_tool(gripper_camera, camera).
+cell_tool(overhead_camera, camera).
+cell_tool(screwdriver, driver).
+
+%!  cell_fixture(?Fixture:atom, ?Kind:atom) is nondet.
+%
+%   Fixture is a fixture on the table; the cell has the pneumatic clamp of
+%   the paper (a stationary parallel-jaw gripper).
+%
+%   ```
+%   ?- cell_fixture(F, K).
+%   F = clamp, K = parallel_jaw_clamp.
+%   ```
+cell_fixture(clamp, parallel_jaw_clamp).
+
+%!  cell_area(?Area:atom, ?Purpose:atom, ?Capacity:nonneg) is nondet.
+%
+%   Area is a region of the table reserved for Purpose (`regrasp`:
+%   free space to put a part down and pick it up again, Sec. VIII;
+%   `storage`: where finished assemblies and spare parts are kept), holding
+%   at most Capacity parts at once.
+%
+%   ```
+%   ?- cell_area(regrasp_area, P, C).
+%   P = regrasp, C = 2.
+%   ```
+cell_area(regrasp_area, regrasp, 2).
+cell_area(storage_bin, storage, 4).
+
+%!  area_slot(?Area:atom, ?Slot:atom) is nondet.
+%
+%   Slot is one of the Capacity places of Area, named `Area_sN`.
+%
+%   ```
+%   ?- findall(S, area_slot(regrasp_area, S), Ss).
+%   Ss = [regrasp_area_s1, regrasp_area_s2].
+%   ```
+area_slot(Area, Slot) :-
+    cell_area(Area, _, Capacity),
+    Capacity > 0,
+    numlist(1, Capacity, Ns),
+    member(N, Ns),
+    format(atom(Slot), "~w_s~w", [Area, N]).
+
+%!  rack_slot(?Rack:atom, ?Slot:atom, ?Tool:atom) is nondet.
+%
+%   Tool is kept in Slot of the tool rack Rack.
+%
+%   ```
+%   ?- rack_slot(tool_rack, S, screwdriver).
+%   S = rack_s1.
+%   ```
+rack_slot(tool_rack, rack_s1, screwdriver).
+
+%!  initial_fact(?Fact) is nondet.
+%
+%   Fact is known to hold before the robot does anything: the effects of
+%   the planner's start step. No fact about a part is ever initial.
+%
+%   ```
+%   ?- initial_fact(gripper(G)).
+%   G = open.
+%   ```
+initial_fact(gripper(open)).
+initial_fact(mounted(parallel_jaw)).
+initial_fact(available(F, yes)) :- cell_fixture(F, _).
+initial_fact(slot_free(A, S)) :- area_slot(A, S).
+initial_fact(in_rack(T, Rack, Slot)) :- rack_slot(Rack, Slot, T).
+
+%!  cell_signature(-Signature:list) is det.
+%
+%   Signature is the sorted list of everything this module knows, the part
+%   of the plan cache key that changes when the cell changes.
+%
+%   ```
+%   ?- cell_signature(S), length(S, N).
+%   N = 13.
+%   ```
+cell_signature(Signature) :-
+    findall(tool(T, K), cell_tool(T, K), Ts),
+    findall(fixture(F, K), cell_fixture(F, K), Fs),
+    findall(area(A, P, C), cell_area(A, P, C), As),
+    findall(rack(R, S, T), rack_slot(R, S, T), Rs),
+    findall(F, initial_fact(F), Is),
+    maplist(sort, [Ts, Fs, As, Rs, Is], Sorted),
+    append(Sorted, Signature).
