@@ -6,6 +6,7 @@ to these names; no other module repeats the numbers. Values the geometry layer a
 """
 
 from iras.geometry.tolerances import APPROACH_SWEEP, FINGER_PREGRASP_CLEARANCE
+from iras.geometry.tolerances import CONTACT_SHRINK as GEOMETRY_CONTACT_SHRINK
 
 #: A closed-form IK argument (cosine of the elbow angle) may exceed 1 by this much through
 #: rounding and still count as reached (the pose is then on the workspace boundary).
@@ -50,7 +51,7 @@ APPROACH_DISTANCE = APPROACH_SWEEP
 #: on each finger, as geometry checks its grasps; capped at the gripper's maximum opening.
 GRASP_CLEARANCE = 2.0 * FINGER_PREGRASP_CLEARANCE
 
-#: Every collision object of the arm and gripper is checked against the world inflated by
-#: nothing; contacts closer than this (m) count as touching, not colliding, for parts the
-#: gripper is meant to touch (the grasped part at the grasp, the mate partner at the mate).
-CONTACT_EPS = 1e-4
+#: Obstacle boxes (table, fixture boxes, pedestal) are shrunk by this much on every side, so
+#: that a gripper resting exactly on a surface (fingertips on the table top) counts as touching,
+#: not colliding, whatever the rounding (geometry's contact shrink).
+CONTACT_SHRINK = GEOMETRY_CONTACT_SHRINK

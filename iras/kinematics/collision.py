@@ -1,0 +1,647 @@
+"""Collision checking of the PUMA 762, its gripper and a held part against the cell, with
+python-fcl. The only module of iras that calls fcl for the arm.
+
+The scene holds:
+
+* the **arm's objects**: the boxes and cylinders of the shipped URDF's ``<collision>``
+  elements, each on its link, placed by Pinocchio's forward kinematics;
+* the **gripper's boxes** (:func:`iras.geometry.gripper.named_gripper_boxes`) on the TCP,
+  with the fingers at the commanded opening;
+* an optional **held part** (its mesh, fixed in the TCP frame while held);
+* the **obstacles**: the table (box below z = 0), the robot pedestal (cylinder), the boxes of
+  each fixture at its current opening, and the parts on the table (meshes).
+
+Names: arm objects ``"<link>/<shape>"`` (``"link3/forearm"``), gripper ``"gripper/palm"``,
+``"gripper/finger_pos"``, held part ``"held/<part>"``; obstacles ``"table"``, ``"pedestal"``,
+``"<fixture>/<box>"`` (``"clamp/moving_jaw"``), ``"part/<name>"``.
+
+Pairs checked: every arm, gripper and held object against every obstacle (except
+``link1/trunk`` against the pedestal it stands on), and the self-collision pairs of
+:data:`SELF_PAIRS` (links that are not neighbours in the chain). Each check first compares
+axis-aligned bounding boxes of all objects of a whole batch of configurations in numpy (exact
+boxes of the rotated primitives), then runs fcl's narrow phase on the overlapping pairs only.
+
+Obstacle boxes and the pedestal are shrunk by
+:data:`~iras.kinematics.tolerances.CONTACT_SHRINK` on every side, so resting exactly on a
+surface is contact, not collision.
+
+Meshes collide at their surface only (fcl's BVH models): an arm object entirely inside a part
+is not reported. Arm and gripper objects are much larger than the gaps they could slip into,
+so this does not arise for the cell's parts.
+
+Paths: a joint-space segment is checked at configurations no further apart than
+:data:`~iras.kinematics.tolerances.PATH_JOINT_RESOLUTION` in any joint; a straight Cartesian
+line at :data:`~iras.kinematics.tolerances.CARTESIAN_STEP` /
+:data:`~iras.kinematics.tolerances.CARTESIAN_ROT_STEP`, each pose solved by IK in one
+configuration family.
+"""
+
+from __future__ import annotations
+
+import itertools
+import xml.etree.ElementTree as ET
+from collections.abc import Collection
+from dataclasses import dataclass
+
+import fcl
+import numpy as np
+import pinocchio as pin
+
+from iras.errors import InvalidValue
+from iras.geometry.cell import CellModel, load_cell
+from iras.geometry.gripper import named_gripper_boxes
+from iras.geometry.transforms import rpy_to_matrix
+from iras.kinematics.errors import CollisionError, DiscontinuousPath
+from iras.kinematics.ik import solve_batch
+from iras.kinematics.model import JOINT_NAMES, Puma762, urdf_text
+from iras.kinematics.tolerances import (
+    CARTESIAN_MAX_JOINT_STEP,
+    CARTESIAN_ROT_STEP,
+    CARTESIAN_STEP,
+    CONTACT_SHRINK,
+    PATH_JOINT_RESOLUTION,
+)
+from iras.types import FloatArray, JointBatch, Mat4, Vec6
+
+#: Distance of the pedestal's top below the shoulder (m): the rotating trunk (``link1/trunk``,
+#: 0.30 m tall in the URDF) stands on it.
+PEDESTAL_TOP_BELOW_SHOULDER = 0.30
+
+#: Arm-object prefixes checked against each other (the chain's non-neighbours).
+SELF_PAIRS: tuple[tuple[str, str], ...] = (
+    ("link1", "link3"),
+    ("link1", "link4"),
+    ("link1", "link5"),
+    ("link1", "link6"),
+    ("link1", "gripper"),
+    ("link1", "held"),
+    ("link2", "link4"),
+    ("link2", "link5"),
+    ("link2", "link6"),
+    ("link2", "gripper"),
+    ("link2", "held"),
+    ("link3", "link6"),
+    ("link3", "gripper"),
+    ("link3", "held"),
+    ("link4", "held"),
+)
+
+
+@dataclass(frozen=True)
+class _Shape:
+    name: str
+    frame: str  # Pinocchio frame the shape is fixed to
+    geom: object  # fcl geometry
+    T_frame_shape: Mat4
+    half: FloatArray  # local half extents of the shape's bounding box (3,)
+    cylinder: tuple[float, float] | None  # (radius, half length) for exact AABBs
+
+
+@dataclass
+class _Obstacle:
+    name: str
+    obj: fcl.CollisionObject
+    lo: FloatArray
+    hi: FloatArray
+    mesh: object = None
+
+
+def _fcl_mesh(mesh) -> fcl.BVHModel:
+    bvh = fcl.BVHModel()
+    verts = np.asarray(mesh.vertices, dtype=float)
+    faces = np.asarray(mesh.faces, dtype=np.int64)
+    bvh.beginModel(len(verts), len(faces))
+    bvh.addSubModel(verts, faces)
+    bvh.endModel()
+    return bvh
+
+
+def _urdf_shapes() -> list[_Shape]:
+    shapes = []
+    root = ET.fromstring(urdf_text())
+    for link in root.iter("link"):
+        for col in link.findall("collision"):
+            origin = col.find("origin")
+            xyz = [float(v) for v in origin.get("xyz", "0 0 0").split()]
+            rpy = [float(v) for v in origin.get("rpy", "0 0 0").split()]
+            T = np.eye(4)
+            T[:3, :3] = rpy_to_matrix(rpy)
+            T[:3, 3] = xyz
+            g = col.find("geometry")
+            box, cyl = g.find("box"), g.find("cylinder")
+            if box is not None:
+                size = np.array([float(v) for v in box.get("size").split()])
+                geom, half, cy = fcl.Box(*size), size / 2.0, None
+            elif cyl is not None:
+                r, length = float(cyl.get("radius")), float(cyl.get("length"))
+                geom, half, cy = (
+                    fcl.Cylinder(r, length),
+                    np.array([r, r, length / 2]),
+                    (r, length / 2),
+                )
+            else:  # pragma: no cover - the shipped URDF has only boxes and cylinders
+                raise InvalidValue("URDF collision geometry", ET.tostring(g), "box or cylinder")
+            shapes.append(
+                _Shape(f"{link.get('name')}/{col.get('name')}", link.get("name"), geom, T, half, cy)
+            )
+    return shapes
+
+
+class CollisionScene:
+    """The arm, its gripper, a held part and the cell's obstacles, for collision queries.
+
+    Not thread-safe (it moves fcl objects and uses the robot's Pinocchio data).
+
+    Args:
+        robot: the arm (:func:`~iras.kinematics.model.load_puma762`).
+        cell: the cell layout; the packaged one when omitted.
+        fixture_openings: opening (m) of each fixture's jaws; each fixture's maximum opening
+            when omitted.
+    """
+
+    def __init__(
+        self,
+        robot: Puma762,
+        cell: CellModel | None = None,
+        fixture_openings: dict[str, float] | None = None,
+    ):
+        self.robot = robot
+        self.cell = cell if cell is not None else load_cell()
+        self._arm_shapes = _urdf_shapes()
+        g = self.cell.gripper
+        self.max_opening = float(g.max_opening)
+        boxes0 = named_gripper_boxes(g, 0.0)
+        boxes1 = named_gripper_boxes(g, self.max_opening)
+        self._grip_shapes: list[_Shape] = []
+        self._grip_open_dir: list[FloatArray] = []
+        for (name, size, T0), (_, _, T1) in zip(boxes0, boxes1, strict=True):
+            self._grip_shapes.append(
+                _Shape(f"gripper/{name}", "tcp", fcl.Box(*size), T0, np.asarray(size) / 2.0, None)
+            )
+            self._grip_open_dir.append((T1[:3, 3] - T0[:3, 3]) / self.max_opening)
+        self._held: _Shape | None = None
+        self._held_spec: tuple[str, object, Mat4] | None = None
+        self._rebuild_objects()
+        self._obstacles: dict[str, _Obstacle] = {}
+        self._add_static_obstacles(fixture_openings or {})
+        self._request = fcl.CollisionRequest()
+
+    # -- scene editing ------------------------------------------------------------------------
+    def _rebuild_objects(self) -> None:
+        shapes = [*self._arm_shapes, *self._grip_shapes]
+        if self._held is not None:
+            shapes.append(self._held)
+        self._shapes = shapes
+        self._objs = [fcl.CollisionObject(s.geom, fcl.Transform()) for s in shapes]
+        frames = sorted({s.frame for s in shapes}, key=lambda f: self.robot.frame_ids[f])
+        self._frames = frames
+        self._frame_index = np.array([frames.index(s.frame) for s in shapes])
+        self._fids = [self.robot.frame_ids[f] for f in frames]
+        self._T_frame_shape = np.stack([s.T_frame_shape for s in shapes])
+        n_arm = len(self._arm_shapes)
+        self._grip_slice = slice(n_arm, n_arm + len(self._grip_shapes))
+        self._open_dir = np.zeros((len(shapes), 3))
+        self._open_dir[self._grip_slice] = np.stack(self._grip_open_dir)
+        self._half = np.stack([s.half for s in shapes])
+        self._is_cyl = np.array([s.cylinder is not None for s in shapes])
+        self._cyl = np.array([s.cylinder if s.cylinder else (0.0, 0.0) for s in shapes])
+        prefix = [s.name.split("/")[0] for s in shapes]
+        self._prefix = prefix
+        pairs = []
+        for a, b in SELF_PAIRS:
+            for i, pa in enumerate(prefix):
+                if pa != a:
+                    continue
+                for j, pb in enumerate(prefix):
+                    if pb == b:
+                        pairs.append((i, j))
+        self._self_pairs = np.array(pairs, dtype=int).reshape(-1, 2)
+        self._is_tool = np.array([s.frame in ("link6", "tcp") for s in shapes])
+        self._cyl_idx = np.flatnonzero(self._is_cyl)
+        self._box_idx = np.flatnonzero(~self._is_cyl)
+        self._cyl_r = self._cyl[self._cyl_idx, 0]
+        self._cyl_h = self._cyl[self._cyl_idx, 1]
+        self._obs_cache = None
+
+    def _add_box(self, name: str, size, T_world: Mat4) -> None:
+        size = np.asarray(size, dtype=float) - 2.0 * CONTACT_SHRINK
+        obj = fcl.CollisionObject(fcl.Box(*size), fcl.Transform(T_world[:3, :3], T_world[:3, 3]))
+        ext = np.abs(T_world[:3, :3]) @ (size / 2.0)
+        self._obstacles[name] = _Obstacle(name, obj, T_world[:3, 3] - ext, T_world[:3, 3] + ext)
+        self._obs_cache = None
+
+    def _add_static_obstacles(self, fixture_openings: dict[str, float]) -> None:
+        size, T = self.cell.table.box
+        self._add_box("table", size, np.asarray(T))
+        base = self.robot.T_world_base
+        top = base[2, 3] - PEDESTAL_TOP_BELOW_SHOULDER
+        bottom = self.cell.pedestal_bottom_z
+        r = self.cell.pedestal_radius
+        T = np.eye(4)
+        T[:3, 3] = [base[0, 3], base[1, 3], (top + bottom) / 2]
+        r -= CONTACT_SHRINK
+        obj = fcl.CollisionObject(fcl.Cylinder(r, top - bottom), fcl.Transform(T[:3, :3], T[:3, 3]))
+        self._obstacles["pedestal"] = _Obstacle(
+            "pedestal",
+            obj,
+            T[:3, 3] - [r, r, (top - bottom) / 2],
+            T[:3, 3] + [r, r, (top - bottom) / 2],
+        )
+        for name, fx in self.cell.fixtures.items():
+            self.set_fixture_opening(name, fixture_openings.get(name, fx.model.max_opening))
+
+    def set_fixture_opening(self, fixture: str, opening: float) -> None:
+        """Place the boxes of ``fixture`` with its jaws at ``opening`` (m)."""
+        fx = self.cell.fixture(fixture)
+        if not (0.0 <= opening <= fx.model.max_opening + 1e-12):
+            raise InvalidValue(
+                f"opening of {fixture}", opening, f"must be in [0, {fx.model.max_opening}] m"
+            )
+        for box_id, size, T_fixture_box in fx.model.boxes_at(opening):
+            self._add_box(f"{fixture}/{box_id}", size, fx.T_world_fixture @ T_fixture_box)
+
+    def set_part(self, name: str, mesh, T_world_part: Mat4) -> None:
+        """Add (or move) the part ``name`` with its trimesh ``mesh`` (part frame) to the world."""
+        T = np.asarray(T_world_part, dtype=float)
+        key = f"part/{name}"
+        old = self._obstacles.get(key)
+        if old is not None and getattr(old, "mesh", None) is mesh:
+            old.obj.setTransform(fcl.Transform(T[:3, :3], T[:3, 3]))
+            obj = old.obj
+        else:
+            obj = fcl.CollisionObject(_fcl_mesh(mesh), fcl.Transform(T[:3, :3], T[:3, 3]))
+        pts = np.asarray(mesh.vertices) @ T[:3, :3].T + T[:3, 3]
+        self._obstacles[key] = _Obstacle(key, obj, pts.min(axis=0), pts.max(axis=0), mesh)
+        self._obs_cache = None
+
+    def remove_part(self, name: str) -> None:
+        """Remove the part ``name`` from the world (no error if absent)."""
+        self._obstacles.pop(f"part/{name}", None)
+        self._obs_cache = None
+
+    def hold(self, name: str, mesh, T_tcp_part: Mat4) -> None:
+        """Attach part ``name`` to the gripper, at ``T_tcp_part``; it moves with the TCP."""
+        lo, hi = np.asarray(mesh.bounds[0]), np.asarray(mesh.bounds[1])
+        T_box = np.eye(4)
+        T_box[:3, 3] = (lo + hi) / 2.0
+        # the mesh is placed via T_tcp_part; its bounding box (for the AABB prefilter) is
+        # expressed about its centre in the part frame.
+        self._held = _Shape(
+            f"held/{name}",
+            "tcp",
+            _fcl_mesh(mesh),
+            np.asarray(T_tcp_part, dtype=float),
+            (hi - lo) / 2.0,
+            None,
+        )
+        self._held_box_center = (lo + hi) / 2.0
+        self._held_spec = (name, mesh, np.array(T_tcp_part, dtype=float))
+        self._rebuild_objects()
+
+    def release(self) -> None:
+        """Detach the held part (it is no longer checked)."""
+        self._held = None
+        self._held_spec = None
+        self._rebuild_objects()
+
+    @property
+    def held(self) -> tuple[str, object, Mat4] | None:
+        """``(name, mesh, T_tcp_part)`` of the held part, or None."""
+        return self._held_spec
+
+    @property
+    def obstacle_names(self) -> list[str]:
+        return sorted(self._obstacles)
+
+    @property
+    def object_names(self) -> list[str]:
+        return [s.name for s in self._shapes]
+
+    # -- placement ----------------------------------------------------------------------------
+    def _frames_batch(self, Q: FloatArray) -> FloatArray:
+        """World poses (K, F, 4, 4) of the frames that carry shapes, by Pinocchio."""
+        model, data = self.robot.model, self.robot.data
+        out = np.empty((len(Q), len(self._fids), 4, 4))
+        for k, q in enumerate(Q):
+            pin.framesForwardKinematics(model, data, q)
+            oMf = data.oMf
+            for i, fid in enumerate(self._fids):
+                out[k, i] = oMf[fid].homogeneous
+        return self.robot.T_world_base @ out
+
+    def _shape_poses(
+        self,
+        openings: FloatArray,
+        T_tcp_held: FloatArray | None,
+        Q: FloatArray | None = None,
+        T_world_tcp: FloatArray | None = None,
+    ) -> FloatArray:
+        """World poses (K, S, 4, 4) of all shapes from configurations ``Q`` (Pinocchio FK), or of
+        the tool shapes only from TCP poses (the arm shapes' rows are then left undefined)."""
+        K = len(openings)
+        if Q is not None:
+            frames = self._frames_batch(Q)  # (K, F, 4, 4)
+        else:
+            frames = np.zeros((K, len(self._frames), 4, 4))
+            for i, f in enumerate(self._frames):
+                if f == "tcp":
+                    frames[:, i] = T_world_tcp
+                elif f == "link6":
+                    frames[:, i] = T_world_tcp @ self.robot.T_tcp_link6
+        T_fs = np.repeat(self._T_frame_shape[None], K, axis=0)
+        T_fs[:, :, :3, 3] += openings[:, None, None] * self._open_dir
+        if T_tcp_held is not None:
+            if self._held is None:
+                raise InvalidValue("T_tcp_held", "given", "no part is held (call hold first)")
+            T_fs[:, -1] = T_tcp_held
+        return frames[:, self._frame_index] @ T_fs  # (K, S, 4, 4)
+
+    def _openings(self, opening: float | FloatArray, K: int) -> FloatArray:
+        openings = np.broadcast_to(np.asarray(opening, dtype=float), (K,))
+        if openings.min() < -1e-12 or openings.max() > self.max_opening + 1e-12:
+            raise InvalidValue(
+                "gripper opening", openings.tolist(), f"must be in [0, {self.max_opening}] m"
+            )
+        return openings
+
+    # -- queries ------------------------------------------------------------------------------
+    def collisions(
+        self,
+        Q: JointBatch,
+        opening: float | FloatArray = 0.0,
+        ignore: Collection[str] = (),
+        held_ignore: Collection[str] = (),
+        first_only: bool = True,
+        T_tcp_held: FloatArray | None = None,
+        tool: bool = True,
+    ) -> list[list[tuple[str, str]]]:
+        """Collision pairs of each configuration of a batch.
+
+        Args:
+            Q: configurations (K, 6) or (6,), rad.
+            opening: gripper opening (m), one for all or one per configuration.
+            ignore: obstacle names not checked at all (e.g. the part about to be grasped).
+            held_ignore: obstacles the held part may touch (the table or fixture it is set
+                down on, the mating partner).
+            first_only: stop at the first colliding pair of each configuration.
+            T_tcp_held: pose of the held part in the TCP frame per configuration (K, 4, 4),
+                overriding the one given to :meth:`hold` (one grasp per configuration).
+            tool: also check the tool (link6, gripper, held part) against the obstacles;
+                ``False`` when :meth:`tool_collisions` has already done so for these TCP
+                poses (the tool's pose does not depend on the configuration family).
+
+        Returns:
+            For each configuration the list of ``(object, obstacle)`` pairs in collision
+            (empty when free); self-collisions appear as ``(object, object)``.
+        """
+        Q = np.atleast_2d(np.asarray(Q, dtype=float))
+        K = len(Q)
+        openings = self._openings(opening, K)
+        if T_tcp_held is not None:
+            T_tcp_held = np.broadcast_to(np.asarray(T_tcp_held, dtype=float), (K, 4, 4))
+        T = self._shape_poses(openings, T_tcp_held, Q=Q)
+        mask = None if tool else ~self._is_tool
+        return self._query(T, mask, True, ignore, held_ignore, first_only)
+
+    def tool_collisions(
+        self,
+        T_world_tcp: FloatArray,
+        opening: float | FloatArray = 0.0,
+        ignore: Collection[str] = (),
+        held_ignore: Collection[str] = (),
+        first_only: bool = True,
+        T_tcp_held: FloatArray | None = None,
+    ) -> list[list[tuple[str, str]]]:
+        """Collisions of the tool alone (link6's flange stub, the gripper, the held part) at
+        TCP poses (K, 4, 4), against the obstacles; no forward kinematics needed."""
+        T_world_tcp = np.asarray(T_world_tcp, dtype=float).reshape(-1, 4, 4)
+        K = len(T_world_tcp)
+        openings = self._openings(opening, K)
+        if T_tcp_held is not None:
+            T_tcp_held = np.broadcast_to(np.asarray(T_tcp_held, dtype=float), (K, 4, 4))
+        T = self._shape_poses(openings, T_tcp_held, T_world_tcp=T_world_tcp)
+        return self._query(T, self._is_tool, False, ignore, held_ignore, first_only)
+
+    def _query(
+        self,
+        T: FloatArray,
+        world_mask: FloatArray | None,
+        with_self: bool,
+        ignore: Collection[str],
+        held_ignore: Collection[str],
+        first_only: bool,
+    ) -> list[list[tuple[str, str]]]:
+        K = len(T)
+        R = T[..., :3, :3]
+        centres = T[..., :3, 3]
+        if self._held is not None:
+            centres = centres.copy()
+            centres[:, -1] += R[:, -1] @ self._held_box_center
+        ext = np.empty_like(centres)
+        ci, bi = self._cyl_idx, self._box_idx
+        a = R[:, ci][..., 2]
+        ext[:, ci] = self._cyl_h[:, None] * np.abs(a) + self._cyl_r[:, None] * np.sqrt(
+            np.clip(1.0 - a * a, 0.0, 1.0)
+        )
+        ext[:, bi] = np.einsum("ksij,sj->ksi", np.abs(R[:, bi]), self._half[bi])
+        lo, hi = centres - ext, centres + ext  # (K, S, 3)
+
+        names, olo, ohi, oobjs, allowed = self._obstacle_arrays()
+        if ignore or held_ignore:
+            allowed = allowed.copy()
+            for o, n in enumerate(names):
+                if n in ignore:
+                    allowed[:, o] = False
+                elif n in held_ignore and self._held is not None:
+                    allowed[-1, o] = False
+        if world_mask is not None:
+            allowed = allowed & world_mask[:, None]
+        cand_world = (
+            np.all((lo[:, :, None] <= ohi) & (hi[:, :, None] >= olo), axis=-1) & allowed
+        )  # (K, S, O)
+        sp = self._self_pairs if with_self else self._self_pairs[:0]
+        cand_self = np.all(
+            (lo[:, sp[:, 0]] <= hi[:, sp[:, 1]]) & (hi[:, sp[:, 0]] >= lo[:, sp[:, 1]]), axis=-1
+        )  # (K, P)
+        results: list[list[tuple[str, str]]] = [[] for _ in range(K)]
+        ks = np.flatnonzero(cand_world.any(axis=(1, 2)) | cand_self.any(axis=1))
+        req = self._request
+        objs = self._objs
+        shapes = self._shapes
+        collide, Result, Transform = fcl.collide, fcl.CollisionResult, fcl.Transform
+        for k in ks:
+            placed: set[int] = set()
+            Tk = T[k]
+            hits = results[k]
+            pairs = [
+                (int(s), oobjs[o], names[o])
+                for s, o in zip(*np.nonzero(cand_world[k]), strict=True)
+            ]
+            pairs += [(int(sp[p, 0]), int(sp[p, 1]), None) for p in np.flatnonzero(cand_self[k])]
+            for s, other, oname in pairs:
+                for idx in (s, other) if oname is None else (s,):
+                    if idx not in placed:
+                        objs[idx].setTransform(Transform(Tk[idx, :3, :3], Tk[idx, :3, 3]))
+                        placed.add(idx)
+                if oname is None:
+                    hit = collide(objs[s], objs[other], req, Result())
+                    label = shapes[other].name
+                else:
+                    hit = collide(objs[s], other, req, Result())
+                    label = oname
+                if hit:
+                    hits.append((shapes[s].name, label))
+                    if first_only:
+                        break
+        return results
+
+    def _obstacle_arrays(self):
+        if self._obs_cache is None:
+            names = sorted(self._obstacles)
+            obs = [self._obstacles[n] for n in names]
+            allowed = np.ones((len(self._shapes), len(obs)), dtype=bool)
+            for s, shape in enumerate(self._shapes):
+                if shape.name == "link1/trunk" and "pedestal" in names:
+                    allowed[s, names.index("pedestal")] = False
+            self._obs_cache = (
+                names,
+                np.array([o.lo for o in obs], dtype=float).reshape(-1, 3),
+                np.array([o.hi for o in obs], dtype=float).reshape(-1, 3),
+                [o.obj for o in obs],
+                allowed,
+            )
+        return self._obs_cache
+
+    def in_collision(
+        self,
+        q: Vec6,
+        opening: float = 0.0,
+        ignore: Collection[str] = (),
+        held_ignore: Collection[str] = (),
+    ) -> bool:
+        """True when configuration ``q`` collides (see :meth:`collisions`)."""
+        return bool(self.collisions(q, opening, ignore, held_ignore)[0])
+
+    def check(
+        self,
+        q: Vec6,
+        opening: float = 0.0,
+        ignore: Collection[str] = (),
+        held_ignore: Collection[str] = (),
+    ) -> None:
+        """Raise :class:`CollisionError` naming the first colliding pair at ``q``."""
+        hits = self.collisions(q, opening, ignore, held_ignore)[0]
+        if hits:
+            raise CollisionError(hits[0][0], hits[0][1], q)
+
+    # -- paths --------------------------------------------------------------------------------
+    def check_joint_path(
+        self,
+        waypoints: JointBatch,
+        opening: float = 0.0,
+        ignore: Collection[str] = (),
+        held_ignore: Collection[str] = (),
+        resolution: float = PATH_JOINT_RESOLUTION,
+    ) -> FloatArray:
+        """Check a piecewise-linear joint-space path: limits at every waypoint and collisions
+        at configurations no more than ``resolution`` apart in any joint.
+
+        Returns:
+            The configurations that were checked (N, 6), waypoints included.
+
+        Raises:
+            NotWithinJointLimits: a waypoint is outside the limits (the segments between
+                waypoints inside the limits stay inside: the limits are a box).
+            CollisionError: the first configuration along the path that collides.
+        """
+        W = interpolate_joint_path(waypoints, resolution)
+        for w in np.atleast_2d(np.asarray(waypoints, dtype=float)):
+            self.robot.check_limits(w)
+        hits = self.collisions(W, opening, ignore, held_ignore)
+        for q, h in zip(W, hits, strict=True):
+            if h:
+                raise CollisionError(h[0][0], h[0][1], q)
+        return W
+
+
+def interpolate_joint_path(
+    waypoints: JointBatch, resolution: float = PATH_JOINT_RESOLUTION
+) -> FloatArray:
+    """Densify a joint-space path so no joint moves more than ``resolution`` (rad) per step.
+
+    Returns:
+        (N, 6) configurations, the first and last waypoint included.
+    """
+    W = np.atleast_2d(np.asarray(waypoints, dtype=float))
+    if W.shape[1] != 6 or not np.all(np.isfinite(W)):
+        raise InvalidValue("joint path", W.shape, "must be (N, 6) finite angles (rad)")
+    if not resolution > 0:
+        raise InvalidValue("path resolution", resolution, "must be > 0 rad")
+    out = [W[:1]]
+    for a, b in itertools.pairwise(W):
+        n = max(1, int(np.ceil(np.max(np.abs(b - a)) / resolution - 1e-12)))
+        t = np.arange(1, n + 1)[:, None] / n
+        out.append(a + t * (b - a))
+    return np.concatenate(out)
+
+
+def _slerp_poses(T0: Mat4, T1: Mat4, n: int) -> FloatArray:
+    """n + 1 poses from T0 to T1: straight line for the position, geodesic for the rotation."""
+    R0, R1 = T0[:3, :3], T1[:3, :3]
+    w = pin.log3(R0.T @ R1)
+    t = np.linspace(0.0, 1.0, n + 1)
+    out = np.empty((n + 1, 4, 4))
+    for i, ti in enumerate(t):
+        out[i] = np.eye(4)
+        out[i, :3, :3] = R0 @ pin.exp3(ti * w)
+        out[i, :3, 3] = (1 - ti) * T0[:3, 3] + ti * T1[:3, 3]
+    return out
+
+
+def cartesian_line(
+    robot: Puma762,
+    q_start: Vec6,
+    T_world_tcp_goal: Mat4,
+    step: float = CARTESIAN_STEP,
+    rot_step: float = CARTESIAN_ROT_STEP,
+    max_joint_step: float = CARTESIAN_MAX_JOINT_STEP,
+) -> FloatArray:
+    """Joint configurations that move the TCP on a straight line from ``fk(q_start)`` to
+    ``T_world_tcp_goal``, staying in ``q_start``'s configuration family.
+
+    Each intermediate pose (no more than ``step`` m and ``rot_step`` rad apart) is solved in
+    closed form with the previous configuration as reference; the solution nearest it is
+    kept, and must be within ``max_joint_step`` rad in every joint.
+
+    Returns:
+        (N, 6) configurations from ``q_start`` to the goal.
+
+    Raises:
+        DiscontinuousPath: the line leaves the workspace or the joint limits, or crosses a
+            singularity (a joint would jump).
+    """
+    q_start = np.asarray(q_start, dtype=float)
+    T0 = robot.fk(q_start, "tcp")
+    T1 = np.asarray(T_world_tcp_goal, dtype=float)
+    dist = float(np.linalg.norm(T1[:3, 3] - T0[:3, 3]))
+    ang = float(np.linalg.norm(pin.log3(T0[:3, :3].T @ T1[:3, :3])))
+    n = max(1, int(np.ceil(max(dist / step, ang / rot_step) - 1e-12)))
+    poses = robot.tcp_to_link6(_slerp_poses(T0, T1, n))
+    path = [q_start]
+    q = q_start
+    for i in range(1, n + 1):
+        sol = solve_batch(poses[i], q_ref=q)
+        if not sol.valid[0].any():
+            why = "out of reach" if not sol.reached[0].any() else "outside the joint limits"
+            raise DiscontinuousPath(i / n, why)
+        d = np.abs(sol.q[0] - q).max(axis=1)
+        d[~sol.valid[0]] = np.inf
+        k = int(np.argmin(d))
+        if d[k] > max_joint_step:
+            j = int(np.argmax(np.abs(sol.q[0, k] - q)))
+            raise DiscontinuousPath(
+                i / n, f"{JOINT_NAMES[j]} would jump {d[k]:.3f} rad (singularity or limit)"
+            )
+        q = sol.q[0, k]
+        path.append(q)
+    return np.array(path)
