@@ -2,7 +2,7 @@
           [ apply_rule/3,              % +Goal, -Template, -Posted
             rule/3,                    % ?Goal, ?Template, ?Posted
             label_constraint/3,        % +Constraint, -Var, -Labels
-            initial_state/1,           % -Facts
+            initial_state/2,           % +Goals, -Facts
             why_not/2,                 % +Goal, -Reason
             part/1,                    % ?Part
             known_part/1,              % +Part
@@ -42,11 +42,14 @@ The fluents: `gripper(open|closed)`, `holding(Object, Grasp, Location)`,
 `located(Object, Pose)` (the pose of Object is known), `fixtured(Object,
 Fixture, ContactFacePairs, Pos, FPos)`, `available(Fixture, yes|no)`,
 `placed(Object, Area, PoseClass, Pose)`, `slot_free(Area, Slot)`,
+`loose(Object)` (lying loose on the table, neither held nor fixtured),
 `assembled(...)` (the goal term of Sec. VII) and, for tools,
 `mounted(Tool)` and `in_rack(Tool, Rack, Slot)`.
 
 A pickup forgets the pose of what it picks up (`located/2` is deleted): the
-part is in the hand now; putting it down makes its pose known again.
+part is in the hand now; putting it down makes its pose known again. Only
+a loose part is picked up from the table: a fixtured one comes out of the
+fixture by unfixture.
 
 User rule files are loaded into this module and add rule/3 clauses;
 check_rule_file/2 says which of them are ill-formed, with file and line.
@@ -57,8 +60,8 @@ check_rule_file/2 says which of them are ill-formed, with file and line.
 :- use_module(library(ordsets), [ord_union/3]).
 :- use_module(library(error), [must_be/2, domain_error/2, type_error/2]).
 :- use_module(bridge, [iras_call/3]).
-:- use_module(cell, [cell_fixture/2, cell_area/3, area_slot/2, initial_fact/1, rack_slot/3,
-                     cell_tool/2]).
+:- use_module(cell, [cell_fixture/2, cell_area/3, area_slot/2, initial_fact/1,
+                     cell_part/2]).
 
 :- dynamic rule/3.
 :- multifile rule/3.
@@ -95,13 +98,13 @@ rule(located(Object, Pos),
 rule(holding(Object, Grasp, Pos),
      template(Id, pickup(Object, Grasp, Pos),
               [ goal(_G1, Id, [gripper(open)], [], []),
-                goal(_G2, Id, [located(Object, Pos)],
+                goal(_G2, Id, [loose(Object), located(Object, Pos)],
                      [in_pose_class(Pos, Classes)],
                      [reachable(Grasp, Pos, above(Pos))])
               ],
               uncertainty_check(pickup, [Object, Grasp, Pos]),
               [holding(Object, Grasp, Pos), gripper(closed)],
-              [gripper(open), located(Object, Pos)]),
+              [gripper(open), loose(Object), located(Object, Pos)]),
      [plan_var(Grasp, grasp), plan_var(Pos, pos), member(Grasp, Grasps)]) :-
     atom(Object),
     part(Object),
@@ -116,7 +119,8 @@ rule(placed(Object, Area, Class, Pos),
                      [reachable(Grasp, Pos, above(Area))])
               ],
               uncertainty_check(none, []),
-              [placed(Object, Area, Class, Pos), located(Object, Pos), gripper(open)],
+              [placed(Object, Area, Class, Pos), loose(Object), located(Object, Pos),
+               gripper(open)],
               [holding(Object, Grasp, From), gripper(closed), slot_free(Area, Slot)]),
      [plan_var(Slot, slot), plan_var(Pos, pos), plan_var(Grasp, grasp),
       plan_var(From, pos), in_pose_class(Pos, [Class])]) :-
@@ -313,17 +317,22 @@ label_constraint(member(V, Set), V, Set) :- is_list(Set).
 label_constraint(same_pose(V, PoseId), V, [PoseId]) :- atomic(PoseId).
 label_constraint(in_pose_class(V, Classes), V, Classes) :- is_list(Classes).
 
-%!  initial_state(-Facts:list) is det.
+%!  initial_state(+Goals:list, -Facts:list) is det.
 %
 %   Facts is what the start step asserts: the known state of the cell
-%   (cell:initial_fact/1), nothing about the parts.
+%   (cell:initial_fact/1) and, for every part the goal names, that it lies
+%   loose on the table (`loose(Part)`: it was thrown there), where is not
+%   known.
 %
 %   ```
-%   ?- initial_state(F), memberchk(gripper(open), F).
+%   ?- initial_state([holding(peg, _, _)], F), memberchk(loose(peg), F).
 %   true.
 %   ```
-initial_state(Facts) :-
-    findall(F, initial_fact(F), Facts).
+initial_state(Goals, Facts) :-
+    findall(F, initial_fact(F), Cell),
+    findall(loose(P), ( sub_term(P, Goals), atom(P), known_part(P) ), Loose0),
+    sort(Loose0, Loose),
+    append(Cell, Loose, Facts).
 
 %!  why_not(+Goal, -Reason) is semidet.
 %
@@ -371,8 +380,9 @@ part(P) :-
 %   ?- known_part(clamp).
 %   false.
 %   ```
-known_part(P) :-
-    atom(P),
+known_part(P0) :-
+    atom(P0),
+    model_of(P0, P),
     (   geo_memo(pose_classes(P), R)
     ->  R \== '$failed', R \== []
     ;   catch(iras_call(pose_classes, [P], R), error(_, _), fail),
@@ -393,16 +403,22 @@ known_part(P) :-
 %   ```
 %   ?- geo(pose_classes(block), Cs).
 %   ```
-geo(Call, Result) :-
+geo(Call0, Result) :-
+    Call0 =.. [Name|Args0],
+    maplist(model_of, Args0, Args),
+    Call =.. [Name|Args],
     (   geo_memo(Call, R0)
     ->  R0 \== '$failed',
         Result = R0
-    ;   Call =.. [Name|Args],
-        catch(iras_call(Name, Args, R1), error(E, _), (note_failure(Call, E), R1 = '$failed')),
+    ;   catch(iras_call(Name, Args, R1), error(E, _), (note_failure(Call, E), R1 = '$failed')),
         assertz(geo_memo(Call, R1)),
         R1 \== '$failed',
         Result = R1
     ).
+
+%  A part instance stands for its model in every geometric call.
+model_of(A, M) :-
+    (   atom(A), cell_part(A, M0) -> M = M0 ; M = A ).
 
 note_failure(Call, E) :-
     (   E = python_error(Class, Msg0)

@@ -4,6 +4,7 @@
             cell_area/3,               % ?Area, ?Purpose, ?Capacity
             area_slot/2,               % ?Area, ?Slot
             rack_slot/3,               % ?Rack, ?Slot, ?Tool
+            cell_part/2,               % ?Instance, ?Model
             initial_fact/1,            % ?Fact
             cell_signature/1           % -Signature
           ]).
@@ -32,8 +33,8 @@ A user's rule file may add clauses to the dynamic, multifile predicates
 below (a new tool in the rack, a second fixture) and the planner uses them.
 */
 
-:- dynamic cell_tool/2, cell_fixture/2, cell_area/3, rack_slot/3.
-:- multifile cell_tool/2, cell_fixture/2, cell_area/3, rack_slot/3.
+:- dynamic cell_tool/2, cell_fixture/2, cell_area/3, rack_slot/3, cell_part/2.
+:- multifile cell_tool/2, cell_fixture/2, cell_area/3, rack_slot/3, cell_part/2.
 
 :- use_module(library(lists), [member/2, numlist/3, append/2]).
 :- use_module(library(apply), [maplist/3]).
@@ -102,6 +103,28 @@ area_slot(Area, Slot) :-
 %   ```
 rack_slot(tool_rack, rack_s1, screwdriver).
 
+%!  cell_part(?Instance:atom, ?Model:atom) is nondet.
+%
+%   Instance is a part the cell may be asked to assemble, of the geometric
+%   model Model (`iras/data/parts/Model.json`). A part named by its model
+%   (`peg`, `block`) needs no entry. The multi-peg goals use six pegs and
+%   the blocks `block_2h` and `block_kh`, whose holes are all the model
+%   `block`'s hole: the geometry has one block model so far, so the label
+%   sets of every hole are those of that hole.
+%
+%   ```
+%   ?- cell_part(peg_3, M).
+%   M = peg.
+%   ```
+cell_part(peg_1, peg).
+cell_part(peg_2, peg).
+cell_part(peg_3, peg).
+cell_part(peg_4, peg).
+cell_part(peg_5, peg).
+cell_part(peg_6, peg).
+cell_part(block_2h, block).
+cell_part(block_kh, block).
+
 %!  initial_fact(?Fact) is nondet.
 %
 %   Fact is known to hold before the robot does anything: the effects of
@@ -124,13 +147,14 @@ initial_fact(in_rack(T, Rack, Slot)) :- rack_slot(Rack, Slot, T).
 %
 %   ```
 %   ?- cell_signature(S), length(S, N).
-%   N = 13.
+%   N = 26.
 %   ```
 cell_signature(Signature) :-
     findall(tool(T, K), cell_tool(T, K), Ts),
     findall(fixture(F, K), cell_fixture(F, K), Fs),
     findall(area(A, P, C), cell_area(A, P, C), As),
     findall(rack(R, S, T), rack_slot(R, S, T), Rs),
+    findall(part(I, M), cell_part(I, M), Ps),
     findall(F, initial_fact(F), Is),
-    maplist(sort, [Ts, Fs, As, Rs, Is], Sorted),
+    maplist(sort, [Ts, Fs, As, Rs, Ps, Is], Sorted),
     append(Sorted, Signature).

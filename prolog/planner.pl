@@ -21,7 +21,7 @@ asks the domain three things:
     it posts;
   - actions:label_constraint(+Constraint, -Var, -Labels): what a posted
     geometric constraint means for the label set of a plan variable;
-  - actions:initial_state(-Facts): what the start step asserts.
+  - actions:initial_state(+Goals, -Facts): what the start step asserts.
 
 ## Nodes
 
@@ -187,7 +187,7 @@ plan_node_(Goals, Node, Options, [nodes_expanded-N, max_actions-MaxA]) :-
     option(max_nodes(MaxN), Options, 200000),
     (   option(initial(Init0), Options)
     ->  must_be(list, Init0), Init = Init0
-    ;   actions:initial_state(Init)
+    ;   actions:initial_state(Goals, Init)
     ),
     relaxed_check(Goals, Init),
     root_node(Goals, Init, Root),

@@ -1,0 +1,115 @@
+:- module(goals,
+          [ goal/2,                    % ?Name, -Goal
+            goal_name/1,               % ?Name
+            kpeg_goal/2                % +K, -Goal
+          ]).
+
+/** <module> Named assembly goals
+
+The goals iras knows by name, for `iras plan NAME` and the tests and
+benchmarks. Each is a list of goal fluents (a conjunction) over the parts
+of the geometry's model database (`iras/data/parts/`: `block`, `peg`) and
+the cell's fixtures and areas (cell.pl).
+
+  - `peg_in_block_clamp`: the goal of Sec. VII. The peg is the
+    gripper-held object, the block is fixtured in the clamp with its bottom
+    on the base plate and its `yneg` side on the fixed jaw; the mate is the
+    peg's `shaft` in the block's `hole` (mate `peg_in_block_hole`).
+  - `peg_in_block_table`: the same mate with the block standing on its
+    bottom face in the regrasp area: no fixture.
+  - `peg_in_block_stored`: the goal of Sec. VII, then the assembly is
+    taken out of the clamp and put in the storage bin (needs unfixture,
+    and the planner must order the unfixture after the mate).
+  - `two_pegs_two_holes`: a block with two holes and a peg for each.
+  - `kpeg_K` (K = 1..6): a block with K holes and K pegs (kpeg_goal/2).
+
+Part instances: the multi-peg goals name pegs `peg_1`, `peg_2`, ... and
+blocks `block_2h`, `block_kh`; the geometry knows the models `peg` and
+`block`, and actions:part_model/2 maps an instance to its model.
+*/
+
+:- use_module(library(lists), [member/2, numlist/3]).
+:- use_module(library(apply), [maplist/3]).
+:- use_module(library(error), [must_be/2, domain_error/2]).
+
+%!  goal_name(?Name:atom) is nondet.
+%
+%   Name is a named goal.
+%
+%   ```
+%   ?- goal_name(peg_in_block_clamp).
+%   true.
+%   ```
+goal_name(peg_in_block_clamp).
+goal_name(peg_in_block_table).
+goal_name(peg_in_block_stored).
+goal_name(two_pegs_two_holes).
+goal_name(Name) :-
+    numlist(1, 6, Ks),
+    member(K, Ks),
+    format(atom(Name), "kpeg_~w", [K]).
+
+%!  goal(?Name:atom, -Goal:list) is nondet.
+%
+%   Goal is the list of goal fluents named Name.
+%
+%   ```
+%   ?- goal(peg_in_block_clamp, [G]), functor(G, F, A).
+%   F = assembled, A = 8.
+%   ```
+goal(peg_in_block_clamp, [Goal]) :-
+    clamp_mate(peg_in_hole_assembly, peg, block, hole, Goal).
+goal(peg_in_block_table,
+     [ assembled(peg_on_block_assembly,
+                 gripper_held_object(peg),
+                 placed_object(block, regrasp_area, block_bottom),
+                 mate_faces([shaft_side-hole_wall, shoulder-top]),
+                 mate_transform(peg_in_block_hole),
+                 mate_vector([0, 0, -1]))
+     ]).
+goal(peg_in_block_stored, [Mate, placed(block, storage_bin, block_bottom, _)]) :-
+    clamp_mate(peg_in_hole_assembly, peg, block, hole, Mate).
+goal(two_pegs_two_holes, Goals) :-
+    multi_peg_goal(2, block_2h, Goals).
+goal(Name, Goals) :-
+    atom(Name),
+    atom_concat(kpeg_, KA, Name),
+    atom_number(KA, K),
+    kpeg_goal(K, Goals).
+
+%!  kpeg_goal(+K:positive_integer, -Goal:list) is det.
+%
+%   Goal is the k-peg goal: K pegs `peg_1` ... `peg_K` into the K holes of
+%   the fixtured block `block_kh`.
+%
+%   ```
+%   ?- kpeg_goal(3, G), length(G, N).
+%   N = 3.
+%   ```
+%
+%   @error domain_error(between(1, 6), K) outside 1..6.
+kpeg_goal(K, Goals) :-
+    must_be(positive_integer, K),
+    (   K =< 6 -> true ; domain_error(between(1, 6), K) ),
+    multi_peg_goal(K, block_kh, Goals).
+
+multi_peg_goal(K, Block, Goals) :-
+    numlist(1, K, Is),
+    maplist(peg_hole_goal(Block), Is, Goals).
+
+peg_hole_goal(Block, I, Goal) :-
+    format(atom(Peg), "peg_~w", [I]),
+    format(atom(Hole), "hole_~w", [I]),
+    format(atom(Name), "peg_~w_in_~w", [I, Block]),
+    clamp_mate(Name, Peg, Block, Hole, Goal).
+
+clamp_mate(Name, Peg, Block, Hole,
+           assembled(Name,
+                     gripper_held_object(Peg),
+                     fixtured_object(Block),
+                     mate_faces([shaft_side-HoleWall, shoulder-top]),
+                     mate_transform(peg_in_block_hole),
+                     mate_vector([0, 0, -1]),
+                     fixture(clamp),
+                     contact_face_pairs([bottom-base, yneg-fixed_jaw]))) :-
+    (   Hole == hole -> HoleWall = hole_wall ; format(atom(HoleWall), "~w_wall", [Hole]) ).
