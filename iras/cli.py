@@ -32,7 +32,9 @@ def build_parser() -> argparse.ArgumentParser:
     for name in COMMANDS:
         module = importlib.import_module(f"iras.commands.{name}")
         p = sub.add_parser(name, help=module.HELP, description=module.HELP)
-        p.add_argument("--json", action="store_true", help="print exactly one JSON object on stdout")
+        p.add_argument(
+            "--json", action="store_true", help="print exactly one JSON object on stdout"
+        )
         module.add_arguments(p)
         p.set_defaults(_run=module.run)
     return parser

@@ -87,8 +87,9 @@ class PrologError(IrasError):
         line: line in that file, when known.
     """
 
-    def __init__(self, message: str, term: str = "", file: str | None = None,
-                 line: int | None = None):
+    def __init__(
+        self, message: str, term: str = "", file: str | None = None, line: int | None = None
+    ):
         self.term, self.file, self.line = term, file, line
         where = f"{file}:{line}: " if file and line else (f"{file}: " if file else "")
         super().__init__(f"{where}{message}")

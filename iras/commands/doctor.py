@@ -133,11 +133,15 @@ def run(args: argparse.Namespace) -> int:
     if args.json:
         emit_json(out)
     else:
-        say(f"SWI-Prolog {report['swipl_version']} at {report['swipl_path']} "
-            f"(chosen by {report['swipl_chosen_by']}; home {report['swipl_home']})")
-        say(f"janus-swi {report['janus_version']} at {report['janus_path']}; "
+        say(
+            f"SWI-Prolog {report['swipl_version']} at {report['swipl_path']} "
+            f"(chosen by {report['swipl_chosen_by']}; home {report['swipl_home']})"
+        )
+        say(
+            f"janus-swi {report['janus_version']} at {report['janus_path']}; "
             f"Prolog -> Python call {'works' if report['prolog_to_python'] else 'FAILS'}; "
-            f"engine start {report['engine_start_ms']} ms")
+            f"engine start {report['engine_start_ms']} ms"
+        )
         for key, p in packages.items():
             state = "ok" if p["ok"] else f"BROKEN ({p.get('error')})"
             say(f"{key:<11} {p['version'] or '-':<10} {state}")

@@ -26,8 +26,12 @@ def versions() -> dict[str, str]:
 
 
 PREDICATES = {
-    "hypot": PredicateSpec(hypot, ("+X:number", "+Y:number", "-H:float"),
-                           "H is the Euclidean norm of (X, Y); bridge self-test."),
-    "versions": PredicateSpec(versions, ("-Versions:dict",),
-                              "Versions of janus-swi and iras as seen from Python."),
+    "hypot": PredicateSpec(
+        hypot,
+        ("+X:number", "+Y:number", "-H:float"),
+        "H is the Euclidean norm of (X, Y); bridge self-test.",
+    ),
+    "versions": PredicateSpec(
+        versions, ("-Versions:dict",), "Versions of janus-swi and iras as seen from Python."
+    ),
 }

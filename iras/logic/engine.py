@@ -117,8 +117,9 @@ class Engine:
         message = getattr(exc, "message", None) or term
         file_line = re.search(r"file\('?([^',]+)'?,\s*(\d+)", term)
         if file_line:
-            return PrologError(str(message), term=term, file=file_line.group(1),
-                               line=int(file_line.group(2)))
+            return PrologError(
+                str(message), term=term, file=file_line.group(1), line=int(file_line.group(2))
+            )
         return PrologError(f"{message} (in goal: {goal})", term=term)
 
 

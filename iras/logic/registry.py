@@ -48,7 +48,9 @@ class UnknownPredicate(IrasError):
 
     def __init__(self, name: str, known: list[str]):
         self.name, self.known = name, sorted(known)
-        super().__init__(f"no Python predicate {name!r} is registered; known: {', '.join(self.known)}")
+        super().__init__(
+            f"no Python predicate {name!r} is registered; known: {', '.join(self.known)}"
+        )
 
 
 _registry: dict[str, PredicateSpec] | None = None

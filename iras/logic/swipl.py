@@ -63,10 +63,15 @@ def probe(executable: str, source: str) -> SwiInstallation:
     try:
         out = subprocess.run(
             [executable, "--dump-runtime-variables=sh"],
-            capture_output=True, text=True, timeout=PROBE_TIMEOUT_S, check=False,
+            capture_output=True,
+            text=True,
+            timeout=PROBE_TIMEOUT_S,
+            check=False,
         )
     except (OSError, subprocess.TimeoutExpired) as exc:
-        raise SetupError(f"cannot run SWI-Prolog at {executable} (chosen by {source}): {exc}") from exc
+        raise SetupError(
+            f"cannot run SWI-Prolog at {executable} (chosen by {source}): {exc}"
+        ) from exc
     values: dict[str, str] = {}
     for line in out.stdout.splitlines():
         key, sep, value = line.partition("=")
@@ -93,9 +98,7 @@ def read_record() -> SwiInstallation | None:
     path = record_path()
     if not path.is_file():
         return None
-    values = dict(
-        line.split("=", 1) for line in path.read_text().splitlines() if "=" in line
-    )
+    values = dict(line.split("=", 1) for line in path.read_text().splitlines() if "=" in line)
     try:
         exe, home = values["IRAS_SWIPL"], values["IRAS_SWIPL_HOME"]
         version = _decode_version(int(values["IRAS_SWIPL_VERSION"]))
@@ -108,8 +111,9 @@ def read_record() -> SwiInstallation | None:
 
 def _check(inst: SwiInstallation) -> SwiInstallation:
     if inst.version < MIN_VERSION:
-        raise SwiPrologTooOld(inst.executable, inst.version_str,
-                              ".".join(map(str, MIN_VERSION)), inst.source)
+        raise SwiPrologTooOld(
+            inst.executable, inst.version_str, ".".join(map(str, MIN_VERSION)), inst.source
+        )
     return inst
 
 

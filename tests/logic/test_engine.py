@@ -120,8 +120,12 @@ def test_nothing_found(monkeypatch, tmp_path):
 def _iras(*args: str, env: dict[str, str] | None = None) -> subprocess.CompletedProcess:
     full_env = {**os.environ, **(env or {})}
     return subprocess.run(
-        [sys.executable, "-m", "iras", *args], capture_output=True, text=True,
-        env=full_env, timeout=120, check=False,
+        [sys.executable, "-m", "iras", *args],
+        capture_output=True,
+        text=True,
+        env=full_env,
+        timeout=120,
+        check=False,
     )
 
 

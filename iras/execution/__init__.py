@@ -1,0 +1,1 @@
+"""The assembly execution planner and the execution monitor (Sec. VIII, IX)."""
