@@ -129,3 +129,21 @@ class InvalidValue(IrasError):
     def __init__(self, what: str, value: Any, why: str):
         self.what, self.value, self.why = what, value, why
         super().__init__(f"invalid {what}: {value!r} ({why})")
+
+
+class SensingFailure(IrasError):
+    """A sensor could not locate a part, and says why rather than guess (Sec. IX).
+
+    Args:
+        part: the part that was asked for.
+        reason: a short machine-readable reason: ``"overlap"``, ``"out_of_view"``,
+            ``"no_match"``, ``"not_found"``, ``"unreachable_view"``.
+        detail: a sentence for people, with the values that explain it.
+    """
+
+    exit_code = 1
+
+    def __init__(self, part: str, reason: str, detail: str = ""):
+        self.part, self.reason, self.detail = part, reason, detail
+        text = f"could not locate {part!r}: {reason}"
+        super().__init__(f"{text} ({detail})" if detail else text)
