@@ -9,6 +9,7 @@ The table is the half-space z < 0 of the world frame (its top is the world plane
 
 from __future__ import annotations
 
+import functools
 import itertools
 
 import fcl
@@ -102,3 +103,9 @@ class PartCollider:
         """As :meth:`collides`, with the part at ``T_frame_part`` and boxes in that frame."""
         T_part_frame = np.linalg.inv(T_frame_part)
         return self.collides(transform_boxes(T_part_frame, boxes_in_frame))
+
+
+@functools.lru_cache(maxsize=32)
+def part_collider(part: PartModel) -> PartCollider:
+    """The (cached) collider of ``part``."""
+    return PartCollider(part)

@@ -22,7 +22,7 @@ class ModelFileError(IrasError):
         super().__init__(f"{self.path}: {problem}")
 
 
-class UnknownFace(IrasError):  # noqa: N818 (names that say what went wrong)
+class UnknownFace(IrasError):
     """A face id that the part or fixture does not have."""
 
     def __init__(self, owner: str, face: Any, known: list[str]):
@@ -30,7 +30,7 @@ class UnknownFace(IrasError):  # noqa: N818 (names that say what went wrong)
         super().__init__(f"{owner} has no face {face!r}; its faces: {', '.join(self.known)}")
 
 
-class UnknownName(IrasError):  # noqa: N818 (names that say what went wrong)
+class UnknownName(IrasError):
     """A symbolic id (fixture, pose class, grasp, pose, mate) that is not known.
 
     Args:
@@ -60,15 +60,15 @@ class FixturePoseError(IrasError):
         super().__init__(f"no pose of {part} in {fixture} for contact pairs {pairs}: {reason}")
 
 
-class CoplanarFacePairs(FixturePoseError):  # noqa: N818 (names that say what went wrong)
+class CoplanarFacePairs(FixturePoseError):
     """The two contact pairs have parallel normals, so the rotation about them is free."""
 
 
-class ImpossibleFacePairs(FixturePoseError):  # noqa: N818 (names that say what went wrong)
+class ImpossibleFacePairs(FixturePoseError):
     """The object faces cannot touch the fixture faces at once (angle mismatch, no root)."""
 
 
-class NoRegraspPath(IrasError):  # noqa: N818 (names that say what went wrong)
+class NoRegraspPath(IrasError):
     """No chain of grasps and placements connects the initial to the final placement.
 
     Args:

@@ -1,0 +1,115 @@
+"""The grasps usable in the fixture and in a mate: ``OkGrasps`` of Fig. 5 and the grasps of
+a held part that stay free of the part it is mated with.
+
+Both start from the part's grasps (:func:`iras.geometry.grasps.grasps`), which are already
+free of the part itself, and keep those whose gripper (grown and swept along the approach)
+is also free of the table and the fixture or the other part.
+"""
+
+from __future__ import annotations
+
+import functools
+from collections.abc import Sequence
+
+import numpy as np
+
+from iras.geometry.cell import FixtureInstance, load_cell
+from iras.geometry.collision import part_collider
+from iras.geometry.fixture_pose import FixturePose, solve_fixture_pose
+from iras.geometry.grasps import Grasp, grasp_is_free, grasps
+from iras.geometry.mates import MatedPose, mated_pose
+from iras.geometry.parts import PartModel, load_part
+
+
+def fixture_boxes_world(fixture: FixtureInstance, opening: float):
+    """The fixture's boxes in the world frame with the jaws at ``opening`` (m)."""
+    return [(s, fixture.T_world_fixture @ T) for _, s, T in fixture.model.boxes_at(opening)]
+
+
+def fixture_ok_grasps(part: PartModel, pose: FixturePose) -> list[Grasp]:
+    """Grasps free of the table and the fixture both when the part is set down (jaws open,
+    pose PTm) and when it is fixtured (jaws closed on it, pose FTm): the robot places the part
+    and lets go after clamping, and picks it up again from the fixtured pose."""
+    fixture = load_cell().fixture(pose.fixture)
+    open_boxes = fixture_boxes_world(fixture, pose.open_opening)
+    closed_boxes = fixture_boxes_world(fixture, pose.width)
+    return [g for g in grasps(part)
+            if grasp_is_free(g, pose.T_world_placed, boxes=open_boxes)
+            and grasp_is_free(g, pose.T_world_fixtured, boxes=closed_boxes)]
+
+
+@functools.lru_cache(maxsize=64)
+def _fixture_pose(part_name: str, fixture_name: str, pairs: tuple[tuple[str, str], ...]
+                  ) -> FixturePose:
+    return solve_fixture_pose(load_part(part_name), load_cell().fixture(fixture_name), pairs)
+
+
+def fixture_pose_for(part_name: str, fixture_name: str,
+                     pairs: Sequence[tuple[str, str]]) -> FixturePose:
+    """The (cached) fixture pose of a part for contact pairs given by face ids (part faces may
+    be given bare, ``"bottom"``, or prefixed, ``"block_bottom"``)."""
+    part = load_part(part_name)
+    norm = tuple((part.face(a).id, str(b)) for a, b in pairs)
+    return _fixture_pose(part.name, fixture_name, norm)
+
+
+@functools.lru_cache(maxsize=64)
+def _fixture_grasp_ids(part_name: str, fixture_name: str,
+                       pairs: tuple[tuple[str, str], ...]) -> tuple[str, ...]:
+    pose = _fixture_pose(part_name, fixture_name, pairs)
+    return tuple(g.id for g in fixture_ok_grasps(load_part(part_name), pose))
+
+
+def fixture_grasps(part_name: str, fixture_name: str,
+                   pairs: Sequence[tuple[str, str]]) -> list[Grasp]:
+    """OkGrasps of Fig. 5 for ``part`` in ``fixture`` with the contact ``pairs`` (cached)."""
+    pose = fixture_pose_for(part_name, fixture_name, pairs)
+    ids = set(_fixture_grasp_ids(part_name, fixture_name, pose.pairs))
+    return [g for g in grasps(load_part(part_name)) if g.id in ids]
+
+
+def mate_ok_grasps(part: PartModel, mate: MatedPose, fixture_pose: FixturePose | None = None
+                   ) -> list[Grasp]:
+    """Grasps of the held ``part`` free of the other part in the mated configuration.
+
+    With ``fixture_pose`` (the other part fixtured), the gripper must also stay free of the
+    fixture (jaws closed on the other part) and the table.
+    """
+    other = load_part(mate.mate.other_part)
+    collider = part_collider(other)
+    if fixture_pose is None:
+        T_world_other = np.eye(4)  # the other part's frame serves as the world
+        T_world_part = mate.T_other_part
+        boxes: list = []
+        table = False
+    else:
+        T_world_other = fixture_pose.T_world_fixtured
+        T_world_part = T_world_other @ mate.T_other_part
+        fixture = load_cell().fixture(fixture_pose.fixture)
+        boxes = fixture_boxes_world(fixture, fixture_pose.width)
+        table = True
+    return [g for g in grasps(part)
+            if grasp_is_free(g, T_world_part, table=table, boxes=boxes,
+                             parts=[(collider, T_world_other)])]
+
+
+@functools.lru_cache(maxsize=64)
+def _mate_grasp_ids(part_name: str, mate_id: str, fixture_name: str | None,
+                    pairs: tuple[tuple[str, str], ...] | None) -> tuple[str, ...]:
+    mate = mated_pose(mate_id)
+    fp = None
+    if fixture_name is not None:
+        fp = fixture_pose_for(mate.mate.other_part, fixture_name, pairs or ())
+    return tuple(g.id for g in mate_ok_grasps(load_part(part_name), mate, fp))
+
+
+def mate_grasps(part_name: str, mate_id: str, fixture_name: str | None = None,
+                pairs: Sequence[tuple[str, str]] | None = None) -> list[Grasp]:
+    """Grasps of ``part`` free of its mate partner for mate ``mate_id`` (cached); with a
+    fixture and contact pairs, the partner is fixtured and the fixture is checked too."""
+    key_pairs = None
+    if fixture_name is not None:
+        key_pairs = fixture_pose_for(mated_pose(mate_id).mate.other_part, fixture_name,
+                                     pairs or ()).pairs
+    ids = set(_mate_grasp_ids(part_name, mate_id, fixture_name, key_pairs))
+    return [g for g in grasps(load_part(part_name)) if g.id in ids]

@@ -1,0 +1,241 @@
+"""The Sec. V fixture pose solver: elementary roots, R = R2·R1, the clamp example of Fig. 8,
+and the errors for coplanar or impossible face pairs."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from scipy.spatial.transform import Rotation
+
+from iras.errors import IrasError
+from iras.geometry import load_cell, load_part
+from iras.geometry.errors import CoplanarFacePairs, FixturePoseError, ImpossibleFacePairs
+from iras.geometry.fixture_pose import (
+    NoRoot,
+    align_first_pair,
+    fixture_rotation,
+    solve_fixture_pose,
+    solve_trig_brent,
+    solve_trig_closed_form,
+)
+from iras.geometry.tolerances import FIXTURE_PLACEMENT_OFFSET
+from iras.geometry.transforms import is_rotation, transform_points
+
+RNG_SEED = 20261213
+GOAL_PAIRS = [("bottom", "base"), ("yneg", "fixed_jaw")]
+
+
+def _unit(v):
+    return v / np.linalg.norm(v)
+
+
+def _random_pairs(rng, n):
+    """n random (ξ1, ξ2, η1, η2, R_true) with -η_i = R_true ξ_i and ξ1, ξ2 far from parallel."""
+    out = []
+    while len(out) < n:
+        x1, x2 = _unit(rng.normal(size=3)), _unit(rng.normal(size=3))
+        if np.linalg.norm(np.cross(x1, x2)) < 0.05:
+            continue
+        R = Rotation.random(random_state=rng).as_matrix()
+        out.append((x1, x2, -R @ x1, -R @ x2, R))
+    return out
+
+
+# -- a·cosθ + b·sinθ + c = 0 ------------------------------------------------------------
+
+
+def test_trig_roots_brent_agree_with_closed_form_and_are_roots():
+    rng = np.random.default_rng(RNG_SEED)
+    for _ in range(500):
+        a, b = rng.normal(size=2)
+        c = rng.uniform(-1, 1) * math.hypot(a, b)
+        brent = solve_trig_brent(a, b, c)
+        closed = solve_trig_closed_form(a, b, c)
+        assert len(brent) == 2
+        assert np.allclose(brent, closed, atol=1e-10)
+        for t in brent:
+            assert 0.0 <= t < 2 * math.pi
+            assert abs(a * math.cos(t) + b * math.sin(t) + c) < 1e-12
+
+
+def test_trig_double_root_and_no_root():
+    # cos θ - 1 = 0 has the double root 0
+    assert solve_trig_brent(1.0, 0.0, -1.0) == pytest.approx([0.0], abs=1e-12)
+    assert solve_trig_brent(0.0, 2.0, -2.0) == pytest.approx([math.pi / 2], abs=1e-12)
+    with pytest.raises(NoRoot):
+        solve_trig_brent(1.0, 1.0, 2.0)
+    with pytest.raises(NoRoot):
+        solve_trig_closed_form(0.0, 0.0, 1.0)
+
+
+# -- R1 and R = R2·R1 ---------------------------------------------------------------------
+
+
+def test_first_pair_alignment_over_random_normals():
+    rng = np.random.default_rng(RNG_SEED + 1)
+    for _ in range(1000):
+        xi, eta = _unit(rng.normal(size=3)), _unit(rng.normal(size=3))
+        R1 = align_first_pair(xi, eta)
+        assert is_rotation(R1, 1e-12)
+        assert np.allclose(R1 @ xi, -eta, atol=1e-9)
+
+
+def test_first_pair_alignment_special_directions():
+    axes = [np.array(v, dtype=float) for v in np.vstack([np.eye(3), -np.eye(3)])]
+    for xi in axes:
+        for eta in axes:
+            R1 = align_first_pair(xi, eta)
+            assert is_rotation(R1, 1e-12)
+            assert np.allclose(R1 @ xi, -eta, atol=1e-9), (xi, eta)
+
+
+@pytest.mark.parametrize("method", ["brent", "closed"])
+def test_fixture_rotation_random_pairs(method):
+    rng = np.random.default_rng(RNG_SEED + 2)
+    for x1, x2, e1, e2, R_true in _random_pairs(rng, 1000):
+        R = fixture_rotation([x1, x2], [e1, e2], method)
+        assert np.allclose(R.T @ R, np.eye(3), atol=1e-12)
+        assert np.linalg.det(R) == pytest.approx(1.0, abs=1e-12)
+        assert np.abs(R @ x1 + e1).max() < 1e-9
+        assert np.abs(R @ x2 + e2).max() < 1e-9
+        # two non-parallel pairs fix the rotation: it is the one that made the data
+        assert np.allclose(R, R_true, atol=1e-9)
+
+
+def test_fixture_rotation_agrees_with_align_vectors():
+    rng = np.random.default_rng(RNG_SEED + 3)
+    for x1, x2, e1, e2, _ in _random_pairs(rng, 300):
+        R = fixture_rotation([x1, x2], [e1, e2])
+        ref, _ = Rotation.align_vectors(np.array([-e1, -e2]), np.array([x1, x2]))
+        assert np.allclose(R, ref.as_matrix(), atol=1e-9)
+
+
+def test_brent_and_closed_form_give_the_same_rotation():
+    rng = np.random.default_rng(RNG_SEED + 4)
+    for x1, x2, e1, e2, _ in _random_pairs(rng, 200):
+        assert np.allclose(
+            fixture_rotation([x1, x2], [e1, e2], "brent"),
+            fixture_rotation([x1, x2], [e1, e2], "closed"),
+            atol=1e-10,
+        )
+
+
+def test_fixture_rotation_axis_aligned_normals():
+    # every pair of perpendicular axis directions, as a box meets a clamp
+    axes = [np.array(v, dtype=float) for v in np.vstack([np.eye(3), -np.eye(3)])]
+    for x1 in axes:
+        for x2 in axes:
+            if abs(x1 @ x2) > 0.5:
+                continue
+            for e1 in axes:
+                for e2 in axes:
+                    if abs(e1 @ e2) > 0.5:
+                        continue
+                    R = fixture_rotation([x1, x2], [e1, e2])
+                    assert np.allclose(R @ x1, -e1, atol=1e-9)
+                    assert np.allclose(R @ x2, -e2, atol=1e-9)
+                    assert is_rotation(R, 1e-12)
+
+
+def test_coplanar_pairs_raise():
+    x = np.array([0.0, 0.0, 1.0])
+    with pytest.raises(CoplanarFacePairs, match="parallel normals"):
+        fixture_rotation([x, -x], [np.array([0, 0, 1.0]), np.array([0, 1.0, 0])])
+    with pytest.raises(CoplanarFacePairs, match="fixture faces"):
+        fixture_rotation([x, np.array([1.0, 0, 0])], [np.array([0, 1.0, 0]), np.array([0, 1.0, 0])])
+
+
+def test_impossible_pairs_raise():
+    # object faces at 90 degrees, fixture faces at 45 degrees
+    with pytest.raises(ImpossibleFacePairs, match=r"90\.000 deg") as info:
+        fixture_rotation(
+            [np.array([1.0, 0, 0]), np.array([0, 1.0, 0])],
+            [np.array([1.0, 0, 0]), _unit(np.array([1.0, 1.0, 0]))],
+        )
+    assert isinstance(info.value, IrasError)
+
+
+# -- the clamp (Fig. 8) ------------------------------------------------------------------
+
+
+def _face_plane_world(part, face_id, T_world_part):
+    f = part.face(face_id)
+    return T_world_part[:3, :3] @ f.normal, float(
+        (T_world_part[:3, :3] @ f.normal) @ transform_points(T_world_part, f.point)
+    )
+
+
+def test_clamp_example_block_faces_touch_the_clamp():
+    part, clamp = load_part("block"), load_cell().fixture("clamp")
+    rng = np.random.default_rng(RNG_SEED + 5)
+    first = None
+    for _ in range(20):
+        R0 = Rotation.random(random_state=rng).as_matrix()
+        fp = solve_fixture_pose(part, clamp, GOAL_PAIRS, R_world_part0=R0)
+        # the pose does not depend on where the part started
+        if first is None:
+            first = fp.T_world_fixtured
+        assert np.allclose(fp.T_world_fixtured, first, atol=1e-9)
+        # R of Sec. V maps the part normals (fixture frame, from R0) onto minus the jaw normals
+        Rf = clamp.T_world_fixture[:3, :3]
+        for pf, ff in GOAL_PAIRS:
+            xi = Rf.T @ R0 @ part.face(pf).normal
+            assert np.allclose(fp.R @ xi, -clamp.model.face(ff).normal, atol=1e-9)
+    T = fp.T_world_fixtured
+    Tw = clamp.T_world_fixture
+    # bottom lies on the base plate, normals opposed
+    n, d = _face_plane_world(part, "bottom", T)
+    base = clamp.model.face("base")
+    n_base = Tw[:3, :3] @ base.normal
+    assert np.allclose(n, -n_base, atol=1e-9)
+    assert d == pytest.approx(-(n_base @ transform_points(Tw, base.point)), abs=1e-9)
+    # yneg lies on the fixed jaw
+    n, d = _face_plane_world(part, "yneg", T)
+    jaw = clamp.model.face("fixed_jaw")
+    n_jaw = Tw[:3, :3] @ jaw.normal
+    assert np.allclose(n, -n_jaw, atol=1e-9)
+    assert d == pytest.approx(-(n_jaw @ transform_points(Tw, jaw.point)), abs=1e-9)
+    # the width between the jaws is the block's y extent
+    assert fp.width == pytest.approx(0.045, abs=1e-9)
+    # PTm is FTm moved off the fixed jaw along the clamping axis, same orientation
+    axis_w = Tw[:3, :3] @ clamp.model.clamping_axis
+    assert np.allclose(fp.T_world_placed[:3, :3], T[:3, :3], atol=1e-12)
+    assert np.allclose(fp.T_world_placed[:3, 3] - T[:3, 3], FIXTURE_PLACEMENT_OFFSET * axis_w)
+    # centred on the datum along the jaws (x): centre of mass above the datum line
+    com_f = transform_points(clamp.T_fixture_world, transform_points(T, part.center_mass))
+    assert com_f[0] == pytest.approx(clamp.model.datum[0], abs=1e-9)
+
+
+def test_clamp_moving_jaw_pair_pushes_part_onto_fixed_jaw():
+    part, clamp = load_part("block"), load_cell().fixture("clamp")
+    fixed = solve_fixture_pose(part, clamp, GOAL_PAIRS)
+    moving = solve_fixture_pose(part, clamp, [("bottom", "base"), ("ypos", "moving_jaw")])
+    # ypos against the moving jaw is the same orientation as yneg against the fixed one
+    assert np.allclose(moving.T_world_fixtured, fixed.T_world_fixtured, atol=1e-9)
+
+
+def test_clamp_other_orientation_standing_on_a_side():
+    part, clamp = load_part("block"), load_cell().fixture("clamp")
+    fp = solve_fixture_pose(part, clamp, [("xneg", "base"), ("yneg", "fixed_jaw")])
+    n, _ = _face_plane_world(part, "xneg", fp.T_world_fixtured)
+    assert np.allclose(n, [0, 0, -1], atol=1e-9)
+    assert fp.width == pytest.approx(0.045, abs=1e-9)
+
+
+def test_clamp_errors_name_the_reason():
+    part, clamp = load_part("block"), load_cell().fixture("clamp")
+    with pytest.raises(CoplanarFacePairs):
+        solve_fixture_pose(part, clamp, [("bottom", "base"), ("top", "fixed_jaw")])
+    with pytest.raises(FixturePoseError, match="exactly two"):
+        solve_fixture_pose(part, clamp, [("bottom", "base")])
+    # the block's 90 mm length does not fit the 80 mm clamp
+    with pytest.raises(FixturePoseError, match="wide between the jaws"):
+        solve_fixture_pose(part, clamp, [("bottom", "base"), ("xneg", "fixed_jaw")])
+    with pytest.raises(FixturePoseError, match="not planar"):
+        solve_fixture_pose(part, clamp, [("hole_wall", "base"), ("yneg", "fixed_jaw")])
+    with pytest.raises(IrasError, match="no face"):
+        solve_fixture_pose(part, clamp, [("nosuch", "base"), ("yneg", "fixed_jaw")])
+    with pytest.raises(IrasError, match="no face"):
+        solve_fixture_pose(part, clamp, [("bottom", "nosuch"), ("yneg", "fixed_jaw")])
