@@ -346,13 +346,13 @@ why_not(fixtured(_, F, _, _, _), no_such_fixture(F)) :-
     atom(F), \+ cell_fixture(F, _), !.
 why_not(assembled(_, _, fixtured_object(_), _, _, _, fixture(F), _), no_such_fixture(F)) :-
     atom(F), \+ cell_fixture(F, _), !.
+why_not(placed(_, A, _, _), no_such_area(A)) :-
+    atom(A), \+ cell_area(A, _, _), !.
 why_not(G, unknown_part(P)) :-
     compound(G),
     arg(1, G, P0),
     (   P0 = gripper_held_object(P) -> true ; P = P0 ),
     atom(P), \+ part(P), !.
-why_not(placed(_, A, _, _), no_such_area(A)) :-
-    atom(A), \+ cell_area(A, _, _), !.
 why_not(G, geometry(Call, Message)) :-
     geo_failure(Call, Message),
     \+ \+ ( sub_term(A, Call), atom(A), sub_term(B, G), B == A ),

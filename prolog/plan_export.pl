@@ -85,11 +85,17 @@ plan_term_dict(plan(Actions, PriorTo, Variables, Kin, Stats), Dict) :-
     maplist(link_dict, Links, LDs),
     (   member(declobbered-Decl, Stats) -> true ; Decl = [] ),
     maplist(decl_dict, Decl, DDs),
-    findall(K-V, ( member(K-V0, Stats), \+ memberchk(K, [neq, links, declobbered]),
+    (   member(goal-Goal, Stats) -> true ; Goal = [] ),
+    (   member(initial-Init, Stats) -> true ; Init = [] ),
+    maplist(term_json, Goal, JGoal),
+    maplist(term_json, Init, JInit),
+    findall(K-V, ( member(K-V0, Stats),
+                   \+ memberchk(K, [neq, links, declobbered, goal, initial]),
                    term_json(V0, V) ), SPairs),
     dict_pairs(SDict, _, SPairs),
     Dict = _{actions: ADs, prior_to: PTs, variables: VDict, neq: NLs,
-             kinematic_constraints: KDs, links: LDs, declobbered: DDs, stats: SDict}.
+             kinematic_constraints: KDs, links: LDs, declobbered: DDs, stats: SDict,
+             goal: JGoal, initial: JInit}.
 
 action_dict(action(Id, Name, Args, Pre, Add, Del, Unc, Geo), D) :-
     Term =.. [Name|Args],

@@ -116,7 +116,8 @@ plan(Goal, Plan) :-
 %   Geo)`, PriorTo the transitive reduction of the prior_to order as
 %   `Before-After` pairs, Variables `Name-Labels` pairs (Labels `any` for
 %   an unconstrained variable), KinematicConstraints `kin(ActionId, C)` and
-%   Stats a list of `Key-Value`.
+%   Stats a list of `Key-Value` (among them `goal` and `initial`, the
+%   goal and the start step's facts with the plan's variable names).
 %
 %   ```
 %   ?- plan([t_on(a, b)], P, [max_actions(3)]).
@@ -618,6 +619,8 @@ node_plan(Node, plan(Actions, PriorTo, Variables, Kin, Stats)) :-
     maplist(bind_name, Canon),
     term_variables(t(Acts1, Kin1, Links, Why), Free),
     bind_free(Free, 1),
+    memberchk(act(finish, _, [goal(_, _, GoalConds, _, _)], _, _, _), Acts1),
+    memberchk(act(a0, _, _, _, Init, _), Acts1),
     exclude(is_start_or_finish, Acts1, Acts2),
     reverse(Acts2, Acts),
     maplist(export_action, Acts, Actions),
@@ -633,7 +636,8 @@ node_plan(Node, plan(Actions, PriorTo, Variables, Kin, Stats)) :-
     findall(K-Kind, member(declobber(Kind, K, _), Why), Decl0),
     maplist(declobber_kind, Decl0, Decl),
     length(Actions, NActs),
-    Stats = [actions-NActs, neq-Neqs, links-LinkList, declobbered-Decl].
+    Stats = [actions-NActs, neq-Neqs, links-LinkList, declobbered-Decl,
+             goal-GoalConds, initial-Init].
 
 var_labels(Name-V, Name-Labels) :-
     label_set(V, Labels).

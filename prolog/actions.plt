@@ -1,0 +1,97 @@
+:- begin_tests(actions).
+
+:- use_module(library(lists), [member/2, memberchk/2]).
+:- use_module(library(apply), [maplist/2]).
+:- use_module(actions).
+
+six([locate, pickup, putdown, fixture, unfixture, assemble]).
+
+test(six_actions_have_rules) :-
+    six(Names),
+    forall(member(N, Names),
+           ( clause(actions:rule(_, template(_, T, _, _, _, _), _), _), functor(T, N, _) )).
+
+test(templates_are_well_formed_in_spar_form) :-
+    forall(clause(actions:rule(_, T, P), _),
+           \+ actions:template_problem(T, P, _)).
+
+test(fixture_semantics, [Pre =@= [available(F, yes), holding(O, G, L)],
+                         Add =@= [fixtured(O, F, C, P, Fp), gripper(open), available(F, no)],
+                         Del =@= [holding(O, G, L), gripper(closed), available(F, yes)]]) :-
+    action_semantics(fixture(O, F, C, P, Fp), Pre, Add, Del, _).
+
+test(pickup_forgets_the_pose) :-
+    action_semantics(pickup(O, _, P), Pre, _, Del, _),
+    memberchk(located(O, P), Pre),
+    memberchk(located(O, P), Del),
+    memberchk(loose(O), Del).
+
+test(locate_has_no_precondition, Pre == []) :-
+    action_semantics(locate(_, _), Pre, _, _, _).
+
+test(assemble_needs_hand_and_base) :-
+    forall(action_semantics(assemble(H, _, _, _), Pre, _, Del, _),
+           ( memberchk(holding(H, _, _), Pre), memberchk(holding(H, _, _), Del) )).
+
+test(member_constraint, [V == X, L == [g1, g2]]) :-
+    label_constraint(member(X, [g1, g2]), V, L).
+
+test(same_pose_constraint, L == [tm_1]) :-
+    label_constraint(same_pose(_, tm_1), _, L).
+
+test(in_pose_class_constraint, L == [c1, c2]) :-
+    label_constraint(in_pose_class(_, [c1, c2]), _, L).
+
+test(unknown_constraint, [fail]) :-
+    label_constraint(near(_, _), _, _).
+
+test(why_not_missing_fixture, R == no_such_fixture(vise)) :-
+    why_not(fixtured(block, vise, [], _, _), R).
+
+test(why_not_missing_area, R == no_such_area(shelf)) :-
+    why_not(placed(block, shelf, c, _), R).
+
+test(no_rule_for_unknown_fixture, [fail]) :-
+    apply_rule(fixtured(block, vise, [bottom-base], _, _), _, _).
+
+test(ill_formed_template_raises_naming_rule,
+     [error(domain_error(action_template, preconditions_not_a_list(oops)), _)]) :-
+    setup_call_cleanup(
+        assertz(actions:rule(x_bad, template(_, x_bad, oops, none, [], []), [])),
+        apply_rule(x_bad, _, _),
+        retractall(actions:rule(x_bad, _, _))).
+
+test(template_with_bound_id_is_rejected, [error(domain_error(action_template, action_id_bound(a7)), _)]) :-
+    setup_call_cleanup(
+        assertz(actions:rule(x_id, template(a7, x_id, [], none, [], []), [])),
+        apply_rule(x_id, _, _),
+        retractall(actions:rule(x_id, _, _))).
+
+test(rule_file_checked, Msgs = [problem(_, 3, _)]) :-
+    tmp_file_stream(text, File, S),
+    format(S, "rule(x_ok, template(_, x_ok, [], none, [x_ok], []), []).~n~n", []),
+    format(S, "rule(x_bad2, template(_, x_bad2, [not_a_goal], none, [], []), []).~n", []),
+    close(S),
+    setup_call_cleanup(
+        load_files(actions:File, []),
+        check_rule_file(File, Msgs),
+        ( unload_file(File), delete_file(File) )).
+
+test(rule_file_without_rules, [Msgs = [problem(_, 0, _)]]) :-
+    tmp_file_stream(text, File, S),
+    format(S, "helper(1).~n", []),
+    close(S),
+    setup_call_cleanup(
+        load_files(actions:File, []),
+        check_rule_file(File, Msgs),
+        ( unload_file(File), delete_file(File) )).
+
+test(geometry_failure_is_remembered) :-
+    \+ geo(pose_classes(no_such_part_xyz), _),
+    actions:geo_failure(pose_classes(no_such_part_xyz), Msg),
+    atom(Msg).
+
+test(clamp_is_not_a_part, [fail]) :-
+    known_part(clamp).
+
+:- end_tests(actions).

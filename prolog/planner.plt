@@ -1,0 +1,168 @@
+:- begin_tests(planner, [setup(toy_domain), cleanup(no_toy_domain)]).
+
+/*  The planner's search on small abstract domains (fluents t_*), built so
+    that each declobbering case is the only way out, and on the cell's goals
+    that need no geometry (an unknown fixture). The real goals of goals.pl
+    are planned in tests/planning (they need the geometric predicates).
+*/
+
+:- use_module(library(lists), [member/2, memberchk/2]).
+:- use_module(library(apply), [maplist/2]).
+:- use_module(library(time), [call_with_time_limit/2]).
+:- use_module(planner).
+:- use_module(actions).
+
+toy_rule(rule(t_p(X),
+              template(_, t_make(X), [], uncertainty_check(none, []), [t_p(X)], [t_q]),
+              [])).
+toy_rule(rule(t_q,
+              template(_, t_getq, [], uncertainty_check(none, []), [t_q], []),
+              [])).
+toy_rule(rule(t_done,
+              template(Id, t_use, [goal(_, Id, [t_q], [], [])],
+                       uncertainty_check(none, []), [t_done], []),
+              [])).
+toy_rule(rule(t_r,
+              template(_, t_clear(Y), [], uncertainty_check(none, []), [t_r], [t_s(Y)]),
+              [plan_var(Y, thing), member(Y, [a, b])])).
+toy_rule(rule(t_x,
+              template(_, t_setx, [], uncertainty_check(none, []), [t_x], [t_y]),
+              [])).
+toy_rule(rule(t_y,
+              template(_, t_sety, [], uncertainty_check(none, []), [t_y], [t_x]),
+              [])).
+toy_rule(rule(t_k(X),
+              template(_, t_kin(X), [goal(_, _, [t_q], [], [reachable(X)])],
+                       uncertainty_check(none, []), [t_k(X)], []),
+              [])).
+
+toy_domain :-
+    forall(toy_rule(R), assertz(actions:R)).
+
+no_toy_domain :-
+    forall(member(H, [t_p(_), t_q, t_done, t_r, t_x, t_y, t_k(_)]),
+           retractall(actions:rule(H, _, _))).
+
+plan_of(Goal, Init, Plan) :-
+    plan_result(Goal, Plan, [initial(Init)]),
+    Plan = plan(_, _, _, _, _).
+
+declobbered(plan(_, _, _, _, Stats), Kinds) :-
+    memberchk(declobbered-D, Stats),
+    findall(K, member(_-K, D), Kinds).
+
+names(plan(As, _, _, _, _), Names) :-
+    findall(N, member(action(_, N, _, _, _, _, _, _), As), Names).
+
+test(single_step, Names == [t_make]) :-
+    plan_of([t_p(a)], [], P),
+    names(P, Names).
+
+test(goal_in_initial_state_needs_no_action, As == []) :-
+    plan_of([t_q], [t_q], plan(As, _, _, _, _)).
+
+%  t_use needs t_q from t_getq; t_make(a) deletes it and is unordered:
+%  promotion puts the consumer t_use before the clobberer t_make.
+test(promotion, [Kinds == [promotion], Before == true]) :-
+    plan_of([t_p(a), t_done], [], P),
+    declobbered(P, Kinds),
+    P = plan(As, PriorTo, _, _, _),
+    memberchk(action(Use, t_use, _, _, _, _, _, _), As),
+    memberchk(action(Make, t_make, _, _, _, _, _, _), As),
+    ( memberchk(Use-Make, PriorTo) -> Before = true ; Before = false ).
+
+%  The consumer of t_q is the finish step, so the clobberer t_make(a) can
+%  only be demoted before the establisher t_getq.
+test(demotion, [Kinds == [demotion], Before == true]) :-
+    plan_of([t_p(a), t_q], [], P),
+    declobbered(P, Kinds),
+    P = plan(As, PriorTo, _, _, _),
+    memberchk(action(Make, t_make, _, _, _, _, _, _), As),
+    memberchk(action(Get, t_getq, _, _, _, _, _, _), As),
+    ( memberchk(Make-Get, PriorTo) -> Before = true ; Before = false ).
+
+%  t_s(a) is initial, t_clear(Y) deletes t_s(Y): neither order helps (the
+%  link runs from the start to the finish step), so Y must not be a.
+test(separation, [Kinds == [separation], Labels == [b], Neq == [neq(thing_1, a)]]) :-
+    plan_of([t_r, t_s(a)], [t_s(a)], P),
+    declobbered(P, Kinds),
+    P = plan(_, _, Vars, _, Stats),
+    memberchk(thing_1-Labels, Vars),
+    memberchk(neq-Neq, Stats).
+
+%  t_q is initial and consumed by the finish step; t_make(a) deletes it and
+%  no order or separation can help: a white knight t_getq after t_make
+%  re-establishes it.
+test(white_knight, [Kinds == [white_knight], Order == true]) :-
+    plan_of([t_q, t_p(a)], [t_q], P),
+    declobbered(P, Kinds),
+    P = plan(As, PriorTo, _, _, Stats),
+    memberchk(action(Make, t_make, _, _, _, _, _, _), As),
+    memberchk(action(Get, t_getq, _, _, _, _, _, _), As),
+    ( memberchk(Make-Get, PriorTo) -> Order = true ; Order = false ),
+    memberchk(links-Links, Stats),
+    memberchk(link(Get, t_q, finish), Links).
+
+%  Two steps that undo each other: no plan exists; the search ends within
+%  its bound with the reason, well within the time limit.
+test(unsolvable_ends_within_bound, Reason = no_plan_within(max_actions(5))) :-
+    call_with_time_limit(20, plan_result([t_x, t_y], R, [initial([]), max_actions(5)])),
+    R = no_plan(Reason).
+
+test(no_rule_for_goal, Reason = unachievable(t_nothing, _)) :-
+    plan_result([t_nothing], no_plan(Reason), [initial([])]).
+
+%  A fixture the cell does not have: "no plan" and why, before any search.
+test(missing_fixture_reason,
+     Reason = unachievable(fixtured(block, vise, [], _, _), no_such_fixture(vise))) :-
+    call_with_time_limit(20, plan_result([fixtured(block, vise, [], _, _)], R, [])),
+    R = no_plan(Reason).
+
+test(node_limit_is_reported, R = no_plan(node_limit(3))) :-
+    plan_result([t_x, t_y], R, [initial([]), max_actions(5), max_nodes(3)]).
+
+test(plan_fails_when_no_plan, [fail]) :-
+    plan([t_nothing], _, [initial([])]).
+
+test(kinematic_constraints_posted_not_evaluated, Kin == [kin(a1, reachable(c))]) :-
+    plan_of([t_k(c)], [t_q], plan(_, _, _, Kin, _)).
+
+test(plan_is_ground) :-
+    plan_of([t_r, t_s(a), t_p(a), t_done], [t_s(a)], P),
+    ground(P).
+
+test(every_prior_to_names_a_planned_action) :-
+    plan_of([t_p(a), t_done], [], plan(As, PriorTo, _, _, _)),
+    forall(member(A-B, PriorTo),
+           ( memberchk(action(A, _, _, _, _, _, _, _), As),
+             memberchk(action(B, _, _, _, _, _, _, _), As) )).
+
+test(label_set_of_unconstrained_var, L == any) :-
+    label_set(_, L).
+
+test(label_set_intersection, L == [b]) :-
+    planner:restrict(X, [a, b, c]),
+    planner:restrict(X, [b, d]),
+    label_set(X, L).
+
+test(label_set_empty_fails, [fail]) :-
+    planner:restrict(X, [a]),
+    planner:restrict(X, [b]).
+
+test(label_set_checked_on_unification, [fail]) :-
+    planner:restrict(X, [a, b]),
+    X = c.
+
+test(default_bound_minimum, N == 4) :-
+    default_bound([t_q], N).
+
+test(bad_options, [error(type_error(list, foo))]) :-
+    plan_result([t_q], _, foo).
+
+test(node_inspection, [nondet]) :-
+    plan_node([t_p(a), t_done], N, [initial([])]),
+    N = node([], _, _, _, _, _, _, _),
+    with_output_to(string(S), print_node(N)),
+    sub_string(S, _, _, _, "Rationale").
+
+:- end_tests(planner).
