@@ -203,7 +203,7 @@ rule(assembled(Name, gripper_held_object(Held), fixtured_object(Base),
       plan_var(Location, pos)]) :-
     atom(Held), atom(Base), atom(Fixture),
     part(Held), part(Base),
-    geo(mate_grasps(Held, Base, MateTm), MateGrasps).
+    geo(mate_grasps(Held, MateTm, Fixture, FacePairs), MateGrasps).
 
 %  assemble with the base part standing on the table in a given pose class:
 %  the goal that needs no fixture.
@@ -225,7 +225,7 @@ rule(assembled(Name, gripper_held_object(Held), placed_object(Base, Area, Class)
     atom(Held), atom(Base), atom(Area), atom(Class),
     part(Held), part(Base),
     cell_area(Area, _, _),
-    geo(mate_grasps(Held, Base, MateTm), MateGrasps).
+    geo(mate_grasps(Held, MateTm, none, []), MateGrasps).
 
 %  Fig. 14 names the two poses of the fixtured part fpos_0 and fpos_1.
 first_index(fpos, 0).
@@ -385,7 +385,7 @@ known_part(P0) :-
     model_of(P0, P),
     (   geo_memo(pose_classes(P), R)
     ->  R \== '$failed', R \== []
-    ;   catch(iras_call(pose_classes, [P], R), error(_, _), fail),
+    ;   catch(geo_call(pose_classes, [P], R), error(_, _), fail),
         assertz(geo_memo(pose_classes(P), R)),
         R \== []
     ).
@@ -410,10 +410,27 @@ geo(Call0, Result) :-
     (   geo_memo(Call, R0)
     ->  R0 \== '$failed',
         Result = R0
-    ;   catch(iras_call(Name, Args, R1), error(E, _), (note_failure(Call, E), R1 = '$failed')),
+    ;   catch(geo_call(Name, Args, R1), error(E, _), (note_failure(Call, E), R1 = '$failed')),
         assertz(geo_memo(Call, R1)),
         R1 \== '$failed',
         Result = R1
+    ).
+
+%  geo_call(+Name, +Args, -Result): the geometry layer's predicate Name; when
+%  it is not registered, or registered with other arguments, the planner's
+%  interim predicate model_Name computed from the same part models
+%  (iras/planning/model_predicates.py).
+geo_call(Name, Args, Result) :-
+    catch(iras_call(Name, Args, Result), error(python_error(Class, Msg), C),
+          fallback(Class, Msg, C, Name, Args, Result)).
+
+fallback(Class, Msg, C, Name, Args, Result) :-
+    (   (   Class == 'UnknownPredicate'
+        ;   Class == 'IrasError', sub_atom_icasechk(Msg, _, 'input argument')
+        )
+    ->  atom_concat(model_, Name, Fallback),
+        iras_call(Fallback, Args, Result)
+    ;   throw(error(python_error(Class, Msg), C))
     ).
 
 %  A part instance stands for its model in every geometric call.
