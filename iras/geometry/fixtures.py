@@ -198,5 +198,5 @@ def _check_face_on_box(path: Path, fid: str, normal: Vec3, point: Vec3, box: Fix
         raise ModelFileError(
             path,
             f"face {fid!r}: point {point.tolist()} does not lie on the "
-            f"{'+-'[normal[axis] < 0]}{'xyz'[axis]} face of box {box.id!r}",
+            f"{'+-'[int(normal[axis] < 0)]}{'xyz'[axis]} face of box {box.id!r}",
         )

@@ -205,17 +205,18 @@ class PartModel:
         """Mask of the points ``(N, 3)`` (part frame) inside the solid by more than ``tol``.
 
         Exact for the parametric shape; for an explicit mesh, a point counts as inside when
-        it is inside the mesh (trimesh's ray test) and farther than ``tol`` from its surface.
+        it is inside the mesh (generalized winding number) and farther than ``tol`` from its surface.
         """
         pts = np.atleast_2d(np.asarray(points, dtype=float))
         if self.shape is not None:
             return box_with_round_feature_contains(
                 pts, self.shape["size"], self.shape["radius"], self.shape["height"], tol
             )
-        inside = self.mesh.contains(pts)
+        inside = winding_inside(self.mesh.triangles, pts)
         if tol > 0 and inside.any():
-            _, dist, _ = trimesh.proximity.closest_point(self.mesh, pts[inside])
-            inside[np.flatnonzero(inside)[dist <= tol]] = False
+            idx = np.flatnonzero(inside)
+            dist = surface_distance(self.mesh, pts[idx])
+            inside[idx[dist <= tol]] = False
         return inside
 
     def points_on_face(self, face_id: str, points: np.ndarray) -> np.ndarray:
@@ -233,6 +234,42 @@ class PartModel:
         return _points_in_planar_triangles(
             self.mesh.triangles[f.triangles], f.normal, np.atleast_2d(points)
         )
+
+
+def winding_inside(triangles: np.ndarray, points: np.ndarray) -> np.ndarray:
+    """Mask of the points ``(N, 3)`` inside the closed, outward-wound triangle soup
+    ``triangles`` ``(M, 3, 3)``: the generalized winding number (the sum of the solid
+    angles of the triangles seen from the point, over 4π) is 1 inside and 0 outside."""
+    pts = np.atleast_2d(np.asarray(points, dtype=float))
+    out = np.zeros(len(pts), dtype=bool)
+    for start in range(0, len(pts), 256):  # bound the (N, M, 3) temporaries
+        p = pts[start : start + 256]
+        a, b, c = (triangles[None, :, k, :] - p[:, None, :] for k in range(3))
+        la, lb, lc = (np.linalg.norm(v, axis=2) for v in (a, b, c))
+        det = np.einsum("nmi,nmi->nm", a, np.cross(b, c))
+        den = (la * lb * lc + np.einsum("nmi,nmi->nm", a, b) * lc
+               + np.einsum("nmi,nmi->nm", b, c) * la + np.einsum("nmi,nmi->nm", c, a) * lb)
+        w = np.arctan2(det, den).sum(axis=1) / (2.0 * np.pi)
+        out[start : start + 256] = w > 0.5
+    return out
+
+
+def surface_distance(mesh: trimesh.Trimesh, points: np.ndarray) -> np.ndarray:
+    """Distance (m) of each point ``(N, 3)`` to the surface of ``mesh`` (python-fcl)."""
+    import fcl
+
+    model = fcl.BVHModel()
+    model.beginModel(len(mesh.vertices), len(mesh.faces))
+    model.addSubModel(np.asarray(mesh.vertices, dtype=float),
+                      np.asarray(mesh.faces, dtype=np.int32))
+    model.endModel()
+    surface = fcl.CollisionObject(model, fcl.Transform())
+    out = []
+    for p in np.atleast_2d(points):
+        probe = fcl.CollisionObject(fcl.Sphere(1e-12), fcl.Transform(np.asarray(p, float)))
+        res = fcl.DistanceResult()
+        out.append(max(0.0, fcl.distance(surface, probe, fcl.DistanceRequest(), res)))
+    return np.asarray(out)
 
 
 def _points_in_planar_triangles(tris: np.ndarray, normal: Vec3, pts: np.ndarray) -> np.ndarray:

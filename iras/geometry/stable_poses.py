@@ -25,7 +25,7 @@ import trimesh
 from iras.geometry.errors import UnknownName
 from iras.geometry.parts import PartModel
 from iras.geometry.symmetry import symmetry_rotations
-from iras.geometry.tolerances import DIRECTION_TOL, POSE_CLASS_ANGLE_TOL
+from iras.geometry.tolerances import DIRECTION_TOL, PLACEMENT_YAW_STEP, POSE_CLASS_ANGLE_TOL
 from iras.geometry.transforms import make_transform, rotz, unit
 from iras.types import Mat3, Mat4, Vec3
 
@@ -225,3 +225,19 @@ def placement_transform(cls: StablePoseClass, yaw: float, xy=(0.0, 0.0)) -> Mat4
 def same_class_normal(part: PartModel, n_a: Vec3, n_b: Vec3) -> bool:
     """True when two contact normals (part frame) are equivalent under the part's symmetries."""
     return any(np.dot(S @ n_a, n_b) > 1 - DIRECTION_TOL for S in _symmetries(part))
+
+
+def yaw_symmetry_order(part: PartModel, cls: StablePoseClass) -> int:
+    """How many part symmetries turn the part about the vertical in class ``cls`` (1 if
+    none): yaws that differ by 2π / order are the same placement."""
+    return max(1, sum(1 for S in _symmetries(part) if np.dot(S @ cls.normal, cls.normal)
+                      > 1 - DIRECTION_TOL))
+
+
+def placement_yaws(part: PartModel, cls: StablePoseClass, step: float = PLACEMENT_YAW_STEP
+                   ) -> np.ndarray:
+    """The quantized placement orientations of class ``cls`` (rad): ``0, step, 2·step, …``
+    below ``2π / yaw_symmetry_order`` (the yaws a symmetry about the vertical does not
+    repeat)."""
+    period = 2 * math.pi / yaw_symmetry_order(part, cls)
+    return step * np.arange(max(1, round(period / step - 1e-9)))
