@@ -76,6 +76,8 @@ class Plan:
         stats: planner statistics (``nodes_expanded``, ``planning_cpu_ms``, ...).
         links: ``(establisher, condition, consumer)`` causal links (the rationale).
         declobbered: ``(clobberer, kind)`` for each threat the planner resolved.
+        poses: pose id (a label of a pose variable, e.g. ``tm_block_clamp_1``) -> its 4x4
+            world transform (rows, metres), so a plan read from the cache keeps them.
     """
 
     goal: tuple[Term, ...]
@@ -88,8 +90,12 @@ class Plan:
     stats: Mapping[str, Any] = field(default_factory=dict)
     links: tuple[tuple[str, Term, str], ...] = ()
     declobbered: tuple[tuple[str, str], ...] = ()
+    poses: Mapping[str, tuple[tuple[float, ...], ...]] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
+        object.__setattr__(self, "poses", MappingProxyType(
+            {str(k): tuple(tuple(float(x) for x in row) for row in v)
+             for k, v in dict(self.poses).items()}))
         object.__setattr__(self, "variables", MappingProxyType(dict(self.variables)))
         object.__setattr__(self, "stats", MappingProxyType(dict(self.stats)))
 
@@ -132,6 +138,7 @@ class Plan:
             stats=dict(d.get("stats", {})),
             links=links,
             declobbered=tuple((str(x["clobberer"]), str(x["kind"])) for x in d.get("declobbered", ())),
+            poses=dict(d.get("poses", {})),
         )
 
     def to_dict(self) -> dict[str, Any]:
@@ -152,6 +159,7 @@ class Plan:
             "links": [{"establisher": e, "condition": to_json(c), "consumer": s}
                       for e, c, s in self.links],
             "declobbered": [{"clobberer": k, "kind": kind} for k, kind in self.declobbered],
+            "poses": {k: [list(row) for row in v] for k, v in self.poses.items()},
         }
 
     # -- queries ------------------------------------------------------------------------

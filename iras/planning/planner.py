@@ -1,0 +1,192 @@
+"""Plan a goal from Python: the entry point of the task planner.
+
+:func:`plan_goal` loads the planner (``prolog/plan_export.pl`` and what it uses), optional user
+rule files, runs ``planner:plan_result/3`` through the embedded engine and returns a
+:class:`~iras.planning.plan.Plan` with a :class:`PlanInfo`. Plans are cached on disk
+(:mod:`iras.planning.cache`) by goal, rule files, planner sources and cell configuration.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from iras.errors import IrasError, PrologError, RuleFileError
+from iras.planning import cache as plan_cache
+from iras.planning.errors import BadGoal, PlanningFailed
+from iras.planning.plan import Plan
+
+#: Goal aliases accepted besides the names of ``prolog/goals.pl``.
+ALIASES = {"paper": "peg_in_block_clamp", "table": "peg_in_block_table",
+           "two_pegs": "two_pegs_two_holes"}
+
+_loaded_rules: dict[Path, float] = {}
+
+
+@dataclass(frozen=True)
+class PlanInfo:
+    """How a plan was obtained.
+
+    Attributes:
+        goal: the goal as given (name or term text), aliases resolved.
+        cache: ``"hit"``, ``"miss"`` (planned and stored) or ``"off"`` (cache not used).
+        planning_ms: wall time of this call (ms): the search on a miss, the lookup on a hit.
+        search_ms: wall time of the search when it ran in this call, else the stored one.
+        key: the cache key.
+        rules: the user rule files loaded, absolute paths.
+    """
+
+    goal: str
+    cache: str
+    planning_ms: float
+    search_ms: float
+    key: str
+    rules: tuple[str, ...] = ()
+
+
+def engine():
+    """The embedded engine with the planner loaded."""
+    from iras.logic.engine import PROLOG_DIR, get_engine
+
+    eng = get_engine()
+    eng.consult(PROLOG_DIR / "plan_export.pl")
+    return eng
+
+
+def goal_names() -> list[str]:
+    """The named goals of ``prolog/goals.pl``."""
+    eng = engine()
+    return sorted({str(r["N"]) for r in eng.query("goals:goal_name(N)")})
+
+
+def resolve_goal(goal: str) -> str:
+    """The goal text after aliases (``paper`` -> ``peg_in_block_clamp``)."""
+    if not isinstance(goal, str) or not goal.strip():
+        raise BadGoal(repr(goal), "a goal is a goal name or the text of a goal term")
+    goal = goal.strip()
+    return ALIASES.get(goal, goal)
+
+
+def load_rules(paths: Sequence[str | Path]) -> tuple[str, ...]:
+    """Load user rule files into the ``actions`` module and check their actions.
+
+    A file is loaded again when it changed since it was last loaded.
+
+    Raises:
+        RuleFileError: missing file, syntax error, or an ill-formed action, naming file and line.
+    """
+    eng = engine()
+    done = []
+    for p in paths:
+        path = Path(p).resolve()
+        if not path.is_file():
+            raise RuleFileError(path, None, "no such rule file")
+        mtime = path.stat().st_mtime
+        if _loaded_rules.get(path) != mtime:
+            eng.load_rules(path, module="actions")
+            _loaded_rules[path] = mtime
+        problems = eng.query_once(
+            "actions:check_rule_file(F, _Ps0), "
+            "findall([L, M], member(problem(_, L, M), _Ps0), Ps)", F=str(path))["Ps"]
+        if problems:
+            line, message = int(problems[0][0]), str(problems[0][1])
+            more = f" (and {len(problems) - 1} more)" if len(problems) > 1 else ""
+            unload_rules([path])
+            raise RuleFileError(path, line or None, f"{message}{more}")
+        done.append(str(path))
+    return tuple(done)
+
+
+def unload_rules(paths: Sequence[str | Path]) -> None:
+    """Forget the rule files' clauses (tests, the console)."""
+    eng = engine()
+    for p in paths:
+        path = Path(p).resolve()
+        eng.query_once("unload_file(F)", F=str(path))
+        _loaded_rules.pop(path, None)
+
+
+def cell_signature() -> str:
+    """The Prolog cell database as text (part of the cache key)."""
+    return str(engine().query_once("cell:cell_signature(_S), format(string(T), '~q', [_S])")["T"])
+
+
+def plan_goal(goal: str = "paper", rules: Sequence[str | Path] | None = None,
+              use_cache: bool = True, options: dict[str, int] | None = None,
+              cache_dir: str | Path | None = None) -> tuple[Plan, PlanInfo]:
+    """Plan ``goal`` and return ``(plan, info)``.
+
+    Args:
+        goal: a goal name of ``prolog/goals.pl`` (``peg_in_block_clamp``, ``kpeg_3``, ...), an
+            alias (``paper``), or the text of a goal term or list of goal terms.
+        rules: user rule files (``.pl``) with more actions, loaded before planning.
+        use_cache: look the plan up in, and store it into, the on-disk plan cache.
+        options: planner bounds ``max_actions``, ``max_reopen``, ``max_nodes``.
+        cache_dir: the cache directory (default ``~/.cache/iras/plans`` or ``$IRAS_PLAN_CACHE``).
+
+    Raises:
+        BadGoal: the goal text is not a goal name nor a term.
+        RuleFileError: a rule file cannot be loaded or has an ill-formed action.
+        PlanningFailed: there is no plan within the bound (the reason says why).
+    """
+    t0 = time.perf_counter()
+    text = resolve_goal(goal)
+    opts = dict(options or {})
+    for k, v in opts.items():
+        if k not in ("max_actions", "max_reopen", "max_nodes") or not isinstance(v, int) or v < 0:
+            raise BadGoal(text, f"bad planner option {k}={v!r}")
+    rule_paths = load_rules(rules or ())
+    eng = engine()
+    key = plan_cache.plan_key(text, cell_signature(), rule_paths, opts)
+    if use_cache:
+        hit = plan_cache.load(key, cache_dir)
+        if hit is not None:
+            plan = Plan.from_dict(hit["plan"])
+            ms = (time.perf_counter() - t0) * 1000
+            return plan, PlanInfo(text, "hit", ms, float(hit.get("search_ms", 0.0)), key,
+                                  rule_paths)
+    prolog_opts = "[" + ", ".join(f"{k}({v})" for k, v in sorted(opts.items())) + "]"
+    t1 = time.perf_counter()
+    try:
+        d = eng.query_once(f"plan_export:goal_plan_dict(G, {prolog_opts}, D)", G=text)["D"]
+    except PrologError as exc:
+        if "syntax_error" in (exc.term or "") or "syntax" in str(exc).lower():
+            raise BadGoal(text, "neither a goal name nor a well-formed goal term "
+                          f"(known names: {', '.join(goal_names())})") from None
+        raise BadGoal(text, str(exc)) from None
+    search_ms = (time.perf_counter() - t1) * 1000
+    if _false(d.get("ok")):
+        raise PlanningFailed(text, str(d.get("reason")))
+    plan = Plan.from_dict(d)
+    plan = _with_poses(plan)
+    if use_cache:
+        plan_cache.store(key, {"goal": text, "search_ms": search_ms, "plan": plan.to_dict()},
+                         cache_dir)
+    ms = (time.perf_counter() - t0) * 1000
+    return plan, PlanInfo(text, "miss" if use_cache else "off", ms, search_ms, key, rule_paths)
+
+
+def _false(v: Any) -> bool:
+    return v is False or v == "false"
+
+
+def _with_poses(plan: Plan) -> Plan:
+    """Attach the 4x4 of every pose id in the label sets (so a cached plan keeps them)."""
+    from iras.geometry.poses import pose_entry
+
+    poses: dict[str, list[list[float]]] = {}
+    for labels in plan.variables.values():
+        for lab in labels or ():
+            if isinstance(lab, str) and lab not in poses:
+                try:
+                    poses[lab] = pose_entry(lab).T_world_part.tolist()
+                except IrasError:
+                    continue
+    if not poses:
+        return plan
+    d = plan.to_dict()
+    d["poses"] = poses
+    return Plan.from_dict(d)
