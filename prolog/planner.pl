@@ -670,7 +670,11 @@ export_action(act(Id, Name, Pre, Unc, Add, Del),
               action(Id, F, Args, Conds, Add, Del, Unc, Geo)) :-
     Name =.. [F|Args],
     findall(C, (member(goal(_, _, Cs, _, _), Pre), member(C, Cs)), Conds),
-    findall(G, (member(goal(_, _, _, Gs, _), Pre), member(G, Gs)), Geo).
+    findall(G, (member(goal(_, _, _, Gs, _), Pre), member(G0, Gs), posted_form(G0, G)), Geo).
+
+%  A delayed constraint is exported as the constraint it posted.
+posted_form(delayed(_, _, C), C) :- !.
+posted_form(C, C).
 
 transitive_reduction(Pairs, Reduced) :-
     sort(Pairs, Sorted),
