@@ -138,9 +138,13 @@ def plan_goal(goal: str = "paper", rules: Sequence[str | Path] | None = None,
     for k, v in opts.items():
         if k not in ("max_actions", "max_reopen", "max_nodes") or not isinstance(v, int) or v < 0:
             raise BadGoal(text, f"bad planner option {k}={v!r}")
-    rule_paths = load_rules(rules or ())
-    eng = engine()
-    key = plan_cache.plan_key(text, cell_signature(), rule_paths, opts)
+    rule_paths = tuple(str(Path(r).resolve()) for r in (rules or ()))
+    for r in rule_paths:
+        if not Path(r).is_file():
+            raise RuleFileError(r, None, "no such rule file")
+    # The key hashes the files the plan depends on (cell.pl among them), so a hit needs no
+    # Prolog at all.
+    key = plan_cache.plan_key(text, "", rule_paths, opts)
     if use_cache:
         hit = plan_cache.load(key, cache_dir)
         if hit is not None:
@@ -148,6 +152,8 @@ def plan_goal(goal: str = "paper", rules: Sequence[str | Path] | None = None,
             ms = (time.perf_counter() - t0) * 1000
             return plan, PlanInfo(text, "hit", ms, float(hit.get("search_ms", 0.0)), key,
                                   rule_paths)
+    load_rules(rule_paths)
+    eng = engine()
     prolog_opts = "[" + ", ".join(f"{k}({v})" for k, v in sorted(opts.items())) + "]"
     t1 = time.perf_counter()
     try:
