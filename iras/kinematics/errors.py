@@ -15,7 +15,7 @@ class KinematicsError(IrasError):
     exit_code = 1
 
 
-class NotWithinJointLimits(KinematicsError):  # noqa: N818 (names of the design)
+class NotWithinJointLimits(KinematicsError):
     """A joint value is outside its limits.
 
     Args:
@@ -34,7 +34,7 @@ class NotWithinJointLimits(KinematicsError):  # noqa: N818 (names of the design)
         )
 
 
-class UnreachablePose(KinematicsError):  # noqa: N818 (names of the design)
+class UnreachablePose(KinematicsError):
     """No arm configuration within the joint limits reaches a pose.
 
     Args:
@@ -51,7 +51,7 @@ class UnreachablePose(KinematicsError):  # noqa: N818 (names of the design)
         super().__init__(f"{what} at ({p}) m in {frame} is unreachable: {reason}")
 
 
-class IterativeIKFailed(KinematicsError):  # noqa: N818 (names of the design)
+class IterativeIKFailed(KinematicsError):
     """Pinocchio's iterative IK did not converge.
 
     Args:
@@ -82,7 +82,7 @@ class CollisionError(KinematicsError):
         super().__init__(f"{link} collides with {obstacle} at q = [{q}] rad")
 
 
-class DiscontinuousPath(KinematicsError):  # noqa: N818 (names of the design)
+class DiscontinuousPath(KinematicsError):
     """A Cartesian straight line cannot be followed in one configuration family.
 
     Args:
@@ -93,3 +93,16 @@ class DiscontinuousPath(KinematicsError):  # noqa: N818 (names of the design)
     def __init__(self, fraction: float, reason: str):
         self.fraction, self.reason = float(fraction), reason
         super().__init__(f"straight-line move fails at {fraction:.1%} of its length: {reason}")
+
+
+class NoFreePath(KinematicsError):
+    """No candidate joint path between two configurations is free of collisions.
+
+    Args:
+        attempts: ``(candidate name, why it failed)`` for each candidate tried.
+    """
+
+    def __init__(self, attempts: list[tuple[str, str]]):
+        self.attempts = list(attempts)
+        why = "; ".join(f"{name}: {reason}" for name, reason in self.attempts)
+        super().__init__(f"no collision-free joint path: {why}")

@@ -55,3 +55,8 @@ GRASP_CLEARANCE = 2.0 * FINGER_PREGRASP_CLEARANCE
 #: that a gripper resting exactly on a surface (fingertips on the table top) counts as touching,
 #: not colliding, whatever the rounding (geometry's contact shrink).
 CONTACT_SHRINK = GEOMETRY_CONTACT_SHRINK
+
+#: Joint-space transfers that collide when interpolated directly go through "lifted" via
+#: configurations with the TCP raised vertically to this world height (m): above the clamp's
+#: approach point (0.30 m) and well clear of parts on the table.
+LIFT_Z = 0.35

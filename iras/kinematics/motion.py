@@ -1,0 +1,270 @@
+"""Collision-checked arm motions for the execution monitor: joint-space transfers and
+straight-line Cartesian approach / retreat moves.
+
+* :func:`joint_path` moves between two configurations by straight joint interpolation; when
+  that collides it goes through **lifted** via configurations: the TCP raised on a vertical
+  line to :data:`~iras.kinematics.tolerances.LIFT_Z` above the start and above the goal
+  (same configuration family, same orientation), then, if that still collides, also the arm
+  upright (joints 2 and 3 of ``Q_READY``) in between. The first candidate whose every
+  configuration is free is returned.
+* :func:`linear_path` moves the TCP on a straight line (position linear, orientation
+  geodesic) in the start's configuration family, every
+  :data:`~iras.kinematics.tolerances.CARTESIAN_STEP` m /
+  :data:`~iras.kinematics.tolerances.CARTESIAN_ROT_STEP` rad, each pose solved in closed form
+  and collision-checked; :func:`approach_path` and :func:`retreat_path` are its two uses.
+
+Every returned path is an (N, 6) array of configurations (rad) no more than
+:data:`~iras.kinematics.tolerances.PATH_JOINT_RESOLUTION` apart in any joint for joint moves,
+starting at the start configuration and ending at the goal; every configuration on it has
+been checked against the scene as it is (parts, fixture openings, held part).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Collection
+from dataclasses import dataclass
+
+import numpy as np
+
+from iras.errors import InvalidValue
+from iras.kinematics.collision import CollisionScene, cartesian_line, interpolate_joint_path
+from iras.kinematics.errors import CollisionError, DiscontinuousPath, NoFreePath
+from iras.kinematics.model import Q_READY
+from iras.kinematics.tolerances import (
+    CARTESIAN_ROT_STEP,
+    CARTESIAN_STEP,
+    LIFT_Z,
+    PATH_JOINT_RESOLUTION,
+)
+from iras.types import FloatArray, Mat4, Vec3, Vec6
+
+
+@dataclass(frozen=True)
+class JointPath:
+    """A checked joint-space path.
+
+    Attributes:
+        q: (N, 6) configurations (rad), start first, goal last, at most
+            ``PATH_JOINT_RESOLUTION`` apart in any joint.
+        waypoints: (M, 6) the corners of the piecewise-linear path (start, vias, goal).
+        kind: ``"direct"``, ``"lifted"`` (via the raised TCP) or ``"upright"`` (via the arm
+            upright above start and goal).
+    """
+
+    q: FloatArray
+    waypoints: FloatArray
+    kind: str
+
+
+def _six(q: Vec6, what: str) -> FloatArray:
+    q = np.asarray(q, dtype=float)
+    if q.shape != (6,) or not np.all(np.isfinite(q)):
+        raise InvalidValue(what, np.asarray(q).tolist(), "must be 6 finite joint angles (rad)")
+    return q
+
+
+def lifted_configuration(scene: CollisionScene, q: Vec6, z: float = LIFT_Z) -> FloatArray | None:
+    """The configuration of ``q``'s family with the TCP raised on a vertical line to world
+    height ``z`` (``q`` itself if already higher), orientation unchanged; None when the line
+    leaves the reach or the limits. Collisions are not checked here."""
+    line = _vertical(scene, _six(q, "configuration to lift"), z)
+    return None if line is None else line[-1]
+
+
+def _vertical(scene: CollisionScene, q: FloatArray, z: float) -> FloatArray | None:
+    """The straight vertical TCP line from ``fk(q)`` up to height ``z`` (configurations, q
+    first), or None when it cannot be followed in q's family."""
+    T = scene.robot.fk(q, "tcp")
+    if T[2, 3] >= z:
+        return q[None].copy()
+    goal = T.copy()
+    goal[2, 3] = z
+    try:
+        return cartesian_line(scene.robot, q, goal)
+    except DiscontinuousPath:
+        return None
+
+
+def upright_configuration(q: Vec6) -> FloatArray:
+    """``q`` with joints 2 and 3 of ``Q_READY`` (upper arm and forearm vertical)."""
+    out = np.array(q, dtype=float)
+    out[1:3] = Q_READY[1:3]
+    return out
+
+
+def _first_hit(
+    scene: CollisionScene,
+    Q: FloatArray,
+    opening: float,
+    ignore: Collection[str],
+    held_ignore: Collection[str],
+) -> tuple[int, tuple[str, str]] | None:
+    hits = scene.collisions(Q, opening, ignore, held_ignore)
+    for i, h in enumerate(hits):
+        if h:
+            return i, h[0]
+    return None
+
+
+def joint_path(
+    scene: CollisionScene,
+    q_start: Vec6,
+    q_goal: Vec6,
+    opening: float = 0.0,
+    ignore: Collection[str] = (),
+    held_ignore: Collection[str] = (),
+    resolution: float = PATH_JOINT_RESOLUTION,
+    lift_z: float = LIFT_Z,
+) -> JointPath:
+    """A collision-free joint path from ``q_start`` to ``q_goal``.
+
+    Tries, in order: the straight joint interpolation; a vertical straight TCP line up to
+    ``lift_z`` above the start, a joint move to the same height above the goal, and the
+    vertical line down to the goal ("lifted"); the same with the arm upright (joints 2 and 3
+    of ``Q_READY``) between the two raised configurations ("upright").
+
+    Start and goal should be free configurations (an approach pose, not a grasp with the
+    fingers around a part: leave that with :func:`retreat_path` first).
+
+    Args:
+        scene: the cell as it is (a held part is carried along).
+        q_start, q_goal: configurations (rad), within the joint limits.
+        opening: gripper opening during the move (m).
+        ignore: obstacles not checked.
+        held_ignore: obstacles the held part may touch (e.g. the table at a pick-up).
+        resolution: largest joint step between checked configurations (rad).
+        lift_z: world height (m) of the raised TCP.
+
+    Returns:
+        The first free candidate as a :class:`JointPath`.
+
+    Raises:
+        InvalidValue: a configuration is not 6 finite angles.
+        NotWithinJointLimits: the start or the goal is outside the limits.
+        CollisionError: the start or the goal itself collides.
+        NoFreePath: every candidate collides (each one's first collision is listed).
+    """
+    robot = scene.robot
+    qs, qg = _six(q_start, "start configuration"), _six(q_goal, "goal configuration")
+    robot.check_limits(qs)
+    robot.check_limits(qg)
+    for q in (qs, qg):
+        hit = _first_hit(scene, q[None], opening, ignore, held_ignore)
+        if hit is not None:
+            raise CollisionError(hit[1][0], hit[1][1], q)
+    attempts: list[tuple[str, str]] = []
+    # each candidate: name and its pieces, each either ("joint", waypoints) or ("line", Q)
+    candidates: list[tuple[str, list[tuple[str, FloatArray]]]] = [
+        ("direct", [("joint", np.array([qs, qg]))])
+    ]
+    up_s, up_g = _vertical(scene, qs, lift_z), _vertical(scene, qg, lift_z)
+    ls = None if up_s is None else up_s[-1]
+    lg = None if up_g is None else up_g[-1]
+    if up_s is not None and up_g is not None:
+        candidates.append(
+            ("lifted", [("line", up_s), ("joint", np.array([ls, lg])), ("line", up_g[::-1])])
+        )
+    pieces: list[tuple[str, FloatArray]] = []
+    a = qs if up_s is None else ls
+    b = qg if up_g is None else lg
+    if up_s is not None:
+        pieces.append(("line", up_s))
+    pieces.append(("joint", np.array([a, upright_configuration(a), upright_configuration(b), b])))
+    if up_g is not None:
+        pieces.append(("line", up_g[::-1]))
+    candidates.append(("upright", pieces))
+    for name, parts in candidates:
+        joint_w = np.concatenate([w for kind, w in parts if kind == "joint"])
+        if not robot.within_limits(joint_w).all():
+            attempts.append((name, "a via configuration is outside the joint limits"))
+            continue
+        Q = np.concatenate(
+            [w if kind == "line" else interpolate_joint_path(w, resolution) for kind, w in parts]
+        )
+        hit = _first_hit(scene, Q, opening, ignore, held_ignore)
+        if hit is None:
+            corners = [qs] + [w[-1] for _, w in parts]
+            return JointPath(Q, np.array(corners), name)
+        i, (obj, obs) = hit
+        attempts.append((name, f"{obj} collides with {obs} at step {i} of {len(Q)}"))
+    raise NoFreePath(attempts)
+
+
+def linear_path(
+    scene: CollisionScene,
+    q_start: Vec6,
+    T_world_tcp_goal: Mat4,
+    opening: float = 0.0,
+    ignore: Collection[str] = (),
+    held_ignore: Collection[str] = (),
+    step: float = CARTESIAN_STEP,
+    rot_step: float = CARTESIAN_ROT_STEP,
+) -> FloatArray:
+    """Configurations (N, 6) that move the TCP in a straight line from ``fk(q_start)`` to
+    ``T_world_tcp_goal`` in ``q_start``'s configuration family, every one collision-checked.
+
+    Raises:
+        DiscontinuousPath: the line leaves the reach or the limits, or crosses a singularity.
+        CollisionError: the first configuration on the line that collides.
+    """
+    qs = _six(q_start, "start configuration")
+    scene.robot.check_limits(qs)
+    T_goal = np.asarray(T_world_tcp_goal, dtype=float)
+    if T_goal.shape != (4, 4) or not np.all(np.isfinite(T_goal)):
+        raise InvalidValue("straight-line goal pose", T_goal.shape, "must be a finite 4x4")
+    Q = cartesian_line(scene.robot, qs, T_goal, step, rot_step)
+    hit = _first_hit(scene, Q, opening, ignore, held_ignore)
+    if hit is not None:
+        i, (obj, obs) = hit
+        raise CollisionError(obj, obs, Q[i])
+    return Q
+
+
+def approach_path(
+    scene: CollisionScene,
+    q_approach: Vec6,
+    q_target: Vec6,
+    opening: float = 0.0,
+    ignore: Collection[str] = (),
+    held_ignore: Collection[str] = (),
+) -> FloatArray:
+    """The straight TCP line from the approach configuration to the target (grasp or mate)
+    configuration, e.g. ``ReachResult.q_approach[i]`` -> ``q_target[i]``.
+
+    The line is solved in ``q_approach``'s family and must end at ``q_target`` (the same
+    family, the same angles), otherwise :class:`DiscontinuousPath` is raised.
+    """
+    qa, qt = _six(q_approach, "approach configuration"), _six(q_target, "target configuration")
+    Q = linear_path(scene, qa, scene.robot.fk(qt, "tcp"), opening, ignore, held_ignore)
+    if np.abs(Q[-1] - qt).max() > 1e-6:
+        raise DiscontinuousPath(1.0, "the line ends in another configuration than the target")
+    Q[-1] = qt
+    return Q
+
+
+def retreat_path(
+    scene: CollisionScene,
+    q: Vec6,
+    distance: float,
+    direction: Vec3 | None = None,
+    opening: float = 0.0,
+    ignore: Collection[str] = (),
+    held_ignore: Collection[str] = (),
+) -> FloatArray:
+    """Move the TCP ``distance`` m in a straight line from ``fk(q)``, orientation kept.
+
+    Args:
+        direction: world direction of the move; None moves back along the approach axis
+            (-z of the TCP), the reverse of :func:`approach_path`.
+    """
+    q = _six(q, "start configuration")
+    if not (np.isfinite(distance) and distance >= 0):
+        raise InvalidValue("retreat distance", distance, "must be a finite distance >= 0 m")
+    T = scene.robot.fk(q, "tcp")
+    d = -T[:3, 2] if direction is None else np.asarray(direction, dtype=float)
+    n = float(np.linalg.norm(d)) if d.shape == (3,) else 0.0
+    if not (n > 0 and np.isfinite(n)):
+        raise InvalidValue("retreat direction", np.asarray(d).tolist(), "a nonzero 3-vector")
+    goal = T.copy()
+    goal[:3, 3] += distance * d / n
+    return linear_path(scene, q, goal, opening, ignore, held_ignore)

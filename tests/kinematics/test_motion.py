@@ -1,0 +1,168 @@
+"""Joint transfers (direct, lifted, upright) and straight-line approach / retreat moves: every
+returned configuration is free, within limits, continuous, and the lines are straight."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import trimesh
+
+from iras.errors import InvalidValue
+from iras.geometry import grasps, load_part, placement_transform, stable_pose_classes
+from iras.kinematics.collision import CollisionScene
+from iras.kinematics.errors import CollisionError, NoFreePath, NotWithinJointLimits
+from iras.kinematics.ik import solve_batch
+from iras.kinematics.model import Q_READY
+from iras.kinematics.motion import (
+    approach_path,
+    joint_path,
+    lifted_configuration,
+    linear_path,
+    retreat_path,
+)
+from iras.kinematics.reach import reachable
+from iras.kinematics.tolerances import LIFT_Z, PATH_JOINT_RESOLUTION
+
+DOWN = np.diag([1.0, -1.0, -1.0])
+
+
+def _down_config(robot, xyz, q_ref=None):
+    T = np.eye(4)
+    T[:3, :3] = DOWN
+    T[:3, 3] = xyz
+    sol = solve_batch(robot.tcp_to_link6(T), q_ref=q_ref)
+    ks = np.flatnonzero(sol.valid[0])
+    # the right-arm elbow-up family (k 0/1) is the natural one over the table
+    return sol.q[0, ks[0]]
+
+
+def _assert_free_continuous(scene, Q, opening=0.0, step=PATH_JOINT_RESOLUTION + 1e-9):
+    assert scene.robot.within_limits(Q).all()
+    assert all(not h for h in scene.collisions(Q, opening))
+    assert np.abs(np.diff(Q, axis=0)).max() <= step
+
+
+@pytest.fixture()
+def scene(robot):
+    return CollisionScene(robot)
+
+
+def test_direct_joint_path_when_nothing_is_in_the_way(robot, scene):
+    qa = _down_config(robot, [0.7, -0.2, 0.2])
+    qb = _down_config(robot, [0.7, 0.2, 0.2], q_ref=qa)
+    p = joint_path(scene, qa, qb)
+    assert p.kind == "direct"
+    np.testing.assert_allclose(p.q[0], qa)
+    np.testing.assert_allclose(p.q[-1], qb)
+    _assert_free_continuous(scene, p.q)
+
+
+def test_wall_between_forces_a_lifted_path(robot, scene):
+    qa = _down_config(robot, [0.7, -0.2, 0.12])
+    qb = _down_config(robot, [0.7, 0.2, 0.12], q_ref=qa)
+    wall = trimesh.creation.box([0.5, 0.04, 0.25])
+    T = np.eye(4)
+    T[:3, 3] = [0.7, 0.0, 0.125]
+    scene.set_part("wall", wall, T)
+    # the direct interpolation sweeps the gripper through the wall
+    direct = np.linspace(qa, qb, 50)
+    assert any(scene.collisions(direct))
+    p = joint_path(scene, qa, qb)
+    assert p.kind in ("lifted", "upright")
+    _assert_free_continuous(scene, p.q, step=0.2)
+    z = robot.fk_batch(p.q, "tcp")[:, 2, 3]
+    assert z.max() >= LIFT_Z - 1e-9
+    np.testing.assert_allclose(p.q[-1], qb, atol=1e-12)
+
+
+def _cage(scene, cx, cy, height, inner=0.2, wall=0.02):
+    """Four walls ``height`` m tall around (cx, cy): open only at the top."""
+    h = inner / 2 + wall / 2
+    for n, (sx, sy, dx, dy) in enumerate(
+        [(wall, inner + 2 * wall, h, 0), (wall, inner + 2 * wall, -h, 0),
+         (inner + 2 * wall, wall, 0, h), (inner + 2 * wall, wall, 0, -h)]
+    ):
+        T = np.eye(4)
+        T[:3, 3] = [cx + dx, cy + dy, height / 2]
+        scene.set_part(f"cage{n}", trimesh.creation.box([sx, sy, height]), T)
+
+
+def test_goal_in_a_cage_is_entered_from_above_and_refused_without_the_lift(robot, scene):
+    qa = _down_config(robot, [0.7, -0.25, 0.12])
+    qb = _down_config(robot, [0.9, 0.25, 0.12], q_ref=qa)
+    _cage(scene, 0.9, 0.25, 0.3)
+    assert scene.collisions(np.array([qa, qb])) == [[], []]
+    p = joint_path(scene, qa, qb)
+    assert p.kind == "lifted"
+    _assert_free_continuous(scene, p.q, step=0.2)
+    T = robot.fk_batch(p.waypoints, "tcp")
+    np.testing.assert_allclose(T[1:3, 2, 3], LIFT_Z, atol=1e-9)  # raised above both ends
+    # with an unreachable lift height only the direct and upright candidates remain, and
+    # both sweep the gripper through the cage
+    with pytest.raises(NoFreePath) as err:
+        joint_path(scene, qa, qb, lift_z=5.0)
+    assert [a[0] for a in err.value.attempts] == ["direct", "upright"]
+    assert all("cage" in a[1] for a in err.value.attempts)
+
+
+def test_bad_ends_are_refused(robot, scene):
+    q_bad = Q_READY.copy()
+    q_bad[4] = 2.0
+    with pytest.raises(NotWithinJointLimits):
+        joint_path(scene, Q_READY, q_bad)
+    q_in_table = np.array([0.0, 0.0, -np.pi, 0.0, 0.0, 0.0])
+    with pytest.raises(CollisionError):
+        joint_path(scene, Q_READY, q_in_table)
+    with pytest.raises(InvalidValue):
+        joint_path(scene, Q_READY, [0.0] * 5)
+
+
+def test_lifted_configuration_keeps_family_and_orientation(robot, scene):
+    q = _down_config(robot, [0.8, 0.0, 0.1])
+    ql = lifted_configuration(scene, q)
+    T0, T1 = robot.fk(q), robot.fk(ql)
+    np.testing.assert_allclose(T1[:3, :3], T0[:3, :3], atol=1e-9)
+    np.testing.assert_allclose(T1[:3, 3], [0.8, 0.0, LIFT_Z], atol=1e-9)
+    assert np.abs(ql - q).max() < 1.0
+    assert lifted_configuration(scene, Q_READY) is not None
+
+
+def test_approach_and_retreat_of_a_reachable_grasp(robot, scene):
+    block = load_part("block")
+    T_part = placement_transform(stable_pose_classes(block)[0], 0.3, (0.75, -0.1))
+    scene.set_part("block", block.mesh, T_part)
+    res = reachable(robot, scene, grasps(block), T_part, approach=0.1, q_ref=Q_READY)
+    i = int(np.flatnonzero(res.feasible)[0])
+    qa, qt, op = res.q_approach[i], res.q_target[i], float(res.opening[i])
+    Q = approach_path(scene, qa, qt, opening=op)
+    np.testing.assert_allclose(Q[0], qa)
+    np.testing.assert_allclose(Q[-1], qt)
+    _assert_free_continuous(scene, Q, op, step=0.15)
+    P = robot.fk_batch(Q, "tcp")[:, :3, 3]
+    a, b = P[0], P[-1]
+    # every TCP position lies on the segment a-b
+    u = (b - a) / np.linalg.norm(b - a)
+    off = (P - a) - ((P - a) @ u)[:, None] * u
+    assert np.abs(off).max() < 1e-9
+    R = retreat_path(scene, qt, 0.1, opening=op)
+    np.testing.assert_allclose(robot.fk(R[-1]), robot.fk(qa), atol=1e-9)
+    up = retreat_path(scene, qt, 0.05, direction=[0.0, 0.0, 1.0], opening=op)
+    np.testing.assert_allclose(robot.fk(up[-1])[:3, 3], robot.fk(qt)[:3, 3] + [0, 0, 0.05],
+                               atol=1e-9)
+    with pytest.raises(InvalidValue):
+        retreat_path(scene, qt, -0.1)
+    with pytest.raises(InvalidValue):
+        retreat_path(scene, qt, 0.1, direction=[0.0, 0.0, 0.0])
+
+
+def test_linear_path_into_an_obstacle_is_refused(robot, scene):
+    q = _down_config(robot, [0.8, 0.0, 0.2])
+    T = robot.fk(q)
+    goal = T.copy()
+    goal[2, 3] = -0.05  # fingertips into the table
+    with pytest.raises(CollisionError) as err:
+        linear_path(scene, q, goal)
+    assert err.value.obstacle == "table"
+    goal[2, 3] = 0.05
+    Q = linear_path(scene, q, goal)
+    np.testing.assert_allclose(robot.fk(Q[-1]), goal, atol=1e-9)
