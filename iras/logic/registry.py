@@ -23,7 +23,11 @@ from typing import Any
 from iras.errors import IrasError
 
 #: Modules that define a ``PREDICATES`` mapping. Add a layer's module here to expose it.
-PROVIDERS: tuple[str, ...] = ("iras.logic.builtin_predicates", "iras.planning.model_predicates")
+PROVIDERS: tuple[str, ...] = (
+    "iras.logic.builtin_predicates",
+    "iras.planning.model_predicates",
+    "iras.geometry.predicates",
+)
 
 
 @dataclass(frozen=True)
