@@ -1,0 +1,198 @@
+"""Benchmark of the geometry layer (issue 3): fixture pose solver, stable poses, G*.
+
+Run: ``.venv/bin/python benchmarks/bench_geometry.py``. The last stdout line is one JSON
+object with
+
+- ``fixture_pose_us``: median time of one :func:`iras.geometry.fixture_pose.solve_fixture_pose`
+  (rotation of Sec. V, translation, penetration check) for the block in the clamp with the
+  pairs of ``prolog/goals.pl``, over random initial orientations R_0 (goal ≤ 100);
+- ``stable_poses_ms``: :func:`stable_pose_classes` from a loaded part with its caches cleared
+  (trimesh's stable poses, symmetries, naming), the slower part;
+- ``gstar_build_ms``: G* built cold (no G* cache; stable poses and grasps recomputed), the
+  slower part (goal ≤ 2000);
+- ``gstar_load_ms``: G* loaded from the disk cache in a fresh process (key + unpickle,
+  module imports excluded), median of 3 processes, the slower part (goal ≤ 50);
+- ``gstar_path_us``: median :meth:`GStar.regrasp_path` between random vertices (start a
+  vertex, goal another vertex's placement), block (goal ≤ 100).
+
+Earlier lines give the per-part figures and the regrasp histogram of random throws (class by
+probability, yaw uniform) before the block can be picked with a grasp that permits the
+fixture and the peg with one that permits the mate. The G* cache goes to a temporary
+``IRAS_CACHE_DIR`` so builds are cold.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+PARTS = ("block", "peg")
+FIXTURE_PAIRS = (("bottom", "base"), ("yneg", "fixed_jaw"))
+
+
+def _clear_geometry_caches() -> None:
+    """Clear the in-process caches of stable poses and grasps (every lru_cache of those
+    modules), so the next call recomputes them."""
+    import importlib
+
+    for mod in ("iras.geometry.stable_poses", "iras.geometry.grasps"):
+        m = importlib.import_module(mod)
+        for obj in vars(m).values():
+            if callable(getattr(obj, "cache_clear", None)):
+                obj.cache_clear()
+
+
+def bench_fixture_pose(n: int = 400) -> tuple[float, float]:
+    from scipy.spatial.transform import Rotation
+
+    from iras.geometry import load_cell, load_part
+    from iras.geometry.fixture_pose import fixture_rotation, solve_fixture_pose
+
+    part = load_part("block")
+    fixture = load_cell().fixture("clamp")
+    R0s = Rotation.random(n, random_state=1).as_matrix()
+    solve_fixture_pose(part, fixture, FIXTURE_PAIRS, R0s[0])
+    full, rot = [], []
+    xi = [part.face(a).normal for a, _ in FIXTURE_PAIRS]
+    eta = [fixture.model.face(b).normal for _, b in FIXTURE_PAIRS]
+    for R0 in R0s:
+        t = time.perf_counter()
+        solve_fixture_pose(part, fixture, FIXTURE_PAIRS, R0)
+        full.append(time.perf_counter() - t)
+        x = [R0 @ v for v in xi]
+        t = time.perf_counter()
+        fixture_rotation(x, eta)
+        rot.append(time.perf_counter() - t)
+    return statistics.median(full) * 1e6, statistics.median(rot) * 1e6
+
+
+def bench_stable_poses() -> dict[str, float]:
+    from iras.geometry import load_part, stable_pose_classes
+
+    out = {}
+    for name in PARTS:
+        part = load_part(name)
+        times = []
+        for _ in range(3):
+            _clear_geometry_caches()
+            t = time.perf_counter()
+            stable_pose_classes(part)
+            times.append(time.perf_counter() - t)
+        out[name] = min(times) * 1e3
+    return out
+
+
+def bench_build() -> dict[str, float]:
+    from iras.geometry import gstar, load_part
+
+    out = {}
+    for name in PARTS:
+        part = load_part(name)
+        _clear_geometry_caches()
+        gstar.clear_memory_cache()
+        t = time.perf_counter()
+        gstar.load_gstar(part)  # nothing on disk yet: builds and stores
+        out[name] = (time.perf_counter() - t) * 1e3
+    return out
+
+
+_LOAD_SNIPPET = """
+import json, sys, time
+from iras.geometry import gstar
+t = time.perf_counter()
+g = gstar.load_gstar(sys.argv[1])
+dt = time.perf_counter() - t
+print(json.dumps({"ms": dt * 1e3, "vertices": g.n_vertices}))
+"""
+
+
+def bench_load() -> dict[str, float]:
+    out = {}
+    for name in PARTS:
+        runs = []
+        for _ in range(3):
+            res = subprocess.run([sys.executable, "-c", _LOAD_SNIPPET, name], check=True,
+                                 capture_output=True, text=True, cwd=ROOT, env=os.environ)
+            runs.append(json.loads(res.stdout.strip().splitlines()[-1])["ms"])
+        out[name] = statistics.median(runs)
+    return out
+
+
+def bench_path(n: int = 3000) -> float:
+    from iras.geometry import gstar
+
+    g = gstar.load_gstar("block")
+    rng = np.random.default_rng(5)
+    pairs = rng.integers(g.n_vertices, size=(n, 2))
+    times = []
+    for u, v in pairs:
+        goal = g.placement(int(v))
+        t = time.perf_counter()
+        g.regrasp_path(int(u), goal)
+        times.append(time.perf_counter() - t)
+    return statistics.median(times) * 1e6
+
+
+def regrasp_histograms(n: int = 20000) -> dict[str, dict]:
+    from iras.geometry import gstar
+    from iras.geometry.grasp_sets import fixture_grasps, mate_grasps
+
+    goals = {
+        "block": {g.id for g in fixture_grasps("block", "clamp", FIXTURE_PAIRS)},
+        "peg": {g.id for g in mate_grasps("peg", "peg_in_block_hole", "clamp", FIXTURE_PAIRS)},
+    }
+    out = {}
+    for name, goal in goals.items():
+        a = gstar.regrasp_analysis(gstar.load_gstar(name), goal, n_throws=n, seed=0)
+        out[name] = a
+    return out
+
+
+def _bar(frac: float, width: int = 40) -> str:
+    return "#" * round(frac * width)
+
+
+def main() -> None:
+    with tempfile.TemporaryDirectory(prefix="iras-bench-gstar-") as tmp:
+        os.environ["IRAS_CACHE_DIR"] = tmp
+        fixture_us, rotation_us = bench_fixture_pose()
+        print(f"fixture pose: {fixture_us:.1f} us per full solve, {rotation_us:.1f} us for the "
+              "rotation R = R2 R1 alone")
+        stable = bench_stable_poses()
+        print("stable poses ms:", json.dumps({k: round(v, 2) for k, v in stable.items()}))
+        build = bench_build()
+        print("G* cold build ms:", json.dumps({k: round(v, 1) for k, v in build.items()}))
+        load = bench_load()
+        print("G* load ms (fresh process):", json.dumps({k: round(v, 2) for k, v in load.items()}))
+        path_us = bench_path()
+        print(f"G* regrasp path: {path_us:.1f} us median (block, random vertex pairs)")
+        for name, a in regrasp_histograms().items():
+            what = "fixture (clamp)" if name == "block" else "mate (peg in block hole)"
+            print(f"regrasps before a {name} pickup that permits the {what}, "
+                  f"{a.n_throws} random throws:")
+            for k, c in a.histogram.items():
+                label = "impossible" if k is None else f"{k} regrasp{'s' * (k != 1)}"
+                frac = c / a.n_throws
+                print(f"  {label:>12}: {c:6d} ({frac * 100:5.1f} %) {_bar(frac)}")
+            print("  by class:", json.dumps(a.by_class))
+        figures = {
+            "fixture_pose_us": round(fixture_us, 2),
+            "stable_poses_ms": round(max(stable.values()), 2),
+            "gstar_build_ms": round(max(build.values()), 1),
+            "gstar_load_ms": round(max(load.values()), 3),
+            "gstar_path_us": round(path_us, 2),
+        }
+    print(json.dumps(figures))
+
+
+if __name__ == "__main__":
+    main()
