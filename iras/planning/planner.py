@@ -89,8 +89,8 @@ def load_rules(paths: Sequence[str | Path]) -> tuple[str, ...]:
             eng.load_rules(path, module="actions")
             _loaded_rules[path] = mtime
         problems = eng.query_once(
-            "actions:check_rule_file(F, _Ps0), "
-            "findall([L, M], member(problem(_, L, M), _Ps0), Ps)", F=str(path))["Ps"]
+            "atom_string(_A, F), actions:check_rule_file(_A, _Ps0), "
+            "findall([_L, _M], member(problem(_, _L, _M), _Ps0), Ps)", F=str(path))["Ps"]
         if problems:
             line, message = int(problems[0][0]), str(problems[0][1])
             more = f" (and {len(problems) - 1} more)" if len(problems) > 1 else ""
@@ -105,7 +105,7 @@ def unload_rules(paths: Sequence[str | Path]) -> None:
     eng = engine()
     for p in paths:
         path = Path(p).resolve()
-        eng.query_once("unload_file(F)", F=str(path))
+        eng.query_once("atom_string(_A, F), unload_file(_A)", F=str(path))
         _loaded_rules.pop(path, None)
 
 
