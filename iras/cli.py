@@ -17,7 +17,7 @@ from iras import __version__
 from iras.errors import IrasError
 
 #: Sub-command modules under ``iras.commands``, in the order ``--help`` lists them.
-COMMANDS: tuple[str, ...] = ("doctor", "plan", "console")
+COMMANDS: tuple[str, ...] = ("doctor", "plan", "console", "cell")
 
 
 def build_parser() -> argparse.ArgumentParser:
