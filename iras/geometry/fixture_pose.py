@@ -97,7 +97,24 @@ def trig_root_brent(a: float, b: float, c: float, branch: int) -> float:
     if abs(c) >= r - TRIG_DOUBLE_ROOT_TOL:
         return trig_root_closed_form(a, b, c, branch)
     lo = phi + branch * math.pi
-    return _wrap(brentq(_f, lo, lo + math.pi, args=(a, b, c), xtol=BRENT_XTOL))
+    return _wrap(_brent(lo, lo + math.pi, (a, b, c)))
+
+
+_RTOL = 4.0 * float(np.finfo(float).eps)  # brentq's default relative tolerance
+try:  # the C routine behind scipy.optimize.brentq, without its ~25 µs of argument checks
+    from scipy.optimize._zeros import _brentq as _c_brentq
+except ImportError:  # pragma: no cover - a scipy without the private name
+    _c_brentq = None
+
+
+def _brent(lo: float, hi: float, args: tuple[float, float, float]) -> float:
+    """Root of :func:`_f` in the bracket [lo, hi] by Brent's method (scipy's brentq)."""
+    if _c_brentq is not None:
+        try:
+            return float(_c_brentq(_f, lo, hi, BRENT_XTOL, _RTOL, 100, args, False, True))
+        except (TypeError, ValueError):  # signature changed: fall back to the public call
+            pass
+    return float(brentq(_f, lo, hi, args=args, xtol=BRENT_XTOL))
 
 
 def trig_root_closed_form(a: float, b: float, c: float, branch: int) -> float:
@@ -157,12 +174,22 @@ def _rz(t: float):
 
 
 def _mv(M, v):
-    return tuple(M[i][0] * v[0] + M[i][1] * v[1] + M[i][2] * v[2] for i in range(3))
+    x, y, z = v
+    (m0, m1, m2) = M
+    return (m0[0] * x + m0[1] * y + m0[2] * z, m1[0] * x + m1[1] * y + m1[2] * z,
+            m2[0] * x + m2[1] * y + m2[2] * z)
 
 
 def _mm(A, B):
-    return tuple(tuple(A[i][0] * B[0][j] + A[i][1] * B[1][j] + A[i][2] * B[2][j]
-                       for j in range(3)) for i in range(3))
+    (a0, a1, a2), (b0, b1, b2) = A, B
+    return (
+        (a0[0] * b0[0] + a0[1] * b1[0] + a0[2] * b2[0], a0[0] * b0[1] + a0[1] * b1[1]
+         + a0[2] * b2[1], a0[0] * b0[2] + a0[1] * b1[2] + a0[2] * b2[2]),
+        (a1[0] * b0[0] + a1[1] * b1[0] + a1[2] * b2[0], a1[0] * b0[1] + a1[1] * b1[1]
+         + a1[2] * b2[1], a1[0] * b0[2] + a1[1] * b1[2] + a1[2] * b2[2]),
+        (a2[0] * b0[0] + a2[1] * b1[0] + a2[2] * b2[0], a2[0] * b0[1] + a2[1] * b1[1]
+         + a2[2] * b2[1], a2[0] * b0[2] + a2[1] * b1[2] + a2[2] * b2[2]),
+    )
 
 
 def _tr(A):
