@@ -122,7 +122,8 @@ def plan_goal(goal: str = "paper", rules: Sequence[str | Path] | None = None,
     Args:
         goal: a goal name of ``prolog/goals.pl`` (``peg_in_block_clamp``, ``kpeg_3``, ...), an
             alias (``paper``), or the text of a goal term or list of goal terms.
-        rules: user rule files (``.pl``) with more actions, loaded before planning.
+        rules: user rule files (``.pl``) with more actions, loaded before planning; rule
+            files an earlier call loaded and this one does not name are unloaded first.
         use_cache: look the plan up in, and store it into, the on-disk plan cache.
         options: planner bounds ``max_actions``, ``max_reopen``, ``max_nodes``.
         cache_dir: the cache directory (default ``~/.cache/iras/plans`` or ``$IRAS_PLAN_CACHE``).
@@ -152,6 +153,8 @@ def plan_goal(goal: str = "paper", rules: Sequence[str | Path] | None = None,
             ms = (time.perf_counter() - t0) * 1000
             return plan, PlanInfo(text, "hit", ms, float(hit.get("search_ms", 0.0)), key,
                                   rule_paths)
+    # exactly the given rule files: forget those an earlier call loaded
+    unload_rules([p for p in _loaded_rules if str(p) not in rule_paths])
     load_rules(rule_paths)
     eng = engine()
     prolog_opts = "[" + ", ".join(f"{k}({v})" for k, v in sorted(opts.items())) + "]"
