@@ -412,8 +412,9 @@ class GStar:
         """P0 as a placement and the ``(G,)`` mask of the grasps usable to pick it up.
 
         Args:
-            start: a :class:`Placement`, a ``(class, yaw)`` pair, a vertex id or a resting
-                ``T_world_part`` (4, 4).
+            start: a :class:`Placement`, a ``(class, yaw)`` pair, a located part (anything
+                with ``pose_class`` and ``theta``, e.g. :class:`iras.detection.PartDetection`),
+                a vertex id or a resting ``T_world_part`` (4, 4).
             start_grasps: the grasps usable at P0 (e.g. those reachable where it lies);
                 intersected with the class's table-free grasps. All of those if None.
         """
@@ -425,6 +426,10 @@ class GStar:
                 p = start
             elif isinstance(start, tuple) and len(start) == 2 and isinstance(start[0], str):
                 p = Placement(start[0], float(start[1]) % (2 * math.pi))
+            elif hasattr(start, "pose_class") and hasattr(start, "theta"):
+                # a located part (iras.detection.PartDetection), duck-typed: geometry is
+                # the floor and imports no other layer
+                p = Placement(str(start.pose_class), float(start.theta) % (2 * math.pi))
             else:
                 p, _ = self.placement_of(start)
             m = self.class_free[self.class_index(p.cls)]

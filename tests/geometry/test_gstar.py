@@ -209,6 +209,15 @@ def test_start_from_a_sensed_pose(block_g, block_goal):
         assert block_g.regrasp_path(T_sensed, block_goal).n_regrasps == 2
 
 
+def test_start_from_a_detection(block_g, block_goal):
+    from iras.detection import PartDetection
+
+    det = PartDetection("block", "block_top", 0.8, 0.1, -2.0, source="truth")
+    p = block_g.regrasp_path(det, block_goal)
+    assert p.start == gs.Placement("block_top", -2.0 % (2 * math.pi))
+    assert p == block_g.regrasp_path(("block_top", -2.0), block_goal)
+
+
 def test_goal_as_predicate_matches_goal_as_set(block_g, block_goal):
     a = block_g.regrasp_path(("block_yneg", 0.0), block_goal)
     b = block_g.regrasp_path(("block_yneg", 0.0), lambda gid: gid in block_goal)
