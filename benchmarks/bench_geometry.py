@@ -120,8 +120,14 @@ def bench_load() -> dict[str, float]:
     for name in PARTS:
         runs = []
         for _ in range(3):
-            res = subprocess.run([sys.executable, "-c", _LOAD_SNIPPET, name], check=True,
-                                 capture_output=True, text=True, cwd=ROOT, env=os.environ)
+            res = subprocess.run(
+                [sys.executable, "-c", _LOAD_SNIPPET, name],
+                check=True,
+                capture_output=True,
+                text=True,
+                cwd=ROOT,
+                env=os.environ,
+            )
             runs.append(json.loads(res.stdout.strip().splitlines()[-1])["ms"])
         out[name] = statistics.median(runs)
     return out
@@ -165,8 +171,10 @@ def main() -> None:
     with tempfile.TemporaryDirectory(prefix="iras-bench-gstar-") as tmp:
         os.environ["IRAS_CACHE_DIR"] = tmp
         fixture_us, rotation_us = bench_fixture_pose()
-        print(f"fixture pose: {fixture_us:.1f} us per full solve, {rotation_us:.1f} us for the "
-              "rotation R = R2 R1 alone")
+        print(
+            f"fixture pose: {fixture_us:.1f} us per full solve, {rotation_us:.1f} us for the "
+            "rotation R = R2 R1 alone"
+        )
         stable = bench_stable_poses()
         print("stable poses ms:", json.dumps({k: round(v, 2) for k, v in stable.items()}))
         build = bench_build()
@@ -177,8 +185,10 @@ def main() -> None:
         print(f"G* regrasp path: {path_us:.1f} us median (block, random vertex pairs)")
         for name, a in regrasp_histograms().items():
             what = "fixture (clamp)" if name == "block" else "mate (peg in block hole)"
-            print(f"regrasps before a {name} pickup that permits the {what}, "
-                  f"{a.n_throws} random throws:")
+            print(
+                f"regrasps before a {name} pickup that permits the {what}, "
+                f"{a.n_throws} random throws:"
+            )
             for k, c in a.histogram.items():
                 label = "impossible" if k is None else f"{k} regrasp{'s' * (k != 1)}"
                 frac = c / a.n_throws

@@ -107,8 +107,9 @@ class PlacementFilter(Protocol):
 
     id: str
 
-    def __call__(self, part: Any, grasps: Sequence[Any], T_world_part: np.ndarray) -> np.ndarray:
-        ...
+    def __call__(
+        self, part: Any, grasps: Sequence[Any], T_world_part: np.ndarray
+    ) -> np.ndarray: ...
 
 
 @dataclass(frozen=True)
@@ -279,8 +280,9 @@ class GStar:
         p = self.placements[placement] if isinstance(placement, int | np.integer) else placement
         T0 = self.class_T_table_part[self.class_index(p.cls)]
         c, s = math.cos(p.yaw), math.sin(p.yaw)
-        Rz = np.array([[c, -s, 0.0, xy[0]], [s, c, 0.0, xy[1]], [0.0, 0.0, 1.0, 0.0],
-                       [0.0, 0.0, 0.0, 1.0]])
+        Rz = np.array(
+            [[c, -s, 0.0, xy[0]], [s, c, 0.0, xy[1]], [0.0, 0.0, 1.0, 0.0], [0.0, 0.0, 0.0, 1.0]]
+        )
         return Rz @ T0
 
     def vertex_poses(self, xy: Sequence[float] | None = None) -> np.ndarray:
@@ -304,8 +306,11 @@ class GStar:
         cos = np.einsum("sij,j,ci->sc", self.symmetries, d, self.class_normal)  # (S, C)
         s, c = np.unravel_index(int(np.argmax(cos)), cos.shape)
         if cos[s, c] < math.cos(POSE_CLASS_ANGLE_TOL):
-            raise UnknownName(f"stable pose of {self.part} for the orientation",
-                              np.round(T[:3, :3], 4).tolist(), list(self.classes))
+            raise UnknownName(
+                f"stable pose of {self.part} for the orientation",
+                np.round(T[:3, :3], 4).tolist(),
+                list(self.classes),
+            )
         S = self.symmetries[s]
         cm = self.center_mass
         S_hat = np.eye(4)
@@ -397,18 +402,27 @@ class GStar:
             NoRegraspPath: ``v`` cannot be reached from ``u``.
         """
         if self.dist[u, v] < 0:
-            raise NoRegraspPath(self.part, f"no chain of common grasps joins "
-                                           f"{self.placements[u].label} to "
-                                           f"{self.placements[v].label}")
-        path = [v]
-        row = self.pred[u]
-        while path[-1] != u:
-            path.append(int(row[path[-1]]))
-        path.reverse()
-        return path
+            raise NoRegraspPath(
+                self.part,
+                f"no chain of common grasps joins "
+                f"{self.placements[u].label} to "
+                f"{self.placements[v].label}",
+            )
+        return _walk(self.pred, u, v)
 
-    def start_mask(self, start: Placement | tuple | int | np.ndarray,
-                   start_grasps: Collection[str] | None = None) -> tuple[Placement, np.ndarray]:
+    def _vertex_of(self, x: Placement | int) -> int:
+        if isinstance(x, Placement):
+            return self.vertex(x.cls, x.k) if x.k is not None else self.nearest_vertex(x.cls, x.yaw)
+        v = int(x)
+        if not 0 <= v < self.n_vertices:
+            raise UnknownName(f"G* vertex of {self.part}", x, [f"0..{self.n_vertices - 1}"])
+        return v
+
+    def start_mask(
+        self,
+        start: Placement | tuple | int | np.ndarray,
+        start_grasps: Collection[str] | None = None,
+    ) -> tuple[Placement, np.ndarray]:
         """P0 as a placement and the ``(G,)`` mask of the grasps usable to pick it up.
 
         Args:
@@ -441,24 +455,36 @@ class GStar:
         """Pf as a ``(G,)`` mask of the grasps that permit the next action, and, when Pf
         was given as placements, each placement with its mask."""
         if isinstance(goal, Placement) or (
-            isinstance(goal, tuple) and len(goal) == 2 and isinstance(goal[0], str)
-            and isinstance(goal[1], int | float) and goal[0] in self._class_index
+            isinstance(goal, tuple)
+            and len(goal) == 2
+            and isinstance(goal[0], str)
+            and isinstance(goal[1], int | float)
+            and goal[0] in self._class_index
         ):
             goal = [goal]
-        if isinstance(goal, list | tuple) and goal and all(
-            isinstance(x, Placement) or (isinstance(x, tuple) and len(x) == 2) for x in goal
+        if (
+            isinstance(goal, list | tuple)
+            and goal
+            and all(
+                isinstance(x, Placement) or (isinstance(x, tuple) and len(x) == 2) for x in goal
+            )
         ):
             per = []
             for x in goal:
                 p = x if isinstance(x, Placement) else Placement(x[0], float(x[1]))
-                v = (self.vertex(p.cls, p.k) if p.k is not None
-                     else self.nearest_vertex(p.cls, p.yaw))
-                per.append((p, self.feasible[v]))
+                per.append((p, self.feasible[self._vertex_of(p)]))
             return np.logical_or.reduce([m for _, m in per]), per
         return self.grasp_mask(goal), []
 
-    def regrasp_path(self, start, goal, *, start_grasps: Collection[str] | None = None
-                     ) -> RegraspPath:
+    def regrasp_path(
+        self,
+        start,
+        goal,
+        *,
+        start_grasps: Collection[str] | None = None,
+        exclude_grasps: Collection[str] = (),
+        exclude_placements: Collection[Placement | int] = (),
+    ) -> RegraspPath:
         """The shortest regrasp sequence from P0 = ``start`` to a pickup that permits Pf.
 
         Args:
@@ -468,6 +494,10 @@ class GStar:
                 predicate ``grasp_id -> bool``, or a :class:`Placement` / list of placements
                 (the part must end there: the grasps feasible at that vertex).
             start_grasps: restrict the grasps usable at P0 (e.g. reachable ones).
+            exclude_grasps: grasps not to use anywhere (e.g. one that just failed).
+            exclude_placements: vertices (placements or ids) not to put the part down in.
+                With either exclusion the shortest paths are recomputed for this query
+                (about a millisecond) instead of read from the precomputed tables.
 
         Returns:
             The :class:`RegraspPath` with the fewest regrasps; among those, the one whose
@@ -481,43 +511,70 @@ class GStar:
         """
         p0, s = self.start_mask(start, start_grasps)
         g, per = self.goal_mask(goal)
+        F, W, pred = self.feasible, self.wdist, self.pred
+        if len(exclude_grasps) or len(exclude_placements):
+            off = self.grasp_mask(exclude_grasps) if len(exclude_grasps) else None
+            F = F.copy()
+            if off is not None:
+                F[:, off] = False
+                s, g = s & ~off, g & ~off
+                per = [(p, m & ~off) for p, m in per]
+            for x in exclude_placements:
+                F[self._vertex_of(x)] = False
+            _, W, pred = _all_pairs(F)
         if not s.any():
             raise NoRegraspPath(self.part, f"no grasp picks it up in {p0.label}")
         direct = s & g
         if direct.any():
             ids = self.ids(direct)
             return RegraspPath(self.part, p0, (), ids[0], ids, (), _goal_of(per, direct))
-        ws = _edge_weight((self.feasible & s).sum(axis=1))
-        wt = _edge_weight((self.feasible & g).sum(axis=1))
+        ws = _edge_weight((F & s).sum(axis=1))
+        wt = _edge_weight((F & g).sum(axis=1))
         if np.isinf(wt).all():
-            raise NoRegraspPath(self.part, "no grasp that permits the next action is "
-                                           "feasible in any placement")
-        D = ws[:, None] + self.wdist + wt[None, :]
+            raise NoRegraspPath(
+                self.part, "no grasp that permits the next action is feasible in any placement"
+            )
+        D = ws[:, None] + W + wt[None, :]
         flat = int(np.argmin(D))
         if np.isinf(D.flat[flat]):
-            raise NoRegraspPath(self.part, f"no chain of common grasps joins {p0.label} to "
-                                           "a placement with a grasp that permits the next "
-                                           "action")
+            raise NoRegraspPath(
+                self.part,
+                f"no chain of common grasps joins {p0.label} to "
+                "a placement with a grasp that permits the next "
+                "action",
+            )
         a, b = divmod(flat, self.n_vertices)
-        verts = self.path_between(a, b)
+        verts = _walk(pred, a, b)
         steps = []
         prev = s
         for v in verts:
-            ids = self.ids(prev & self.feasible[v])
+            ids = self.ids(prev & F[v])
             steps.append(RegraspStep(ids[0], self.placements[v], ids))
-            prev = self.feasible[v]
-        final = self.feasible[b] & g
+            prev = F[v]
+        final = F[b] & g
         fids = self.ids(final)
-        return RegraspPath(self.part, p0, tuple(steps), fids[0], fids, tuple(verts),
-                           _goal_of(per, final))
+        return RegraspPath(
+            self.part, p0, tuple(steps), fids[0], fids, tuple(verts), _goal_of(per, final)
+        )
 
-    def regrasp_count(self, start, goal, *, start_grasps: Collection[str] | None = None
-                      ) -> int | None:
+    def regrasp_count(
+        self, start, goal, *, start_grasps: Collection[str] | None = None
+    ) -> int | None:
         """Number of regrasps :meth:`regrasp_path` would need (None when there is no path);
         cheaper than the path itself."""
         _, s = self.start_mask(start, start_grasps)
         g, _ = self.goal_mask(goal)
         return _count(self, s, g)
+
+
+def _walk(pred: np.ndarray, u: int, v: int) -> list[int]:
+    """The vertex path ``[u, …, v]`` from a predecessor matrix (``v`` reachable from ``u``)."""
+    path = [v]
+    row = pred[u]
+    while path[-1] != u:
+        path.append(int(row[path[-1]]))
+    path.reverse()
+    return path
 
 
 def _goal_of(per: list[tuple[Placement, np.ndarray]], final: np.ndarray) -> Placement | None:
@@ -570,8 +627,7 @@ def _all_pairs(feasible: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray
     n_common = F @ F.T
     np.fill_diagonal(n_common, 0.0)
     W = np.where(n_common > 0, _edge_weight(n_common), 0.0)
-    wd, pred = shortest_path(csr_matrix(W), method="D", directed=False,
-                             return_predecessors=True)
+    wd, pred = shortest_path(csr_matrix(W), method="D", directed=False, return_predecessors=True)
     # every path has fewer than 1/TIE_BREAK edges, so the hop count is the integer part
     dist = np.where(np.isinf(wd), -1, np.floor(wd + 1e-9)).astype(np.int16)
     return dist, wd, pred.astype(np.int32)
@@ -593,8 +649,11 @@ def _filter_identity(feasibility_filter, filter_id: str | None) -> str:
         return "none"
     fid = filter_id if filter_id is not None else getattr(feasibility_filter, "id", None)
     if not isinstance(fid, str) or not fid or fid == "none":
-        raise InvalidValue("G* feasibility filter", feasibility_filter,
-                           "needs an identity string (an `id` attribute or filter_id=...)")
+        raise InvalidValue(
+            "G* feasibility filter",
+            feasibility_filter,
+            "needs an identity string (an `id` attribute or filter_id=...)",
+        )
     return fid
 
 
@@ -638,8 +697,14 @@ def _source_digest() -> bytes:
 _SOURCE_DIGEST: bytes | None = None
 
 
-def gstar_key(part, *, yaw_step: float = PLACEMENT_YAW_STEP, quantization=None,
-              filter_id: str = "none", regrasp_xy=None) -> str:
+def gstar_key(
+    part,
+    *,
+    yaw_step: float = PLACEMENT_YAW_STEP,
+    quantization=None,
+    filter_id: str = "none",
+    regrasp_xy=None,
+) -> str:
     """The cache key of G* for ``part`` (a :class:`PartModel`, a part name or a part file),
     the quantization, the filter identity and the regrasp point (hex SHA-256).
 
@@ -655,22 +720,45 @@ def gstar_key(part, *, yaw_step: float = PLACEMENT_YAW_STEP, quantization=None,
         _SOURCE_DIGEST = _source_digest()
     q = quantization or GraspQuantization()
     gr = load_cell().gripper
-    gripper = (gr.max_opening, np.asarray(gr.T_flange_tcp).round(12).tolist(), gr.ft_radius,
-               gr.ft_z, np.asarray(gr.palm_size).tolist(), gr.palm_z_min,
-               np.asarray(gr.finger_size).tolist(), gr.finger_z_min)
+    gripper = (
+        gr.max_opening,
+        np.asarray(gr.T_flange_tcp).round(12).tolist(),
+        gr.ft_radius,
+        gr.ft_z,
+        np.asarray(gr.palm_size).tolist(),
+        gr.palm_z_min,
+        np.asarray(gr.finger_size).tolist(),
+        gr.finger_z_min,
+    )
     h = hashlib.sha256()
     h.update(f"gstar/{GSTAR_FORMAT}".encode())
     h.update(_part_path(part).read_bytes())
-    h.update(repr((gripper, q.key(), round(float(yaw_step), 12), str(filter_id),
-                   _regrasp_xy(regrasp_xy).round(9).tolist(), trimesh.__version__,
-                   np.__version__)).encode())
+    h.update(
+        repr(
+            (
+                gripper,
+                q.key(),
+                round(float(yaw_step), 12),
+                str(filter_id),
+                _regrasp_xy(regrasp_xy).round(9).tolist(),
+                trimesh.__version__,
+                np.__version__,
+            )
+        ).encode()
+    )
     h.update(_SOURCE_DIGEST)
     return h.hexdigest()
 
 
-def build_gstar(part, *, yaw_step: float = PLACEMENT_YAW_STEP, quantization=None,
-                feasibility_filter: PlacementFilter | Callable | None = None,
-                filter_id: str | None = None, regrasp_xy=None) -> GStar:
+def build_gstar(
+    part,
+    *,
+    yaw_step: float = PLACEMENT_YAW_STEP,
+    quantization=None,
+    feasibility_filter: PlacementFilter | Callable | None = None,
+    filter_id: str | None = None,
+    regrasp_xy=None,
+) -> GStar:
     """Build G* for ``part`` (no cache; see :func:`load_gstar`).
 
     Args:
@@ -701,11 +789,14 @@ def build_gstar(part, *, yaw_step: float = PLACEMENT_YAW_STEP, quantization=None
     gs = grasps(model, q)
     T_table = np.stack([c.T_table_part for c in classes])
     corners = _grasp_corners(gs) if gs else np.zeros((0, 8, 3))
-    class_free = (_table_free(T_table, corners) if gs
-                  else np.zeros((len(classes), 0), dtype=bool))
+    class_free = _table_free(T_table, corners) if gs else np.zeros((len(classes), 0), dtype=bool)
     feasible = np.repeat(class_free, n_yaw, axis=0)
     gstar = GStar(
-        part=model.name, key=key, filter_id=fid, yaw_step=float(yaw_step), n_yaw=n_yaw,
+        part=model.name,
+        key=key,
+        filter_id=fid,
+        yaw_step=float(yaw_step),
+        n_yaw=n_yaw,
         classes=tuple(c.name for c in classes),
         class_probability=np.array([c.probability for c in classes]),
         class_normal=np.stack([np.asarray(c.normal, dtype=float) for c in classes]),
@@ -714,16 +805,21 @@ def build_gstar(part, *, yaw_step: float = PLACEMENT_YAW_STEP, quantization=None
         center_mass=np.asarray(model.center_mass, dtype=float),
         grasp_ids=tuple(g.id for g in gs),
         grasp_T_part_tcp=(np.stack([g.T_part_tcp for g in gs]) if gs else np.zeros((0, 4, 4))),
-        class_free=class_free, feasible=feasible,
+        class_free=class_free,
+        feasible=feasible,
         dist=np.zeros((len(feasible),) * 2, dtype=np.int16),
         wdist=np.zeros((len(feasible),) * 2),
-        pred=np.zeros((len(feasible),) * 2, dtype=np.int32), regrasp_xy=xy,
+        pred=np.zeros((len(feasible),) * 2, dtype=np.int32),
+        regrasp_xy=xy,
     )
     if feasibility_filter is not None:
         mask = np.asarray(feasibility_filter(model, list(gs), gstar.vertex_poses(xy)))
         if mask.shape != feasible.shape:
-            raise InvalidValue(f"G* feasibility filter {fid!r} result", mask.shape,
-                               f"must be a boolean mask of shape {feasible.shape}")
+            raise InvalidValue(
+                f"G* feasibility filter {fid!r} result",
+                mask.shape,
+                f"must be a boolean mask of shape {feasible.shape}",
+            )
         gstar.feasible = feasible & mask.astype(bool)
     gstar.dist, gstar.wdist, gstar.pred = _all_pairs(gstar.feasible)
     gstar.__post_init__()
@@ -731,9 +827,27 @@ def build_gstar(part, *, yaw_step: float = PLACEMENT_YAW_STEP, quantization=None
 
 
 # -- cache --------------------------------------------------------------------------------
-_FIELDS = ("part", "key", "filter_id", "yaw_step", "n_yaw", "classes", "class_probability",
-           "class_normal", "class_T_table_part", "symmetries", "center_mass", "grasp_ids",
-           "grasp_T_part_tcp", "class_free", "feasible", "dist", "wdist", "pred", "regrasp_xy")
+_FIELDS = (
+    "part",
+    "key",
+    "filter_id",
+    "yaw_step",
+    "n_yaw",
+    "classes",
+    "class_probability",
+    "class_normal",
+    "class_T_table_part",
+    "symmetries",
+    "center_mass",
+    "grasp_ids",
+    "grasp_T_part_tcp",
+    "class_free",
+    "feasible",
+    "dist",
+    "wdist",
+    "pred",
+    "regrasp_xy",
+)
 
 _memory: dict[str, GStar] = {}
 
@@ -777,17 +891,25 @@ def _load(path: Path, key: str) -> GStar | None:
         return None
 
 
-def load_gstar(part, *, yaw_step: float = PLACEMENT_YAW_STEP, quantization=None,
-               feasibility_filter: PlacementFilter | Callable | None = None,
-               filter_id: str | None = None, regrasp_xy=None, use_disk: bool = True) -> GStar:
+def load_gstar(
+    part,
+    *,
+    yaw_step: float = PLACEMENT_YAW_STEP,
+    quantization=None,
+    feasibility_filter: PlacementFilter | Callable | None = None,
+    filter_id: str | None = None,
+    regrasp_xy=None,
+    use_disk: bool = True,
+) -> GStar:
     """G* for ``part``: from this process's memory, else from the disk cache, else built
     (and stored). Arguments as :func:`build_gstar`; ``use_disk=False`` skips the disk.
 
     A cache file that is unreadable or holds another key is rebuilt over.
     """
     fid = _filter_identity(feasibility_filter, filter_id)
-    key = gstar_key(part, yaw_step=yaw_step, quantization=quantization, filter_id=fid,
-                    regrasp_xy=regrasp_xy)
+    key = gstar_key(
+        part, yaw_step=yaw_step, quantization=quantization, filter_id=fid, regrasp_xy=regrasp_xy
+    )
     g = _memory.get(key)
     if g is not None:
         return g
@@ -795,9 +917,14 @@ def load_gstar(part, *, yaw_step: float = PLACEMENT_YAW_STEP, quantization=None,
     if use_disk and path.is_file():
         g = _load(path, key)
     if g is None:
-        g = build_gstar(part, yaw_step=yaw_step, quantization=quantization,
-                        feasibility_filter=feasibility_filter, filter_id=fid,
-                        regrasp_xy=regrasp_xy)
+        g = build_gstar(
+            part,
+            yaw_step=yaw_step,
+            quantization=quantization,
+            feasibility_filter=feasibility_filter,
+            filter_id=fid,
+            regrasp_xy=regrasp_xy,
+        )
         if use_disk:
             _save(g, path)
     _memory[key] = g
@@ -809,13 +936,27 @@ def clear_memory_cache() -> None:
     _memory.clear()
 
 
-def regrasp_path(part, start, goal, *, start_grasps: Collection[str] | None = None,
-                 feasibility_filter: PlacementFilter | Callable | None = None,
-                 filter_id: str | None = None) -> RegraspPath:
+def regrasp_path(
+    part,
+    start,
+    goal,
+    *,
+    start_grasps: Collection[str] | None = None,
+    exclude_grasps: Collection[str] = (),
+    exclude_placements: Collection[Placement | int] = (),
+    feasibility_filter: PlacementFilter | Callable | None = None,
+    filter_id: str | None = None,
+) -> RegraspPath:
     """The shortest regrasp sequence for ``part`` (name or model) from P0 ``start`` to a
     pickup that permits Pf ``goal``, on the cached G* (see :meth:`GStar.regrasp_path`)."""
     g = load_gstar(part, feasibility_filter=feasibility_filter, filter_id=filter_id)
-    return g.regrasp_path(start, goal, start_grasps=start_grasps)
+    return g.regrasp_path(
+        start,
+        goal,
+        start_grasps=start_grasps,
+        exclude_grasps=exclude_grasps,
+        exclude_placements=exclude_placements,
+    )
 
 
 # -- analysis ---------------------------------------------------------------------------
@@ -840,9 +981,13 @@ class RegraspAnalysis:
     n_throws: int
 
 
-def regrasp_analysis(gstar: GStar, goal, n_throws: int = 10_000, seed: int = 0,
-                     start_filter: Callable[[str, float], Iterable[str]] | None = None
-                     ) -> RegraspAnalysis:
+def regrasp_analysis(
+    gstar: GStar,
+    goal,
+    n_throws: int = 10_000,
+    seed: int = 0,
+    start_filter: Callable[[str, float], Iterable[str]] | None = None,
+) -> RegraspAnalysis:
     """Regrasps needed over random throws of the part (class drawn by its probability, yaw
     uniform in [0, 2π)) before it can be picked up with a grasp of ``goal``.
 
@@ -871,8 +1016,13 @@ def regrasp_analysis(gstar: GStar, goal, n_throws: int = 10_000, seed: int = 0,
             s = gstar.class_free[c] & gstar.grasp_mask(set(start_filter(gstar.classes[c], t)))
             n = _count(gstar, s, g)
         hist[n] = hist.get(n, 0) + 1
-    return RegraspAnalysis(gstar.part, by_class, dict(sorted(prob.items(), key=_k)),
-                           dict(sorted(hist.items(), key=_k)), n_throws)
+    return RegraspAnalysis(
+        gstar.part,
+        by_class,
+        dict(sorted(prob.items(), key=_k)),
+        dict(sorted(hist.items(), key=_k)),
+        n_throws,
+    )
 
 
 def _k(item) -> float:

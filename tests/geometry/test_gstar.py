@@ -224,6 +224,30 @@ def test_goal_as_predicate_matches_goal_as_set(block_g, block_goal):
     assert a == b
 
 
+def test_exclusions_replan_around_a_failed_grasp_or_placement(block_g, block_goal):
+    p = block_g.regrasp_path(("block_top", 0.0), block_goal)
+    first = p.steps[0]
+    q = block_g.regrasp_path(("block_top", 0.0), block_goal, exclude_grasps={first.grasp})
+    assert first.grasp not in {s.grasp for s in q.steps} | {q.final_grasp}
+    assert all(first.grasp not in s.alternatives for s in q.steps)
+    assert q.n_regrasps == 2
+    r = block_g.regrasp_path(("block_top", 0.0), block_goal, exclude_placements=[first.placement])
+    assert first.placement not in [s.placement for s in r.steps]
+    # with every xneg vertex excluded the route must go through yneg, whose arcs carry one grasp
+    xneg = [v for v, pl in enumerate(block_g.placements) if pl.cls == "block_xneg"]
+    t = block_g.regrasp_path(("block_top", 0.0), block_goal, exclude_placements=xneg)
+    assert [s.placement.cls for s in t.steps] == ["block_yneg", "block_bottom"]
+    G = block_g.with_endpoints(
+        block_g.ids(block_g.class_free[block_g.class_index("block_top")]), block_goal
+    )
+    G.remove_nodes_from(xneg)
+    assert t.n_regrasps == nx.shortest_path_length(G, "P0", "Pf") - 1
+    # without any bottom vertex no goal grasp can be reached
+    bottom = [v for v, pl in enumerate(block_g.placements) if pl.cls == "block_bottom"]
+    with pytest.raises(NoRegraspPath):
+        block_g.regrasp_path(("block_top", 0.0), block_goal, exclude_placements=bottom)
+
+
 def test_no_path_errors(block_g):
     with pytest.raises(NoRegraspPath):
         block_g.regrasp_path(("block_top", 0.0), set())
@@ -234,8 +258,7 @@ def test_no_path_errors(block_g):
     with pytest.raises(UnknownName):
         block_g.regrasp_path(("block_top", 0.0), {"peg_g1"})
     with pytest.raises(UnknownName):
-        block_g.placement_of(make_transform(np.array([[1, 0, 0], [0, 0.8, -0.6],
-                                                      [0, 0.6, 0.8]])))
+        block_g.placement_of(make_transform(np.array([[1, 0, 0], [0, 0.8, -0.6], [0, 0.6, 0.8]])))
 
 
 # -- feasibility filter ---------------------------------------------------------------------
@@ -269,7 +292,7 @@ def test_filter_restricts_feasibility_and_makes_yaw_matter(cache, block_g, block
             assert (T[:3, :3] @ by_id[gid].T_part_tcp[:3, 2])[0] <= 1e-9
     # rows of one class now differ with the yaw
     c = g.class_index("block_bottom")
-    rows = g.feasible[c * g.n_yaw:(c + 1) * g.n_yaw]
+    rows = g.feasible[c * g.n_yaw : (c + 1) * g.n_yaw]
     assert len({r.tobytes() for r in rows}) > 1
     p = g.regrasp_path(("block_top", 0.0), block_goal)
     _check_path(g, p, g.class_free[g.class_index("block_top")], g.grasp_mask(block_goal))
@@ -330,13 +353,17 @@ def test_key_changes_with_model_quantization_and_filter(cache, tmp_path):
     assert gs.gstar_key(same) == base  # content, not location
     data = json.loads(part_path("block").read_text())
     data["shape"]["size"] = [0.09, 0.05, 0.04]
-    data["faces"] = [f if f["id"] not in ("ypos", "yneg")
-                     else {**f, "point": [0, 0.025 * (1 if f["id"] == "ypos" else -1), 0.02]}
-                     for f in data["faces"]]
+    data["faces"] = [
+        f
+        if f["id"] not in ("ypos", "yneg")
+        else {**f, "point": [0, 0.025 * (1 if f["id"] == "ypos" else -1), 0.02]}
+        for f in data["faces"]
+    ]
     for fid in data["fiducials"]:
         if fid["face"] in ("ypos", "yneg"):
-            fid["vertices"] = [[x, 0.025 * (1 if fid["face"] == "ypos" else -1), z]
-                               for x, _, z in fid["vertices"]]
+            fid["vertices"] = [
+                [x, 0.025 * (1 if fid["face"] == "ypos" else -1), z] for x, _, z in fid["vertices"]
+            ]
     changed = tmp_path / "block.json"
     changed.write_text(json.dumps(data))
     assert gs.gstar_key(changed) != base
@@ -368,7 +395,6 @@ def test_analysis_with_a_start_filter_counts_impossible_throws(block_g, block_go
     def reachable_at_p0(cls, yaw):  # nothing is reachable in half of the yaws
         return () if yaw < math.pi else block_g.ids(block_g.class_free[block_g.class_index(cls)])
 
-    a = gs.regrasp_analysis(block_g, block_goal, n_throws=300, seed=4,
-                            start_filter=reachable_at_p0)
+    a = gs.regrasp_analysis(block_g, block_goal, n_throws=300, seed=4, start_filter=reachable_at_p0)
     assert 0 < a.histogram.get(None, 0) < 300
     assert sum(a.histogram.values()) == 300
