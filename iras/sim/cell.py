@@ -217,8 +217,8 @@ class KinematicCell(CellInterface):
         """Simulated time (s)."""
         return self._t
 
-    def _log(self, kind: str, **data) -> None:
-        self._events.append(Event(round(self._t, 6), kind, data))
+    def _log(self, event: str, /, **data) -> None:
+        self._events.append(Event(round(self._t, 6), event, data))
 
     def attach_camera(self, name: str, source: CameraSource) -> None:
         """Attach a renderer (:class:`~iras.sim.scene.CameraSource`) to camera ``name``."""
@@ -326,8 +326,8 @@ class KinematicCell(CellInterface):
         for name, part in self.parts.items():
             classes = stable_pose_classes(part)
             probs = np.array([c.probability for c in classes])
+            cls = classes[int(rng.choice(len(classes), p=probs / probs.sum()))]
             for _ in range(THROW_MAX_TRIES):
-                cls = classes[int(rng.choice(len(classes), p=probs / probs.sum()))]
                 x = float(rng.uniform(region.x_min, region.x_max))
                 y = float(rng.uniform(region.y_min, region.y_max))
                 theta = float(rng.uniform(-math.pi, math.pi))
