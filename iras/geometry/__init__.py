@@ -25,6 +25,7 @@ from iras.geometry.grasps import (
     grasp_is_free,
     grasps,
     pickup_grasps,
+    world_tcp,
 )
 from iras.geometry.gripper import GripperModel, gripper_collision_boxes, named_gripper_boxes
 from iras.geometry.mates import MatedPose, mated_pose
@@ -85,4 +86,5 @@ __all__ = [
     "resolve_pose",
     "solve_fixture_pose",
     "stable_pose_classes",
+    "world_tcp",
 ]

@@ -323,3 +323,14 @@ def pickup_grasps(part: PartModel, cls: StablePoseClass | str) -> list[Grasp]:
     name = cls if isinstance(cls, str) else cls.name
     ids = set(_pickup_ids(part, name))
     return [g for g in grasps(part) if g.id in ids]
+
+
+def world_tcp(grasp: Grasp, T_world_part: Mat4, retreat: float = 0.0) -> Mat4:
+    """``T_world_tcp`` of ``grasp`` with the part at ``T_world_part``, backed off ``retreat``
+    metres along the approach axis (``retreat = APPROACH_SWEEP`` gives the pre-grasp pose
+    whose straight approach the collision checks covered)."""
+    T = np.asarray(T_world_part, dtype=float) @ grasp.T_part_tcp
+    if retreat:
+        T = T.copy()
+        T[:3, 3] -= float(retreat) * T[:3, 2]
+    return T

@@ -133,3 +133,20 @@ def test_gripper_boxes_follow_the_opening():
     dy = b[2][1][1, 3] - a[2][1][1, 3]
     assert dy == pytest.approx(0.02)
     assert b[3][1][1, 3] == pytest.approx(-b[2][1][1, 3])
+
+
+def test_world_tcp_and_pregrasp_retreat():
+    from iras.geometry import world_tcp
+    from iras.geometry.tolerances import APPROACH_SWEEP
+
+    part = load_part("block")
+    cls = stable_pose_classes(part)[0]
+    T_world = placement_transform(cls, 0.2, (0.7, -0.1))
+    g = pickup_grasps(part, cls)[0]
+    T = world_tcp(g, T_world)
+    assert np.allclose(T, T_world @ g.T_part_tcp)
+    pre = world_tcp(g, T_world, APPROACH_SWEEP)
+    assert np.allclose(pre[:3, :3], T[:3, :3])
+    assert np.allclose(T[:3, 3] - pre[:3, 3], APPROACH_SWEEP * T[:3, 2])
+    # a pickup approaches from above: the pre-grasp TCP is higher than the grasp
+    assert pre[2, 3] > T[2, 3]
