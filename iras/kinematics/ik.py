@@ -258,6 +258,182 @@ def solve_batch(
     return IKSolutions(q=Q, valid=valid, reached=reached)
 
 
+_TWO_PI_F = 2.0 * math.pi
+_TURN_MINUS = _TWO_PI_F - 2.0 * JOINT_LIMIT_EPS
+_INV_TWO_PI = 1.0 / _TWO_PI_F
+
+
+_CONSTS: dict[int, tuple] = {}
+
+
+def _scalar_consts(arm: ArmGeometry) -> tuple:
+    """The constants :func:`solve_single` needs for ``arm``, computed once per arm object:
+    ``(fast, a2, d3, L3, gamma, k_reach, c_D, limits)`` with per-joint limits
+    ``(lo, hi, lo - eps, hi + eps)``. ``fast`` is True for limits of the PUMA's shape (joints
+    1-3 and 5 span less than a turn, joint 5 symmetric, joints 4 and 6 more than a turn)."""
+    hit = _CONSTS.get(id(arm))
+    if hit is not None and hit[0] is arm:
+        return hit[1]
+    e = JOINT_LIMIT_EPS
+    short = [hi - lo < _TURN_MINUS for lo, hi in zip(arm.lower, arm.upper, strict=True)]
+    fast = (
+        short[0] and short[1] and short[2] and short[4] and not short[3] and not short[5]
+        and arm.lower[4] == -arm.upper[4]
+    )
+    L3 = math.hypot(arm.a3, arm.d4)
+    consts = (
+        fast,
+        arm.a2,
+        arm.d3,
+        L3,
+        math.atan2(arm.d4, arm.a3),
+        -IK_REACH_EPS * max(arm.d3 * arm.d3, 1.0),
+        arm.a2 * arm.a2 + L3 * L3,
+        tuple((lo, hi, lo - e, hi + e) for lo, hi in zip(arm.lower, arm.upper, strict=True)),
+    )
+    _CONSTS[id(arm)] = (arm, consts)
+    return consts
+
+
+def solve_single(
+    T_base_link6: Mat4, q_ref: Vec6 | None = None, arm: ArmGeometry = PUMA762
+) -> list[tuple[int, tuple[float, ...]]]:
+    """Solve one pose with scalar arithmetic (no numpy overhead): the same solutions as
+    :func:`solve_batch`, returned as ``[(k, q), ...]`` for the valid ones, ascending k.
+
+    The angle wrapping of :func:`solve_batch` is written out inline (it dominates the cost
+    of a scalar solve): a joint whose range spans less than a turn maps its angle into
+    ``[lo, lo + 2 pi)``; joints 4 and 6 take the equivalent nearest the reference. Arms whose
+    limits do not have the PUMA's shape take a general (slower) path.
+
+    Args:
+        T_base_link6: target (4, 4) array or nested sequence.
+        q_ref: reference configuration for wrapping (zeros when omitted).
+        arm: lengths and limits.
+
+    Raises:
+        InvalidValue: the pose contains NaN or infinity.
+    """
+    rows = T_base_link6.tolist() if isinstance(T_base_link6, np.ndarray) else T_base_link6
+    (R00, _, R02, px), (R10, _, R12, py), (R20, _, R22, pz) = rows[0], rows[1], rows[2]
+    check = R00 + R02 + R10 + R12 + R20 + R22 + px + py + pz
+    if check - check != 0.0:  # NaN or infinity somewhere (a finite sum stays finite here)
+        raise InvalidValue("IK target pose", "non-finite entries", "poses must be finite")
+    fast, a2, d3, L3, gamma, x2_min, c_D, lim = _scalar_consts(arm)
+    if not fast:
+        return _solve_single_general(rows, q_ref, arm)
+    if q_ref is None:
+        r3 = r5 = 0.0
+    else:
+        r3, r5 = float(q_ref[3]), float(q_ref[5])
+    r2 = px * px + py * py
+    x2 = r2 - d3 * d3
+    if x2 < x2_min:
+        return []
+    D = (x2 + pz * pz - c_D) / (2.0 * a2 * L3)
+    if abs(D) > 1.0 + IK_REACH_EPS:
+        return []
+    D = min(max(D, -1.0), 1.0)
+    S = math.sqrt((1.0 - D) * (1.0 + D))
+    Xa = math.sqrt(max(x2, 0.0))
+    if r2 <= 0.0:
+        r2 = 1.0
+    out: list[tuple[int, tuple[float, ...]]] = []
+    atan2, cos, sin, hypot, floor, pi = math.atan2, math.cos, math.sin, math.hypot, math.floor, math.pi
+    TP = _TWO_PI_F
+    INV_TP = _INV_TWO_PI
+    (l0, h0, l0e, h0e), (l1, h1, l1e, h1e), (l2, h2, l2e, h2e) = lim[0], lim[1], lim[2]
+    (l3, h3, l3e, h3e), (_, h4, _, h4e), (l5, h5, l5e, h5e) = lim[3], lim[4], lim[5]
+    # atan2 is odd in its first argument (signed zeros included), so the two elbow branches
+    # (sine +S / -S) share these two arctangents
+    # joints 4 and 6 span more than a turn: when a whole turn about the reference fits in the
+    # limits, the equivalent nearest the reference is always inside them
+    free46 = l3e <= r3 - pi and r3 + pi <= h3e and l5e <= r5 - pi and r5 + pi <= h5e
+    singular_eps = WRIST_SINGULAR_EPS
+    t3 = atan2(S, D)
+    t2 = atan2(L3 * S, a2 + L3 * D)
+    inv_r2 = 1.0 / r2
+    for ia, X in ((0, Xa), (1, -Xa)):
+        c1 = (X * px - d3 * py) * inv_r2
+        s1 = (d3 * px + X * py) * inv_r2
+        w1 = atan2(s1, c1)
+        w1 -= TP * floor((w1 - l0e) * INV_TP)
+        if w1 > h0e:
+            continue
+        w1 = l0 if w1 < l0 else (h0 if w1 > h0 else w1)
+        A00 = c1 * R00 + s1 * R10
+        A02 = c1 * R02 + s1 * R12
+        M12 = c1 * R12 - s1 * R02
+        M10 = c1 * R10 - s1 * R00
+        at_pz_X = atan2(pz, X)
+        # elbow up has sine -S on the right arm, +S on the left
+        for ie, sg in ((0, -1.0 if ia == 0 else 1.0), (1, 1.0 if ia == 0 else -1.0)):
+            q3 = sg * t3 - gamma
+            w3 = q3 - TP * floor((q3 - l2e) * INV_TP)
+            if w3 > h2e:
+                continue
+            q2 = at_pz_X - sg * t2
+            w2 = q2 - TP * floor((q2 - l1e) * INV_TP)
+            if w2 > h1e:
+                continue
+            w2 = l1 if w2 < l1 else (h1 if w2 > h1 else w2)
+            w3 = l2 if w3 < l2 else (h2 if w3 > h2 else w3)
+            q23 = q2 + q3
+            c23, s23 = cos(q23), sin(q23)
+            M02 = c23 * A02 + s23 * R22
+            M22 = c23 * R22 - s23 * A02
+            M00 = c23 * A00 + s23 * R20
+            M20 = c23 * R20 - s23 * A00
+            sb = hypot(M02, M12)
+            b = atan2(sb, M22)
+            if b > h4e:  # |q5| = b beyond joint 5's symmetric limit in both wrist branches
+                continue
+            w5 = h4 if b > h4 else b
+            if sb < singular_eps:
+                q4 = r3
+                c4, s4 = cos(q4), sin(q4)
+                singular = True
+            else:
+                q4 = atan2(M12, M02)
+                c4, s4 = M02 / sb, M12 / sb
+                singular = False
+            u = c4 * M00 + s4 * M10
+            v = c4 * M10 - s4 * M00
+            # (M22, sb) is a unit vector up to rounding: no normalization needed in atan2
+            q6 = atan2(v, M22 * u - sb * M20)
+            # flip branch (q4, -b, q6) and noflip (q4 + pi, b, q6 + pi): the equivalents
+            # nearest the reference, then moved by a turn into the limits where needed
+            w4f = q4 - TP * floor((q4 - r3) * INV_TP + 0.5)
+            w6f = q6 - TP * floor((q6 - r5) * INV_TP + 0.5)
+            if singular:
+                w4n, w6n = w4f, w6f
+            else:
+                w4n = w4f + pi if w4f < r3 else w4f - pi
+                w6n = w6f + pi if w6f < r5 else w6f - pi
+            base = 4 * ia + 2 * ie
+            if free46:
+                out.append((base, (w1, w2, w3, w4n, w5, w6n)))
+                out.append((base + 1, (w1, w2, w3, w4f, -w5, w6f)))
+                continue
+            for iw, w4, w6, s5 in ((0, w4n, w6n, w5), (1, w4f, w6f, -w5)):
+                if w4 > h3e:
+                    w4 -= TP
+                elif w4 < l3e:
+                    w4 += TP
+                if w4 < l3e or w4 > h3e:
+                    continue
+                if w6 > h5e:
+                    w6 -= TP
+                elif w6 < l5e:
+                    w6 += TP
+                if w6 < l5e or w6 > h5e:
+                    continue
+                w4 = l3 if w4 < l3 else (h3 if w4 > h3 else w4)
+                w6 = l5 if w6 < l5 else (h5 if w6 > h5 else w6)
+                out.append((base + iw, (w1, w2, w3, w4, s5, w6)))
+    return out
+
+
 def _wrap1(x: float, ref: float, lo: float, hi: float) -> float | None:
     """Scalar twin of :func:`_wrap_joint`; None when no equivalent angle is within limits."""
     if hi - lo < _TURN_MINUS:
@@ -275,28 +451,11 @@ def _wrap1(x: float, ref: float, lo: float, hi: float) -> float | None:
     return lo if y < lo else (hi if y > hi else y)
 
 
-_TWO_PI_F = 2.0 * math.pi
-_TURN_MINUS = _TWO_PI_F - 2.0 * JOINT_LIMIT_EPS
-
-
-def solve_single(
-    T_base_link6: Mat4, q_ref: Vec6 | None = None, arm: ArmGeometry = PUMA762
+def _solve_single_general(
+    rows: list, q_ref: Vec6 | None, arm: ArmGeometry
 ) -> list[tuple[int, tuple[float, ...]]]:
-    """Solve one pose with scalar arithmetic (no numpy overhead): the same solutions as
-    :func:`solve_batch`, returned as ``[(k, q), ...]`` for the valid ones, ascending k.
-
-    Args:
-        T_base_link6: target (4, 4) array or nested sequence.
-        q_ref: reference configuration for wrapping (zeros when omitted).
-        arm: lengths and limits.
-
-    Raises:
-        InvalidValue: the pose contains NaN or infinity.
-    """
-    rows = T_base_link6.tolist() if isinstance(T_base_link6, np.ndarray) else T_base_link6
+    """:func:`solve_single` for arms whose limits do not have the PUMA's shape."""
     (R00, _, R02, px), (R10, _, R12, py), (R20, _, R22, pz) = rows[0], rows[1], rows[2]
-    if not all(map(math.isfinite, (R00, R02, R10, R12, R20, R22, px, py, pz))):
-        raise InvalidValue("IK target pose", "non-finite entries", "poses must be finite")
     ref = (0.0,) * 6 if q_ref is None else tuple(float(v) for v in q_ref)
     a2, a3, d3, d4 = arm.a2, arm.a3, arm.d3, arm.d4
     L3 = math.hypot(a3, d4)
