@@ -1,0 +1,115 @@
+"""What the execution layer believes about the parts: sensed, put down, held or fixtured.
+
+The belief is built only from what the cell's sensors report (detections, jaw widths) and from
+what the execution layer itself commanded (a putdown leaves the part where it was put). It
+mirrors into a :class:`~iras.kinematics.collision.CollisionScene` for collision-checked
+motions. A part an earlier motion passed close to is marked ``stale``: it is located again
+before it is used (Sec. I: prior actions may disturb the poses of other objects).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from iras.detection import PartDetection
+from iras.geometry import load_part, placement_transform
+from iras.geometry.poses import register_pose
+from iras.geometry.stable_poses import pose_class
+from iras.kinematics.collision import CollisionScene
+from iras.types import Mat4
+
+
+@dataclass
+class PartBelief:
+    """One part as the execution layer knows it.
+
+    Attributes:
+        name: the part.
+        state: ``"unknown"`` (never sensed), ``"table"``, ``"held"``, ``"fixtured"``, ``"mated"``.
+        T_world_part: believed pose (world), None when unknown.
+        pose_class: stable pose class when on the table.
+        pose_id: the pose's id in the pose table (a label of the plan's pose variables).
+        grasp: the grasp id while held.
+        T_tcp_part: the part in the TCP frame while held.
+        stale: a motion passed close to it since it was last sensed or placed.
+    """
+
+    name: str
+    state: str = "unknown"
+    T_world_part: Mat4 | None = None
+    pose_class: str | None = None
+    pose_id: str | None = None
+    grasp: str | None = None
+    T_tcp_part: Mat4 | None = None
+    stale: bool = False
+
+
+class Belief:
+    """The execution layer's picture of the parts, kept in sync with a collision scene."""
+
+    def __init__(self, parts, scene: CollisionScene):
+        self.parts = {p: PartBelief(p) for p in parts}
+        self.models = {p: load_part(p) for p in parts}
+        self.scene = scene
+
+    def __getitem__(self, part: str) -> PartBelief:
+        return self.parts[part]
+
+    def on_table(self) -> list[PartBelief]:
+        return [b for b in self.parts.values() if b.state == "table"]
+
+    # -- updates ------------------------------------------------------------------------
+    def sensed(self, det: PartDetection) -> PartBelief:
+        """The part is where the sensor says."""
+        cls = pose_class(self.models[det.part], det.pose_class)
+        T = placement_transform(cls, det.theta, (det.x, det.y))
+        return self.rest(det.part, T, det.pose_class)
+
+    def rest(self, part: str, T_world_part: Mat4, cls: str | None) -> PartBelief:
+        """The part lies on the table at ``T_world_part`` (sensed or just put down)."""
+        b = self.parts[part]
+        b.state, b.T_world_part, b.pose_class = "table", np.array(T_world_part), cls
+        b.pose_id = register_pose(T_world_part, part=part)
+        b.grasp, b.T_tcp_part, b.stale = None, None, False
+        if self.scene.held is not None and self.scene.held[0] == part:
+            self.scene.release()
+        self.scene.set_part(part, self.models[part].mesh, b.T_world_part)
+        return b
+
+    def held(self, part: str, grasp_id: str, T_part_tcp: Mat4) -> None:
+        """The part is in the gripper with ``grasp_id``."""
+        b = self.parts[part]
+        b.state, b.grasp = "held", grasp_id
+        b.T_tcp_part = np.linalg.inv(np.asarray(T_part_tcp, dtype=float))
+        b.T_world_part, b.pose_class, b.pose_id, b.stale = None, None, None, False
+        self.scene.remove_part(part)
+        self.scene.hold(part, self.models[part].mesh, b.T_tcp_part)
+
+    def lost(self, part: str) -> None:
+        """Nothing is known about where the part is (a failed pickup, a drop)."""
+        b = self.parts[part]
+        if self.scene.held is not None and self.scene.held[0] == part:
+            self.scene.release()
+        self.scene.remove_part(part)
+        b.state, b.T_world_part, b.pose_class, b.pose_id = "unknown", None, None, None
+        b.grasp, b.T_tcp_part, b.stale = None, None, False
+
+    def fixed(self, part: str, T_world_part: Mat4, state: str = "fixtured") -> None:
+        """The part stays at ``T_world_part`` in a fixture (or mated)."""
+        b = self.parts[part]
+        if self.scene.held is not None and self.scene.held[0] == part:
+            self.scene.release()
+        b.state, b.T_world_part = state, np.array(T_world_part)
+        b.pose_id = register_pose(T_world_part, part=part, kind=state)
+        b.grasp, b.T_tcp_part, b.stale = None, None, False
+        self.scene.set_part(part, self.models[part].mesh, b.T_world_part)
+
+    # -- disturbance --------------------------------------------------------------------
+    def aabb(self, part: str) -> tuple[np.ndarray, np.ndarray]:
+        """Axis-aligned box of the believed part (world, m)."""
+        b = self.parts[part]
+        v = np.asarray(self.models[part].mesh.vertices) @ b.T_world_part[:3, :3].T
+        v = v + b.T_world_part[:3, 3]
+        return v.min(axis=0), v.max(axis=0)

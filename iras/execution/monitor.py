@@ -1,0 +1,237 @@
+"""The execution monitor (Sec. IX): actions become cell commands, and sensors confirm them.
+
+Each action is carried out through :class:`~iras.sim.interface.CellInterface` only, with
+motions planned and collision-checked against the execution layer's own belief of the cell
+(:class:`~iras.execution.belief.Belief`, a :class:`~iras.kinematics.collision.CollisionScene`)
+by the kinematics layer's :mod:`iras.kinematics.motion`:
+
+* **pickup**: open to the pre-grasp opening, transfer (joint path) to the approach pose,
+  straight approach, close, **check the jaw width** against the grasp's, lift straight up
+  and check the width again (a part that slipped while lifting leaves the jaws closed);
+* **putdown**: transfer to the approach pose of the placement, straight approach, open,
+  retreat;
+* **fixture**: transfer to the fixture's approach point, straight down to the placement pose,
+  clamp, open, retreat;
+* **assemble**: transfer to the mate's approach pose, move along the mate vector to the mated
+  pose, **check the force/torque reading**, open, retreat. A jam (the cell stops the arm and
+  says so) starts the fine-motion search of :mod:`iras.execution.recovery`.
+
+Every motion is also screened for parts it passed close to (they may have been disturbed:
+the belief marks them stale, and the episode locates them again before they are used).
+"""
+
+from __future__ import annotations
+
+import contextlib
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from iras.errors import IrasError
+from iras.execution.belief import Belief
+from iras.execution.tolerances import (
+    DISTURB_DISTANCE,
+    JAW_WIDTH_TOL,
+    LIFT_HEIGHT,
+    MATE_MAX_AXIAL_FORCE,
+    RETREAT_DISTANCE,
+)
+from iras.geometry.collision import box_corners
+from iras.geometry.gripper import named_gripper_boxes
+from iras.kinematics.model import Puma762
+from iras.kinematics.motion import approach_path, joint_path, retreat_path
+from iras.sim.interface import CellInterface
+
+
+class ActionFailed(IrasError):
+    """An action did not achieve what it should (the monitor saw it); carries the reason."""
+
+    exit_code = 1
+
+    def __init__(self, action: str, reason: str, **values):
+        self.action, self.reason, self.values = action, reason, values
+        super().__init__(f"{action} failed: {reason}")
+
+
+class PickupFailed(ActionFailed):
+    """The jaw width after closing (or after lifting) is not the grasp's width."""
+
+
+class MateFailed(ActionFailed):
+    """The mate could not be completed, even with the fine-motion search."""
+
+
+@dataclass
+class MonitorStats:
+    """Time spent (ms) and counts, for the episode's report."""
+
+    motion_checks_ms: float = 0.0
+    commands_ms: float = 0.0
+    motions: int = 0
+    checks: list[str] = field(default_factory=list)
+
+
+class Monitor:
+    """Carries out actions on a cell and checks them with its sensors.
+
+    Args:
+        cell: the cell (commands only).
+        robot: the arm model (for forward kinematics of planned paths).
+        belief: the execution layer's picture of the parts (its scene is used for checks).
+    """
+
+    def __init__(self, cell: CellInterface, robot: Puma762, belief: Belief, gripper):
+        self.cell = cell
+        self.robot = robot
+        self.belief = belief
+        self.scene = belief.scene
+        self.gripper = gripper
+        self.stats = MonitorStats()
+        self.opening = float(cell.gripper_opening())
+
+    # -- motion primitives ------------------------------------------------------------------
+    def q(self) -> np.ndarray:
+        return np.asarray(self.cell.joint_positions(), dtype=float)
+
+    def _timed_check(self, fn, *args, **kw):
+        t0 = time.perf_counter()
+        try:
+            return fn(*args, **kw)
+        finally:
+            self.stats.motion_checks_ms += (time.perf_counter() - t0) * 1e3
+
+    def _move(self, Q: np.ndarray, acting_on: str | None = None) -> None:
+        t0 = time.perf_counter()
+        self.cell.move(Q)
+        self.stats.commands_ms += (time.perf_counter() - t0) * 1e3
+        self.stats.motions += 1
+        self._screen(Q, acting_on)
+
+    def transfer(self, q_goal, ignore=(), held_ignore=(), acting_on: str | None = None) -> None:
+        """A collision-checked joint path from where the arm is to ``q_goal``."""
+        jp = self._timed_check(joint_path, self.scene, self.q(), q_goal, self.opening,
+                               ignore, held_ignore)
+        self._move(jp.q, acting_on)
+
+    def approach(self, q_approach, q_target, ignore=(), held_ignore=(),
+                 acting_on: str | None = None) -> None:
+        Q = self._timed_check(approach_path, self.scene, q_approach, q_target, self.opening,
+                              ignore, held_ignore)
+        self._move(Q, acting_on)
+
+    def retreat(self, distance: float, direction=None, ignore=(), held_ignore=(),
+                acting_on: str | None = None) -> None:
+        Q = self._timed_check(retreat_path, self.scene, self.q(), distance, direction,
+                              self.opening, ignore, held_ignore)
+        self._move(Q, acting_on)
+
+    def open_to(self, opening: float | None) -> float:
+        t0 = time.perf_counter()
+        w = self.cell.open_gripper(opening)
+        self.stats.commands_ms += (time.perf_counter() - t0) * 1e3
+        self.opening = float(self.gripper.max_opening if opening is None else opening)
+        return w
+
+    def close(self) -> float:
+        t0 = time.perf_counter()
+        w = float(self.cell.close_gripper())
+        self.stats.commands_ms += (time.perf_counter() - t0) * 1e3
+        self.opening = max(w, 0.0)
+        return w
+
+    # -- disturbance screening --------------------------------------------------------------
+    def _screen(self, Q: np.ndarray, acting_on: str | None) -> None:
+        """Mark resting parts this motion passed close to as stale."""
+        table = [b for b in self.belief.on_table() if b.name != acting_on and not b.stale]
+        if not table or len(Q) < 2:
+            return
+        t0 = time.perf_counter()
+        step = max(1, len(Q) // 40)
+        T = self.robot.fk_batch(Q[::step], "tcp")
+        pts = self._tool_points()
+        P = np.einsum("kij,nj->kni", T[:, :3, :3], pts) + T[:, None, :3, 3]
+        lo, hi = P.min(axis=1), P.max(axis=1)
+        for b in table:
+            plo, phi = self.belief.aabb(b.name)
+            plo, phi = plo - DISTURB_DISTANCE, phi + DISTURB_DISTANCE
+            if np.any(np.all((lo <= phi) & (hi >= plo), axis=1)):
+                b.stale = True
+        self.stats.motion_checks_ms += (time.perf_counter() - t0) * 1e3
+
+    def _tool_points(self) -> np.ndarray:
+        pts = [box_corners(np.asarray(s), np.asarray(Tb))
+               for _, s, Tb in named_gripper_boxes(self.gripper, self.opening)]
+        held = self.scene.held
+        if held is not None:
+            _, mesh, T_tcp_part = held
+            lo, hi = np.asarray(mesh.bounds[0]), np.asarray(mesh.bounds[1])
+            c = np.array([[x, y, z] for x in (lo[0], hi[0]) for y in (lo[1], hi[1])
+                          for z in (lo[2], hi[2])])
+            pts.append(c @ T_tcp_part[:3, :3].T + T_tcp_part[:3, 3])
+        return np.vstack(pts)
+
+    # -- actions ----------------------------------------------------------------------------
+    def pickup(self, part: str, grasp, q_approach, q_grasp, action: str) -> float:
+        """Pick ``part`` up with ``grasp`` (geometry's Grasp); returns the measured width.
+
+        Raises:
+            PickupFailed: the jaws closed on nothing or on something of another width, or
+                the part slipped out while lifting. The gripper is opened again and the arm
+                retreats; the part's pose is then unknown.
+        """
+        self.open_to(min(grasp.pregrasp_opening, self.gripper.max_opening))
+        self.transfer(q_approach, acting_on=part)
+        self.approach(q_approach, q_grasp, acting_on=part)
+        width = self.close()
+        if abs(width - grasp.width) > JAW_WIDTH_TOL:
+            self._after_failed_pickup(part, action, width, grasp.width, "closing")
+        self.belief.held(part, grasp.id, grasp.T_part_tcp)
+        self.retreat(LIFT_HEIGHT, direction=np.array([0.0, 0.0, 1.0]),
+                     held_ignore=("table",), acting_on=part)
+        width = float(self.cell.gripper_opening())
+        if abs(width - grasp.width) > JAW_WIDTH_TOL:
+            self._after_failed_pickup(part, action, width, grasp.width, "lifting")
+        return width
+
+    def _after_failed_pickup(self, part, action, width, expected, when) -> None:
+        self.belief.lost(part)
+        self.open_to(None)
+        # if the arm cannot rise here it stays: the next transfer starts from where it is
+        with contextlib.suppress(IrasError):
+            self.retreat(LIFT_HEIGHT, direction=np.array([0.0, 0.0, 1.0]))
+        raise PickupFailed(action, f"jaw width {width * 1000:.1f} mm after {when}, expected "
+                           f"{expected * 1000:.1f} mm", width=width, expected=expected)
+
+    def putdown(self, part: str, grasp, T_world_part, pose_class: str, q_approach, q_target) -> None:
+        """Put the held ``part`` down at ``T_world_part`` (a stable placement) and retreat."""
+        self.transfer(q_approach, acting_on=part)
+        self.approach(q_approach, q_target, acting_on=part)
+        self.open_to(min(grasp.pregrasp_opening, self.gripper.max_opening))
+        self.belief.rest(part, T_world_part, pose_class)
+        self.retreat(RETREAT_DISTANCE, acting_on=part)
+
+    def fixture(self, part: str, grasp, fixture: str, T_placed, T_fixtured, width: float,
+                q_approach, q_target) -> None:
+        """Set the held part into ``fixture`` at its placement pose, clamp, let go, retreat."""
+        self.transfer(q_approach, acting_on=part)
+        self.approach(q_approach, q_target, acting_on=part)
+        t0 = time.perf_counter()
+        self.cell.clamp(fixture)
+        self.stats.commands_ms += (time.perf_counter() - t0) * 1e3
+        self.scene.set_fixture_opening(fixture, width)
+        self.open_to(min(grasp.pregrasp_opening, self.gripper.max_opening))
+        self.belief.fixed(part, T_fixtured, "fixtured")
+        self.retreat(RETREAT_DISTANCE, acting_on=part)
+
+    def read_wrench_world(self) -> np.ndarray:
+        """The F/T reading with force and torque turned into the world frame."""
+        w = np.asarray(self.cell.read_force_torque(), dtype=float)
+        R = self.robot.fk(self.q(), "tcp")[:3, :3]
+        return np.concatenate([R @ w[:3], R @ w[3:]])
+
+    def check_seated(self, axis_out: np.ndarray) -> tuple[bool, np.ndarray]:
+        """The mate is confirmed by the F/T reading: no jam force along the hole axis."""
+        wr = self.read_wrench_world()
+        axial = float(wr[:3] @ axis_out)
+        return abs(axial) < MATE_MAX_AXIAL_FORCE, wr

@@ -1,0 +1,58 @@
+"""Tolerances and settings of the execution layer, named once (m, rad, N, ms).
+
+The execution planner and monitor decide with these; the simulator has its own constants
+(``iras/sim/tolerances.py``) for the physics it models, which execution never reads.
+"""
+
+import math
+
+#: A pickup succeeded when the measured jaw width is within this of the grasp's width (m).
+JAW_WIDTH_TOL = 0.003
+
+#: A part is set down (on the table, into a fixture) this far above its resting pose and let
+#: go there, so that sensing errors never press the held part into the support (m).
+SETDOWN_CLEARANCE = 0.001
+
+#: After a grasp the part is lifted straight up by this much before any transfer (m).
+LIFT_HEIGHT = 0.08
+
+#: Transfers between distant poses go through TCP poses at least this high (m, world z).
+TRANSFER_HEIGHT = 0.30
+
+#: The mate starts with the held part this far from its mated pose, against the mate vector (m).
+MATE_APPROACH = 0.04
+
+#: After releasing a mated part the gripper retreats this far along its approach axis (m).
+RETREAT_DISTANCE = 0.08
+
+#: A mate is confirmed when the axial force on the wrist is below this once seated (N) ...
+MATE_MAX_AXIAL_FORCE = 25.0
+#: ... and the lateral force is below this (N).
+MATE_MAX_LATERAL_FORCE = 5.0
+
+#: Spiral fine-motion search about the hole axis after a jam (Sec. VIII item 5, [15]):
+#: back off this much along the axis (m), then try offsets on an Archimedean spiral with
+#: this pitch per turn (m) and step along it (m), up to this radius (m).
+SPIRAL_BACKOFF = 0.004
+SPIRAL_PITCH = 0.0008
+SPIRAL_STEP = 0.0006
+SPIRAL_MAX_RADIUS = 0.004
+#: The first trial offset follows the lateral force reading by this gain (m/N).
+FORCE_GUIDE_GAIN = 0.00005
+
+#: A resting part whose bounding box a motion (gripper or held part) passed within this
+#: distance of may have been disturbed: it is located again before it is used (m).
+DISTURB_DISTANCE = 0.03
+
+#: Regrasp placements: yaw quantization of the placement-orientation pairs (rad).
+REGRASP_YAW_STEP = math.radians(30.0)
+
+#: A putdown spot must keep this gap (m) between the part's footprint and any other part's.
+PUTDOWN_GAP = 0.02
+
+#: Final check of an assembly: the held part's pose against the mate transform (m, rad).
+FINAL_POSITION_TOL = 0.0015
+FINAL_ANGLE_TOL = math.radians(3.0)
+
+#: How often an episode may recover (re-sense and replan, or fine-motion) before it gives up.
+MAX_RECOVERIES = 6
