@@ -167,6 +167,10 @@ class RegraspPath:
         final_alternatives: every goal grasp feasible for that pickup, ``final_grasp`` first.
         vertices: the G* vertex ids of the steps' placements.
         goal: the goal placement when Pf was given as placements (else None).
+        T_world_part0: when P0 was given as a pose, the canonical frame of the part there
+            (:meth:`GStar.placement_of`): the first grasp applies to this frame, which differs
+            from the given pose by a part symmetry when the part rests on a face equivalent
+            to its class's representative face. None otherwise.
     """
 
     part: str
@@ -176,6 +180,7 @@ class RegraspPath:
     final_alternatives: tuple[str, ...]
     vertices: tuple[int, ...] = ()
     goal: Placement | None = None
+    T_world_part0: Mat4 | None = field(default=None, compare=False, repr=False)
 
     @property
     def n_regrasps(self) -> int:
@@ -430,11 +435,19 @@ class GStar:
                 with ``pose_class`` and ``theta``, e.g. :class:`iras.detection.PartDetection`),
                 a vertex id or a resting ``T_world_part`` (4, 4).
             start_grasps: the grasps usable at P0 (e.g. those reachable where it lies);
-                intersected with the class's table-free grasps. All of those if None.
+                intersected with the class's table-free grasps. All of those if None. For a
+                pose, they must be computed for the canonical frame
+                (``placement_of(T)[1]``; equal to ``T`` when ``T`` came from
+                ``placement_transform`` of a detection).
         """
+        p, m, _ = self._start(start, start_grasps)
+        return p, m
+
+    def _start(self, start, start_grasps) -> tuple[Placement, np.ndarray, Mat4 | None]:
+        Tc = None
         if isinstance(start, int | np.integer):
-            p = self.placements[int(start)]
-            m = self.feasible[int(start)]
+            p = self.placements[self._vertex_of(start)]
+            m = self.feasible[self._vertex_of(start)]
         else:
             if isinstance(start, Placement):
                 p = start
@@ -445,11 +458,11 @@ class GStar:
                 # the floor and imports no other layer
                 p = Placement(str(start.pose_class), float(start.theta) % (2 * math.pi))
             else:
-                p, _ = self.placement_of(start)
+                p, Tc = self.placement_of(start)
             m = self.class_free[self.class_index(p.cls)]
         if start_grasps is not None:
             m = m & self.grasp_mask(start_grasps)
-        return p, m
+        return p, m, Tc
 
     def goal_mask(self, goal) -> tuple[np.ndarray, list[tuple[Placement, np.ndarray]]]:
         """Pf as a ``(G,)`` mask of the grasps that permit the next action, and, when Pf
@@ -509,7 +522,7 @@ class GStar:
                 no chain of common grasps joins them.
             UnknownName: an unknown pose class or grasp id.
         """
-        p0, s = self.start_mask(start, start_grasps)
+        p0, s, T0 = self._start(start, start_grasps)
         g, per = self.goal_mask(goal)
         F, W, pred = self.feasible, self.wdist, self.pred
         if len(exclude_grasps) or len(exclude_placements):
@@ -527,7 +540,7 @@ class GStar:
         direct = s & g
         if direct.any():
             ids = self.ids(direct)
-            return RegraspPath(self.part, p0, (), ids[0], ids, (), _goal_of(per, direct))
+            return RegraspPath(self.part, p0, (), ids[0], ids, (), _goal_of(per, direct), T0)
         ws = _edge_weight((F & s).sum(axis=1))
         wt = _edge_weight((F & g).sum(axis=1))
         if np.isinf(wt).all():
@@ -554,7 +567,7 @@ class GStar:
         final = F[b] & g
         fids = self.ids(final)
         return RegraspPath(
-            self.part, p0, tuple(steps), fids[0], fids, tuple(verts), _goal_of(per, final)
+            self.part, p0, tuple(steps), fids[0], fids, tuple(verts), _goal_of(per, final), T0
         )
 
     def regrasp_count(

@@ -16,7 +16,13 @@ from iras.errors import InvalidValue
 from iras.geometry import gstar as gs
 from iras.geometry.errors import NoRegraspPath, UnknownName
 from iras.geometry.grasp_sets import fixture_grasps, mate_grasps
-from iras.geometry.grasps import GraspQuantization, grasp_is_free, grasps, pickup_grasps
+from iras.geometry.grasps import (
+    GraspQuantization,
+    grasp_by_id,
+    grasp_is_free,
+    grasps,
+    pickup_grasps,
+)
 from iras.geometry.parts import load_part, part_path
 from iras.geometry.stable_poses import canonicalize, part_symmetries, pose_class
 from iras.geometry.transforms import make_transform, rotz
@@ -206,7 +212,12 @@ def test_start_from_a_sensed_pose(block_g, block_goal):
         assert want_cls.name == pl.cls
         assert abs(math.remainder(want_yaw - pl.yaw, 2 * math.pi)) < 1e-9
         np.testing.assert_allclose(Tc, want_T, atol=1e-9)
-        assert block_g.regrasp_path(T_sensed, block_goal).n_regrasps == 2
+        path = block_g.regrasp_path(T_sensed, block_goal)
+        assert path.n_regrasps == 2
+        np.testing.assert_allclose(path.T_world_part0, want_T, atol=1e-9)
+        # the first grasp is free of the table in the canonical frame
+        first = grasp_by_id(part, path.steps[0].grasp)
+        assert grasp_is_free(first, path.T_world_part0)
 
 
 def test_start_from_a_detection(block_g, block_goal):
