@@ -148,3 +148,25 @@ def test_placement_yaws_quantized_modulo_symmetry():
     # on a side, the half-turn symmetry flips the part over: every yaw is distinct
     side = next(c for c in stable_pose_classes(block) if c.face not in ("top", "bottom"))
     assert len(placement_yaws(block, side)) == full
+
+
+@pytest.mark.parametrize("name", ["block", "peg"])
+def test_every_class_shows_a_fiducial_from_above(name):
+    """Sec. IX: the pose in a class is measured from the fiducial mark seen from above, so
+    in every class (and on every face equivalent to it) some mark faces up, unoccluded."""
+    part = load_part(name)
+    for c in stable_pose_classes(part):
+        for face in c.faces:
+            R = Rotation.align_vectors([[0, 0, -1]], [part.face(face).normal])[0].as_matrix()
+            up = [f for f in part.fiducials
+                  if (R @ part.face(f.face).normal)[2] > 1 - 1e-9]
+            assert up, (c.name, face)
+            # nothing of the part lies above the mark: rays straight up from its corners
+            # (moved 0.5 mm into the mark) stay outside the solid
+            T = make_transform(R)
+            verts = up[0].vertices
+            inner = verts + 0.1 * (verts.mean(axis=0) - verts)
+            heights = np.linspace(5e-4, 0.12, 60)
+            pts_world = np.vstack([transform_points(T, inner) + np.array([0, 0, h]) for h in heights])
+            pts_part = transform_points(np.linalg.inv(T), pts_world)
+            assert not part.contains(pts_part).any(), (c.name, face)
