@@ -66,7 +66,7 @@ check_rule_file/2 says which of them are ill-formed, with file and line.
 :- dynamic rule/3.
 :- multifile rule/3.
 :- discontiguous rule/3.
-:- dynamic geo_memo/2, geo_failure/2.
+:- dynamic geo_memo/2, geo_failure/2, not_a_part/1.
 :- dynamic first_index/2.
 :- multifile first_index/2, why_not/2, label_constraint/3.
 :- dynamic why_not/2, label_constraint/3.
@@ -385,9 +385,13 @@ known_part(P0) :-
     model_of(P0, P),
     (   geo_memo(pose_classes(P), R)
     ->  R \== '$failed', R \== []
-    ;   catch(geo_call(pose_classes, [P], R), error(_, _), fail),
-        assertz(geo_memo(pose_classes(P), R)),
+    ;   not_a_part(P)
+    ->  fail
+    ;   catch(geo_call(pose_classes, [P], R), error(_, _), fail)
+    ->  assertz(geo_memo(pose_classes(P), R)),
         R \== []
+    ;   assertz(not_a_part(P)),
+        fail
     ).
 
 % -- the geometric predicates (Python), computed once ---------------------------------
@@ -454,6 +458,7 @@ note_failure(Call, E) :-
 %   ```
 clear_geometry_memo :-
     retractall(geo_memo(_, _)),
+    retractall(not_a_part(_)),
     retractall(geo_failure(_, _)).
 
 % -- STRIPS semantics, for the validator ------------------------------------------------

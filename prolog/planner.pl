@@ -492,7 +492,13 @@ link_threats(New, Del, NewLink, L, T0, T) :-
     ;   foldl(del_threat(New, L), Del, T0, T)
     ).
 
-del_threat(K, Link, D, T, [threat(K, D, Link)|T]).
+%  Only a delete that may codesignate with the link's condition is a candidate.
+del_threat(K, Link, D, T0, T) :-
+    Link = link(_, C, _, _),
+    (   \+ D \= C
+    ->  T = [threat(K, D, Link)|T0]
+    ;   T = T0
+    ).
 
 threatens(threat(K, D, link(E, C, S, _)), Order) :-
     K \== E,

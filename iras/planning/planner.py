@@ -8,6 +8,7 @@ rule files, runs ``planner:plan_result/3`` through the embedded engine and retur
 
 from __future__ import annotations
 
+import dataclasses
 import time
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -35,7 +36,7 @@ class PlanInfo:
         cache: ``"hit"``, ``"miss"`` (planned and stored) or ``"off"`` (cache not used).
         planning_ms: wall time of this call (ms): the search on a miss, the lookup on a hit.
         search_ms: wall time of the search when it ran in this call, else the stored one.
-        key: the cache key.
+        key: the cache key (``""`` when the cache was not used).
         rules: the user rule files loaded, absolute paths.
     """
 
@@ -145,7 +146,7 @@ def plan_goal(goal: str = "paper", rules: Sequence[str | Path] | None = None,
             raise RuleFileError(r, None, "no such rule file")
     # The key hashes the files the plan depends on (cell.pl among them), so a hit needs no
     # Prolog at all.
-    key = plan_cache.plan_key(text, "", rule_paths, opts)
+    key = plan_cache.plan_key(text, "", rule_paths, opts) if use_cache else ""
     if use_cache:
         hit = plan_cache.load(key, cache_dir)
         if hit is not None:
@@ -187,7 +188,9 @@ def _with_poses(plan: Plan) -> Plan:
     from iras.geometry.poses import pose_entry
 
     poses: dict[str, list[list[float]]] = {}
-    for labels in plan.variables.values():
+    for name, labels in plan.variables.items():
+        if name.startswith(("grasp", "slot")):
+            continue  # not poses
         for lab in labels or ():
             if isinstance(lab, str) and lab not in poses:
                 try:
@@ -196,6 +199,4 @@ def _with_poses(plan: Plan) -> Plan:
                     continue
     if not poses:
         return plan
-    d = plan.to_dict()
-    d["poses"] = poses
-    return Plan.from_dict(d)
+    return dataclasses.replace(plan, poses=poses)
