@@ -104,6 +104,12 @@ class Grasp:
         """Jaw closing axis (part frame)."""
         return self.T_part_tcp[:3, 1]
 
+    @property
+    def T_part_tcp_flipped(self) -> Mat4:
+        """The same grasp with the gripper turned half a turn about its approach axis (the
+        parallel-jaw gripper is symmetric under it; the arm's wrist may prefer either)."""
+        return self.T_part_tcp @ np.diag([-1.0, -1.0, 1.0, 1.0])
+
 
 def _grid(lo: float, hi: float, step: float) -> np.ndarray:
     """Points every ``step`` centred in [lo, hi]."""

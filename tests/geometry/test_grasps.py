@@ -150,3 +150,17 @@ def test_world_tcp_and_pregrasp_retreat():
     assert np.allclose(T[:3, 3] - pre[:3, 3], APPROACH_SWEEP * T[:3, 2])
     # a pickup approaches from above: the pre-grasp TCP is higher than the grasp
     assert pre[2, 3] > T[2, 3]
+
+
+def test_flipped_grasp_occupies_the_same_volume():
+    part = load_part("peg")
+    for g in grasps(part)[:20]:
+        F = g.T_part_tcp_flipped
+        assert np.allclose(F[:3, 2], g.approach) and np.allclose(F[:3, 1], -g.closing_axis)
+        assert np.allclose(F[:3, 3], g.T_part_tcp[:3, 3])
+        # the gripper boxes are symmetric under the half-turn: same corners
+        a = np.vstack([box_corners(s, g.T_part_tcp @ T) for s, T in
+                       gripper_collision_boxes(g.pregrasp_opening)])
+        b = np.vstack([box_corners(s, F @ T) for s, T in
+                       gripper_collision_boxes(g.pregrasp_opening)])
+        assert np.allclose(np.sort(a, axis=0), np.sort(b, axis=0), atol=1e-12)
