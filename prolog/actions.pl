@@ -230,8 +230,15 @@ rule(assembled(Name, gripper_held_object(Held), placed_object(Base, Area, Class)
 %  Fig. 14 names the two poses of the fixtured part fpos_0 and fpos_1.
 first_index(fpos, 0).
 
+%  The grasps usable for a pickup from some stable pose class (remembered).
 table_grasps(Object, Classes, Grasps) :-
-    foldl(add_class_grasps(Object), Classes, [], Grasps),
+    model_of(Object, Model),
+    (   geo_memo(table_grasps(Model, Classes), G0)
+    ->  true
+    ;   foldl(add_class_grasps(Object), Classes, [], G0),
+        assertz(geo_memo(table_grasps(Model, Classes), G0))
+    ),
+    Grasps = G0,
     Grasps \== [].
 
 add_class_grasps(Object, Class, G0, G) :-

@@ -40,8 +40,8 @@ A node is the term
     unification checks it), its non-codesignation constraints are dif/2
     goals. Codesignation is unification. These two make the first
     constraint network.
-  - Order: the transitively closed prior_to relation, an ordered set of
-    `Before-After` pairs: the second network.
+  - Order: the transitively closed prior_to relation as a successor
+    graph, `Step-Successors` sorted by step: the second network.
   - Links: the satisfied goals, `link(Establisher, Condition, Consumer,
     GoalId)`.
   - Rationale: `why(GoalId, Condition, Consumer, Establisher, How)` for
@@ -85,6 +85,7 @@ rejects goals that no chain of rules can reach, with the rule's reason.
               [ord_union/3, ord_memberchk/2, ord_intersection/3, ord_add_element/3,
                ord_subtract/3]).
 :- use_module(library(pairs), [pairs_keys/2]).
+:- use_module(library(ugraphs), [vertices_edges_to_ugraph/3]).
 :- use_module(library(error), [must_be/2, domain_error/2, type_error/2]).
 :- use_module(library(option), [option/2, option/3]).
 :- use_module(actions, []).
@@ -234,7 +235,7 @@ root_node(Goals, Init, node(Stack, Acts, Vars, Order, [], [], [], c(0, 0, 0, [])
             act(a0, start, [], none, Init, [])],
     goal_vars(Goals, Vars),
     opens_of(Goals, g0, finish, Stack, []),
-    Order = [a0-finish].
+    Order = [a0-[finish], finish-[]].
 
 goal_vars(Goals, Vars) :-
     term_variables(Goals, Vs),
@@ -450,24 +451,42 @@ label_var(pv(_, V)) :-
 
 % -- the prior_to network ---------------------------------------------------------------
 
+%  The prior_to network is a closed successor graph: a list Step-Successors
+%  sorted by step, Successors the ordered set of every step necessarily after
+%  it (the transitive closure, kept closed by add_order/3).
 before(A, B, Order) :-
-    ord_memberchk(A-B, Order).
+    memberchk(A-Succ, Order),
+    ord_memberchk(B, Succ).
 
 add_orders(Pairs, node(S, A, V, O0, L, W, K, C), node(S, A, V, O, L, W, K, C)) :-
     foldl(add_order, Pairs, O0, O).
 
-%  add_order(+A-B, +Order0, -Order): Order0 closed; fails on a cycle.
+%  add_order(+A-B, +Order0, -Order): Order0 closed; fails on a cycle. Every
+%  step that is A or before A gets B and B's successors.
 add_order(A-B, O0, O) :-
     (   before(A, B, O0)
     ->  O = O0
     ;   A \== B,
         \+ before(B, A, O0),
-        findall(X, member(X-A, O0), Xs),
-        findall(Y, member(B-Y, O0), Ys),
-        findall(X1-Y1, (member(X1, [A|Xs]), member(Y1, [B|Ys])), New0),
-        sort(New0, New),
-        ord_union(O0, New, O)
+        ensure_step(A, O0, O1),
+        ensure_step(B, O1, O2),
+        memberchk(B-SuccB, O2),
+        ord_add_element(SuccB, B, New),
+        maplist(extend_succ(A, New), O2, O)
     ).
+
+ensure_step(X, O0, O) :-
+    (   memberchk(X-_, O0) -> O = O0 ; ord_union(O0, [X-[]], O) ).
+
+extend_succ(A, New, X-S0, X-S) :-
+    (   ( X == A ; ord_memberchk(A, S0) )
+    ->  ord_union(S0, New, S)
+    ;   S = S0
+    ).
+
+%  order_pairs(+Order, -Pairs): the closed relation as Before-After pairs.
+order_pairs(Order, Pairs) :-
+    findall(A-B, ( member(A-S, Order), member(B, S) ), Pairs).
 
 % -- clobbering -------------------------------------------------------------------------
 
@@ -630,7 +649,8 @@ node_plan(Node, plan(Actions, PriorTo, Variables, Kin, Stats)) :-
     exclude(is_start_or_finish, Acts1, Acts2),
     reverse(Acts2, Acts),
     maplist(export_action, Acts, Actions),
-    findall(A-B, (member(A-B, Order), A \== a0, B \== finish), Pairs),
+    order_pairs(Order, AllPairs),
+    findall(A-B, (member(A-B, AllPairs), A \== a0, B \== finish), Pairs),
     transitive_reduction(Pairs, PriorTo),
     findall(N-any, member(N, Free), FreeVars),
     append(Labelled, FreeVars, Variables),
@@ -682,14 +702,19 @@ export_action(act(Id, Name, Pre, Unc, Add, Del),
 posted_form(delayed(_, _, C), C) :- !.
 posted_form(C, C).
 
+%  Pairs is transitively closed: A-B is implied when some successor C of A
+%  (C \== B) has B among its successors.
 transitive_reduction(Pairs, Reduced) :-
     sort(Pairs, Sorted),
-    exclude(implied(Sorted), Sorted, Reduced).
+    vertices_edges_to_ugraph([], Sorted, Graph),
+    exclude(implied(Graph), Sorted, Reduced).
 
-implied(Pairs, A-B) :-
-    member(A-C, Pairs),
+implied(Graph, A-B) :-
+    memberchk(A-SuccA, Graph),
+    member(C, SuccA),
     C \== B,
-    ord_memberchk(C-B, Pairs),
+    memberchk(C-SuccC, Graph),
+    ord_memberchk(B, SuccC),
     !.
 
 % -- printing ---------------------------------------------------------------------------
@@ -716,7 +741,8 @@ print_node(Node) :-
     forall(member(act(Id, Nm, _, _, _, _), A), format("  ~w: ~q~n", [Id, Nm])),
     format("Variables (label sets):~n"),
     forall(member(N1-L1, Labels), format("  ~w: ~q~n", [N1, L1])),
-    format("prior_to (closed):~n  ~q~n", [O]),
+    order_pairs(O, OPairs),
+    format("prior_to (closed):~n  ~q~n", [OPairs]),
     format("Satisfied goals (establisher -> consumer):~n"),
     forall(member(link(E, C, Co, _), L), format("  ~w -> ~w: ~q~n", [E, Co, C])),
     format("Rationale:~n"), forall(member(Y, W), format("  ~q~n", [Y])),
