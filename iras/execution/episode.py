@@ -28,7 +28,7 @@ import numpy as np
 
 from iras.errors import IrasError
 from iras.execution.belief import Belief
-from iras.execution.monitor import ActionFailed, Monitor, PickupFailed
+from iras.execution.monitor import ActionFailed, Monitor, PickupFailed, Replan
 from iras.execution.network import ExecNetwork
 from iras.execution.planner import ExecutionPlanner, pairs_of
 from iras.execution.recovery import insert_with_search
@@ -89,16 +89,22 @@ class EpisodeRunner:
         sensor: ``"truth"`` (the simulator's truth with the scenario's noise) or ``"vision"``.
     """
 
-    def __init__(self, scenario: Scenario | str = "peg_in_block_clamp", sensor: str = "truth"):
-        from iras.planning import plan_goal
+    def __init__(self, scenario: Scenario | str = "peg_in_block_clamp", sensor: str = "truth",
+                 plan=None):
+        from iras.planning import PlanInfo, plan_goal
 
         self.scenario = load_scenario(scenario) if isinstance(scenario, str) else scenario
         if sensor not in ("truth", "vision"):
             raise IrasError(f"unknown sensor {sensor!r}; use truth or vision")
         self.sensor_kind = sensor
         t0 = time.perf_counter()
-        self.plan, self.plan_info = plan_goal(self.scenario.goal)
-        self.task_planning_ms = (time.perf_counter() - t0) * 1e3
+        if plan is None:
+            self.plan, self.plan_info = plan_goal(self.scenario.goal)
+            self.task_planning_ms = (time.perf_counter() - t0) * 1e3
+        else:  # a plan computed once elsewhere (the batch's parent process) and reused
+            self.plan = plan
+            self.plan_info = PlanInfo(self.scenario.goal, "reused", 0.0, 0.0, "")
+            self.task_planning_ms = 0.0
         self.cell_model = load_cell()
         self.robot = load_puma762()
         self.planner = ExecutionPlanner(self.robot, self.cell_model, self.scenario.regrasp_area)
@@ -161,11 +167,19 @@ class _Episode:
         self.belief = Belief(runner.scenario.parts, self.scene)
         self.monitor = Monitor(cell, runner.robot, self.belief, runner.cell_model.gripper)
         self.net = ExecNetwork(runner.plan)
-        self.free_slots = list(runner.slots)
         self.t_exec_planning = 0.0
         self.t_sensing = 0.0
         self.recoveries = 0
         self.decided: dict[str, Any] = {}
+        self.monitor.on_obstacle = self._obstacle
+
+    def _obstacle(self, part: str, why: str) -> None:
+        """The cell refused a motion because of ``part``: locate it (it was never sensed, or
+        it moved) so the next plan of the motion avoids it."""
+        self.recover("relocate_obstacle", part=part, why=why)
+        if self.belief[part].state in ("held", "fixtured", "mated"):
+            raise IrasError(f"motion refused by {part}, which is {self.belief[part].state}")
+        self.sense(part)
 
     # -- bookkeeping ------------------------------------------------------------------------
     def log(self, text: str) -> None:
@@ -196,6 +210,13 @@ class _Episode:
         self.log(f"     sensed {part}: {det.pose_class} at ({det.x:.4f}, {det.y:.4f}) m, "
                  f"theta {math.degrees(det.theta):.1f} deg [{det.source}] -> {b.pose_id}")
 
+    def available_slots(self) -> list[str]:
+        """Slots of the regrasp area for the next chain's putdowns, in turn (each pickup
+        from a slot frees it again, so one slot would do; they alternate for the trace)."""
+        n = sum(1 for i in self.net.order if self.net.actions[i].name == "putdown")
+        k = len(self.r.slots)
+        return [self.r.slots[(n + j) % k] for j in range(4)] if k else []
+
     def fresh(self, part: str) -> bool:
         b = self.belief[part]
         return b.state == "table" and not b.stale
@@ -208,7 +229,10 @@ class _Episode:
             handler = getattr(self, f"do_{a.name}", None)
             if handler is None:
                 raise IrasError(f"the execution monitor has no commands for {a.name}")
-            note = handler(a)
+            try:
+                note = handler(a)
+            except Replan:
+                note = None
             if note is None:
                 continue  # not executed yet (replanned)
             self.net.mark_done(a.id)
@@ -246,21 +270,18 @@ class _Episode:
             t0 = time.perf_counter()
             try:
                 dec = self.r.planner.decide(self.net, a, self.belief, self.monitor.q(),
-                                            self.free_slots)
+                                            self.available_slots())
             finally:
                 self.t_exec_planning += (time.perf_counter() - t0) * 1e3
             self.decided[a.id] = dec
+            self.res.regrasps.setdefault(part, 0)
             if dec.chain is not None and dec.chain.regrasps:
                 n = dec.chain.regrasps
-                self.res.regrasps[part] = self.res.regrasps.get(part, 0) + n
-                used = self.free_slots[:n]
-                self.free_slots = self.free_slots[n:]
                 self.log(f"     regrasp for {part}: {n} step(s) "
                          f"{[(g, pl.label) for g, pl, _ in dec.chain.steps]}, final "
-                         f"{dec.chain.final_grasp}; slots {used}; spliced "
-                         f"{' '.join(self.net.actions[i].text for i in dec.spliced)}")
+                         f"{dec.chain.final_grasp}; spliced "
+                         f"{', '.join(self.net.actions[i].text for i in dec.spliced)}")
                 return None
-            self.res.regrasps.setdefault(part, 0)
         grasp_id = str(self.net.bindings[gvar])
         grasp = grasp_by_id(self.belief.models[part], grasp_id)
         b = self.belief[part]
@@ -312,6 +333,7 @@ class _Episode:
             raise IrasError(f"putdown of {part} at {pose_id} is not reachable: {rr.reason[0]}")
         self.monitor.putdown(part, grasp, T, str(cls), rr.q_approach[0], rr.q_target[0])
         self.net.bindings[pvar] = self.belief[part].pose_id
+        self.res.regrasps[part] = self.res.regrasps.get(part, 0) + 1
         return f"{cls} in {slot}"
 
     def do_fixture(self, a) -> str:

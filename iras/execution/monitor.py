@@ -41,6 +41,7 @@ from iras.geometry.collision import box_corners
 from iras.geometry.gripper import named_gripper_boxes
 from iras.kinematics.model import Puma762
 from iras.kinematics.motion import approach_path, joint_path, retreat_path
+from iras.sim.errors import PathRefused
 from iras.sim.interface import CellInterface
 
 
@@ -52,6 +53,13 @@ class ActionFailed(IrasError):
     def __init__(self, action: str, reason: str, **values):
         self.action, self.reason, self.values = action, reason, values
         super().__init__(f"{action} failed: {reason}")
+
+
+class Replan(IrasError):
+    """The action must be planned again (the cell refused its first motion because of a part
+    the belief did not hold where it is; that part has been located since)."""
+
+    exit_code = 1
 
 
 class PickupFailed(ActionFailed):
@@ -89,6 +97,8 @@ class Monitor:
         self.gripper = gripper
         self.stats = MonitorStats()
         self.opening = float(cell.gripper_opening())
+        #: called with (part, why) when the cell refuses a motion because of that part
+        self.on_obstacle = None
 
     # -- motion primitives ------------------------------------------------------------------
     def q(self) -> np.ndarray:
@@ -109,10 +119,24 @@ class Monitor:
         self._screen(Q, acting_on)
 
     def transfer(self, q_goal, ignore=(), held_ignore=(), acting_on: str | None = None) -> None:
-        """A collision-checked joint path from where the arm is to ``q_goal``."""
+        """A collision-checked joint path from where the arm is to ``q_goal``.
+
+        When the cell refuses the path because of a part the execution layer has not located
+        yet (or not since it moved), that part is located (``on_obstacle``) and
+        :class:`Replan` is raised: a transfer is always the first motion of an action, so
+        the action can be planned again from the start.
+        """
         jp = self._timed_check(joint_path, self.scene, self.q(), q_goal, self.opening,
                                ignore, held_ignore)
-        self._move(jp.q, acting_on)
+        try:
+            self._move(jp.q, acting_on)
+        except PathRefused as e:
+            obstacle = str(getattr(e, "obstacle", "") or "")
+            part = obstacle.split("/", 1)[1] if obstacle.startswith("part/") else None
+            if part is None or part not in self.belief.parts or self.on_obstacle is None:
+                raise
+            self.on_obstacle(part, str(e))
+            raise Replan(f"the cell refused the transfer because of {part}") from None
 
     def approach(self, q_approach, q_target, ignore=(), held_ignore=(),
                  acting_on: str | None = None) -> None:

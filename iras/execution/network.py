@@ -208,6 +208,8 @@ class ExecNetwork:
         self.arcs: dict[tuple[str, str], set[tuple[Term, Term]]] = {}
         self.executed: list[str] = []
         self.spliced: list[str] = []
+        #: pose variable of a spliced putdown -> (area, slot) the part lies in there
+        self.slot_of: dict[str, tuple[str, str]] = {}
         self._next_id = 1 + max((_index(i) for i in self.order), default=0)
 
     # -- queries --------------------------------------------------------------------------
@@ -307,7 +309,7 @@ class ExecNetwork:
             self.variables[g] = (step.grasp,)
             self.variables[p] = (step.pose_class,)
             self.bindings.update({g: step.grasp, p: step.pose})
-            pick = self._add(instantiate("pickup", (part, g, from_pos)))
+            pick = self._add(self._pickup(part, g, from_pos))
             put = self._add(instantiate(
                 "putdown", (part, step.area, step.slot, p),
                 anchors=[("holding", part, g, from_pos),
@@ -321,6 +323,7 @@ class ExecNetwork:
             else:
                 self.prior_to.add((prev, pick.id))
             self.prior_to.add((pick.id, put.id))
+            self.slot_of[p] = (step.area, step.slot)
             prev = put.id
             from_pos = p
         if prev is not None:
@@ -329,6 +332,16 @@ class ExecNetwork:
         pos = self.order.index(pickup_id)
         self.order[pos:pos] = new_ids
         return new_ids
+
+    def _pickup(self, part: Term, grasp: Term, from_pos: Term) -> PlannedAction:
+        """A pickup of the template; taking a part out of a slot of an area frees the slot
+        (``slot_free`` added: putdown consumes it, pickup frees it again, as the cell's
+        knowledge base says of its areas)."""
+        a = instantiate("pickup", (part, grasp, from_pos))
+        if from_pos in self.slot_of:
+            area, slot = self.slot_of[from_pos]
+            a = replace(a, add=(*a.add, ("slot_free", area, slot)))
+        return a
 
     def unsplice_pending(self, part: str) -> list[str]:
         """Remove the spliced actions of ``part`` not yet executed (a failed pickup makes
@@ -358,7 +371,7 @@ class ExecNetwork:
     def _retarget(self, pickup: PlannedAction, new_pos: str) -> PlannedAction:
         """The pickup taking the part from ``new_pos``; its consumer's holding fluent follows."""
         old_pos = pickup.args[2]
-        new = instantiate("pickup", (pickup.args[0], pickup.args[1], new_pos))
+        new = self._pickup(pickup.args[0], pickup.args[1], new_pos)
         new = replace(new, id=pickup.id, uncertainty_check=rename(
             pickup.uncertainty_check, {old_pos: new_pos}),
             geometric=tuple(rename(c, {old_pos: new_pos}) for c in pickup.geometric))
