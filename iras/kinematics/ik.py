@@ -120,6 +120,28 @@ def _nearest_in_range(
     return np.clip(y, lo, hi), ok
 
 
+def _nearest(x: FloatArray, ref: float) -> FloatArray:
+    """The angle equivalent to x (mod 2 pi) nearest ``ref``."""
+    return x - TWO_PI * np.rint((x - ref) / TWO_PI)
+
+
+def _into_limits(
+    y: FloatArray, lo: float, hi: float, ref: float
+) -> tuple[FloatArray, FloatArray]:
+    """Angles within half a turn of ``ref`` moved by a turn into [lo, hi] where needed, and
+    ok flags (the tail of :func:`_nearest_in_range`); nothing to do when a whole turn about
+    the reference fits in the limits."""
+    e = JOINT_LIMIT_EPS
+    if lo - e <= ref - np.pi and ref + np.pi <= hi + e:
+        return y, np.ones(y.shape, dtype=bool)
+    if hi - lo < _TURN_MINUS:
+        return _into_range(y, lo, hi)
+    y = np.where(y > hi + e, y - TWO_PI, y)
+    y = np.where(y < lo - e, y + TWO_PI, y)
+    ok = (y >= lo - e) & (y <= hi + e)
+    return np.clip(y, lo, hi), ok
+
+
 def _wrap_joint(
     x: FloatArray, j: int, ref: FloatArray | float, lower: FloatArray, upper: FloatArray
 ) -> tuple[FloatArray, FloatArray]:
@@ -192,10 +214,14 @@ def solve_batch(
     Dc = np.clip(D, -1.0, 1.0)
     S = np.sqrt((1.0 - Dc) * (1.0 + Dc))
     # elbow up: sign(X) * sin(q3 + gamma) < 0. Rows: right-up, right-down, left-up, left-down.
-    S4 = np.stack([-S, S, S, -S])
-    X4 = X[[0, 0, 1, 1]]
-    q3r = np.arctan2(S4, Dc) - gamma
-    q2r = np.arctan2(pz, X4) - np.arctan2(L3 * S4, a2 + L3 * Dc)
+    # atan2 is odd in its first argument (signed zeros included): the elbow branches share
+    # the arctangents of +S.
+    sign4 = np.array([-1.0, 1.0, 1.0, -1.0])[:, None]
+    t3 = np.arctan2(S, Dc)
+    t2 = np.arctan2(L3 * S, a2 + L3 * Dc)
+    atX = np.arctan2(pz, X)  # (2, K)
+    q3r = sign4 * t3 - gamma
+    q2r = atX[[0, 0, 1, 1]] - sign4 * t2
     q23 = q2r + q3r
     c23, s23 = np.cos(q23), np.sin(q23)
     q2, ok2 = _wrap_joint(q2r, 1, _ref_rows(ref, 1, K, 4), lower, upper)
@@ -215,10 +241,9 @@ def solve_batch(
 
     sb = np.hypot(M02, M12)
     b = np.arctan2(sb, M22)  # q5 of the noflip branch; the flip branch has q5 = -b
-    nb = 1.0 / np.hypot(sb, M22)
-    cb, sbn = M22 * nb, sb * nb
     singular = sb < WRIST_SINGULAR_EPS
-    if np.any(singular):
+    any_singular = bool(np.any(singular))
+    if any_singular:
         ref4 = np.broadcast_to(_ref_rows(ref, 3, K, 4), sb.shape)
         q4f = np.where(singular, ref4, np.arctan2(M12, M02))
         c4, s4 = np.cos(q4f), np.sin(q4f)
@@ -228,32 +253,57 @@ def solve_batch(
         c4, s4 = M02 * inv_sb, M12 * inv_sb
     u = c4 * M00 + s4 * M10
     v = c4 * M10 - s4 * M00
-    q6f = np.arctan2(v, cb * u - sbn * M20)
+    # (M22, sb) is a unit vector up to rounding: atan2 needs no normalization
+    q6f = np.arctan2(v, M22 * u - sb * M20)
     # noflip (q5 = b >= 0) is (q4 + pi, b, q6 + pi); at an exactly singular wrist both
     # branches keep the reference q4.
-    shift = np.where(singular, 0.0, np.pi)
     q4_8 = np.empty((8, K))
     q5_8 = np.empty((8, K))
     q6_8 = np.empty((8, K))
-    q4_8[0::2], q4_8[1::2] = q4f + shift, q4f
-    q5_8[0::2], q5_8[1::2] = b, -b
-    q6_8[0::2], q6_8[1::2] = q6f + shift, q6f
-    q4, ok4 = _wrap_joint(q4_8, 3, _ref_rows(ref, 3, K, 8), lower, upper)
-    q5, ok5 = _wrap_joint(q5_8, 4, _ref_rows(ref, 4, K, 8), lower, upper)
-    q6, ok6 = _wrap_joint(q6_8, 5, _ref_rows(ref, 5, K, 8), lower, upper)
+    lo4, hi4 = float(lower[4]), float(upper[4])
+    if lo4 == -hi4 and hi4 - lo4 < _TURN_MINUS:
+        # joint 5 symmetric: |q5| = b in both wrist branches
+        ok5_4 = b <= hi4 + JOINT_LIMIT_EPS
+        b5 = np.minimum(b, hi4)
+        q5_8[0::2], q5_8[1::2] = b5, -b5
+        ok5 = np.repeat(ok5_4, 2, axis=0)
+    else:
+        q5_8[0::2], q5_8[1::2] = b, -b
+        q5_8, ok5 = _wrap_joint(q5_8, 4, _ref_rows(ref, 4, K, 8), lower, upper)
+    if ref.ndim == 1:
+        # one reference for both wrist branches: the flip branch's equivalents nearest the
+        # reference, the noflip branch's half a turn from them (towards the reference)
+        q4_8[1::2], q6_8[1::2] = _nearest(q4f, float(ref[3])), _nearest(q6f, float(ref[5]))
+        for Y, r in ((q4_8, float(ref[3])), (q6_8, float(ref[5]))):
+            f = Y[1::2]
+            Y[0::2] = np.where(f < r, f + np.pi, f - np.pi)
+        if any_singular:
+            s8 = np.repeat(singular, 2, axis=0)
+            s8[1::2] = False
+            q4_8[s8] = q4_8[1::2][singular]
+            q6_8[s8] = q6_8[1::2][singular]
+        q4, ok4 = _into_limits(q4_8, float(lower[3]), float(upper[3]), float(ref[3]))
+        q6, ok6 = _into_limits(q6_8, float(lower[5]), float(upper[5]), float(ref[5]))
+    else:
+        shift = np.where(singular, 0.0, np.pi) if any_singular else np.pi
+        q4_8[0::2], q4_8[1::2] = q4f + shift, q4f
+        q6_8[0::2], q6_8[1::2] = q6f + shift, q6f
+        q4, ok4 = _wrap_joint(q4_8, 3, _ref_rows(ref, 3, K, 8), lower, upper)
+        q6, ok6 = _wrap_joint(q6_8, 5, _ref_rows(ref, 5, K, 8), lower, upper)
+    q5 = q5_8
 
     reached4 = (arm_ok & elbow_ok)[None, :]
     ok_arm4 = ok1[[0, 0, 1, 1]] & ok2 & ok3 & reached4
     valid8 = np.repeat(ok_arm4, 2, axis=0) & ok4 & ok5 & ok6
-    Q = np.empty((K, 8, 6))
-    Q[:, :, 0] = np.repeat(q1, 4, axis=0).T
-    Q[:, :, 1] = np.repeat(q2, 2, axis=0).T
-    Q[:, :, 2] = np.repeat(q3, 2, axis=0).T
-    Q[:, :, 3] = q4.T
-    Q[:, :, 4] = q5.T
-    Q[:, :, 5] = q6.T
-    valid = valid8.T
-    Q[~valid] = 0.0
+    # assembled joint-major (6, 8, K), contiguous writes, then one transposing copy
+    Qj = np.empty((6, 8, K))
+    Qj[0] = np.repeat(q1, 4, axis=0)
+    Qj[1] = np.repeat(q2, 2, axis=0)
+    Qj[2] = np.repeat(q3, 2, axis=0)
+    Qj[3], Qj[4], Qj[5] = q4, q5, q6
+    Qj *= valid8  # zeros where not valid
+    Q = np.ascontiguousarray(Qj.transpose(2, 1, 0))
+    valid = np.ascontiguousarray(valid8.T)
     reached = np.broadcast_to((arm_ok & elbow_ok)[:, None], (K, 8)).copy()
     return IKSolutions(q=Q, valid=valid, reached=reached)
 
