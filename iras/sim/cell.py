@@ -193,6 +193,7 @@ class KinematicCell(CellInterface):
         self._fixture_open = {n: float(f.model.max_opening) for n, f in self.cell.fixtures.items()}
         self._scene = CollisionScene(self.robot, self.cell, dict(self._fixture_open))
         self._bvh: dict[str, fcl.BVHModel] = {}
+        self._probe: CollisionScene | None = None
         self._w = WorldState(
             q=Q_READY.copy(),
             gripper_opening=self._max_opening,
@@ -267,9 +268,17 @@ class KinematicCell(CellInterface):
 
     def _arm_hits_part(self, name: str, T: Mat4) -> tuple[str, str] | None:
         """A collision of the arm at its current configuration with part ``name`` at ``T``."""
-        sc = CollisionScene(self.robot, self.cell, dict(self._fixture_open))
+        if self._probe is None:
+            self._probe = CollisionScene(self.robot, self.cell)
+        sc, w = self._probe, self._w
+        for n in self.parts:
+            sc.remove_part(n)
         sc.set_part(name, self.parts[name].mesh, T)
-        hits = sc.collisions(self._w.q, self._w.gripper_opening)[0]
+        if w.held is not None and w.held != name:
+            sc.hold(w.held, self.parts[w.held].mesh, w.T_tcp_held)
+        elif sc.held is not None:
+            sc.release()
+        hits = sc.collisions(w.q, w.gripper_opening, first_only=False)[0]
         hits = [h for h in hits if h[1] == f"part/{name}"]
         return hits[0] if hits else None
 
@@ -980,8 +989,20 @@ class KinematicCell(CellInterface):
         width = ymax - ymin
         if self.faults.slip > 0 and self._rng_fault.random() < self.faults.slip:
             if self._rng_fault.random() < 0.5:
+                # the part squirts out of the closing jaws onto the nearest free spot
                 w.gripper_opening = JAW_CLOSED
-                self._log("slip", part=name, while_="closing", fault="slip")
+                T0 = w.T_world_part[name]
+                others = {n: T for n, T in self._obstacle_parts().items() if n != name}
+                T1 = self._free_spot(name, T0, others)
+                if T1 is not None:
+                    w.T_world_part[name] = T1
+                self._log(
+                    "slip",
+                    part=name,
+                    while_="closing",
+                    fault="slip",
+                    pushed=0.0 if T1 is None else float(np.linalg.norm(T1[:3, 3] - T0[:3, 3])),
+                )
                 self._sync_scene()
                 return self._measure(JAW_CLOSED)
             self._slip_pending = float(T_tcp[2, 3])

@@ -82,3 +82,59 @@ def carry_to(cell, T_world_part_goal, back=0.08, vertical=False):
     w = cell.world
     T_tcp_goal = T_world_part_goal @ np.linalg.inv(w.T_tcp_held)
     go_above_and_down(cell, T_tcp_goal, back, vertical)
+
+
+def first_pick(cell, part, grasps, lift=0.1):
+    """Pick ``part`` with the first of ``grasps`` the arm can use; returns (grasp, width)."""
+    last = None
+    for g in grasps:
+        try:
+            return g, pick(cell, part, g, lift=lift)
+        except PathRefused as e:
+            last = e
+    raise AssertionError(f"no grasp of {part} worked: {last}")
+
+
+BLOCK_PAIRS = [("bottom", "base"), ("yneg", "fixed_jaw")]
+
+
+def block_into_clamp(cell, clamp_it=True, release=True):
+    """Pick the block (lying on its bottom) and set it down in the clamp at its placement
+    pose PTm; clamp and let go as asked. Returns the fixture pose."""
+    from iras.geometry import pickup_grasps
+    from iras.geometry.grasp_sets import fixture_grasps, fixture_pose_for
+
+    fpose = fixture_pose_for("block", "clamp", BLOCK_PAIRS)
+    ok = {g.id for g in fixture_grasps("block", "clamp", BLOCK_PAIRS)}
+    cls = cell.world.resting_class["block"]
+    grasps = [g for g in pickup_grasps(cell.parts["block"], cls) if g.id in ok]
+    first_pick(cell, "block", grasps)
+    carry_to(cell, fpose.T_world_placed)
+    if clamp_it:
+        cell.clamp("clamp")
+    if release:
+        cell.open_gripper()
+        line_to(cell, offset(tcp(cell), dz=0.1))
+    return fpose
+
+
+def peg_for_mate(cell):
+    """Pick the peg (standing on its shaft tip) with a grasp usable for the mate."""
+    from iras.geometry import pickup_grasps
+    from iras.geometry.grasp_sets import mate_grasps
+
+    ok = {g.id for g in mate_grasps("peg", "peg_in_block_hole")}
+    cls = cell.world.resting_class["peg"]
+    grasps = [g for g in pickup_grasps(cell.parts["peg"], cls) if g.id in ok]
+    return first_pick(cell, "peg", grasps)
+
+
+def mate_goal(cell, lateral=(0.0, 0.0)):
+    """The peg's mated pose on the block (MateTM), shifted ``lateral`` (m, world x, y)."""
+    from iras.geometry.mates import mated_pose
+
+    T = cell.world.T_world_part["block"] @ mated_pose("peg_in_block_hole").T_other_part
+    T = T.copy()
+    T[0, 3] += lateral[0]
+    T[1, 3] += lateral[1]
+    return T
