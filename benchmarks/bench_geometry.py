@@ -17,7 +17,8 @@ object with
 
 Earlier lines give the per-part figures and the regrasp histogram of random throws (class by
 probability, yaw uniform) before the block can be picked with a grasp that permits the
-fixture and the peg with one that permits the mate. The G* cache goes to a temporary
+fixture and the peg with one that permits the mate (also drawn to
+``out/regrasp_histogram.png`` when matplotlib is installed). The G* cache goes to a temporary
 ``IRAS_CACHE_DIR`` so builds are cold.
 """
 
@@ -163,6 +164,35 @@ def regrasp_histograms(n: int = 20000) -> dict[str, dict]:
     return out
 
 
+def save_histogram_figure(analyses: dict, path: Path) -> bool:
+    """Bar chart of the regrasp histograms (one group per part) as a PNG; False when
+    matplotlib is not installed."""
+    try:
+        import matplotlib
+
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+    except ImportError:
+        return False
+    counts = sorted({k for a in analyses.values() for k in a.histogram if k is not None})
+    fig, ax = plt.subplots(figsize=(5.0, 3.2), dpi=120)
+    width = 0.8 / max(1, len(analyses))
+    for i, (name, a) in enumerate(analyses.items()):
+        frac = [a.histogram.get(k, 0) / a.n_throws * 100 for k in counts]
+        xs = [k + (i - (len(analyses) - 1) / 2) * width for k in counts]
+        ax.bar(xs, frac, width, label=f"{name} ({a.n_throws} throws)")
+    ax.set_xticks(counts)
+    ax.set_xlabel("regrasps before the pickup the next action needs")
+    ax.set_ylabel("throws (%)")
+    ax.set_title("G*: block into the clamp, peg into the hole")
+    ax.legend()
+    fig.tight_layout()
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path)
+    plt.close(fig)
+    return True
+
+
 def _bar(frac: float, width: int = 40) -> str:
     return "#" * round(frac * width)
 
@@ -183,7 +213,8 @@ def main() -> None:
         print("G* load ms (fresh process):", json.dumps({k: round(v, 2) for k, v in load.items()}))
         path_us = bench_path()
         print(f"G* regrasp path: {path_us:.1f} us median (block, random vertex pairs)")
-        for name, a in regrasp_histograms().items():
+        analyses = regrasp_histograms()
+        for name, a in analyses.items():
             what = "fixture (clamp)" if name == "block" else "mate (peg in block hole)"
             print(
                 f"regrasps before a {name} pickup that permits the {what}, "
@@ -194,6 +225,9 @@ def main() -> None:
                 frac = c / a.n_throws
                 print(f"  {label:>12}: {c:6d} ({frac * 100:5.1f} %) {_bar(frac)}")
             print("  by class:", json.dumps(a.by_class))
+        png = ROOT / "out" / "regrasp_histogram.png"
+        if save_histogram_figure(analyses, png):
+            print(f"figure: {png.relative_to(ROOT)}")
         figures = {
             "fixture_pose_us": round(fixture_us, 2),
             "stable_poses_ms": round(max(stable.values()), 2),
