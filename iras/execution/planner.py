@@ -153,7 +153,9 @@ class ExecutionPlanner:
                 hit = {res.ids[i]: (res.q_approach[i], res.q_target[i])
                        for i in np.flatnonzero(res.feasible)}
                 self._mate_cache[key] = hit
-            return Goal(consumer, "assemble", T_fixed @ mate.T_other_part, dict(hit), fixed)
+            fpos = next((str(t[5]) for t in consumer.pre if isinstance(t, tuple)
+                         and t[0] == "fixtured" and len(t) == 6 and t[1] == fixed), fixed)
+            return Goal(consumer, "assemble", T_fixed @ mate.T_other_part, dict(hit), fpos)
         raise ExecutionPlanningError(f"{consumer.text} after a pickup is not supported")
 
     # -- the decision ---------------------------------------------------------------------
@@ -191,7 +193,9 @@ class ExecutionPlanner:
         goal = self.goal_of(net, pickup, belief, q_ref)
         labels = set(net.variables.get(grasp_var) or ())
         net.constrain_arc(grasp_var, pos_var, {(g, b.pose_id) for g in at_pose if g in labels})
-        net.constrain_arc(grasp_var, goal.target_var, {(g, goal.target_var) for g in goal.grasps})
+        target_labels = net.variables.get(goal.target_var) or (goal.target_var,)
+        net.constrain_arc(grasp_var, goal.target_var,
+                          {(g, target_labels[0]) for g in goal.grasps})
         both = [g for g in at_pose if g in goal.grasps]
         if both:
             g = min(both, key=lambda x: _joint_cost(at_pose[x][0], q_ref))
