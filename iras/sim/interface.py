@@ -10,6 +10,7 @@ not measure: there is no "where is the part" query.
 from __future__ import annotations
 
 from abc import ABC, abstractmethod
+from collections.abc import Sequence
 from typing import Any
 
 from iras.types import FloatArray, JointBatch, Vec6
@@ -67,9 +68,14 @@ class CellInterface(ABC):
         """The wrist force/torque reading ``(fx, fy, fz, tx, ty, tz)`` in the TCP frame."""
 
     @abstractmethod
-    def take_image(self, camera: str) -> Any:
+    def take_image(self, camera: str, at_xy: Sequence[float] | None = None) -> Any:
         """An image from ``camera`` (``"overhead"``, ``"gripper"``).
+
+        For the gripper camera, ``at_xy`` (m, world) is required: the arm first moves the
+        camera straight above that table point, looking down, at the cell's gripper-camera
+        height.
 
         Raises:
             CameraUnavailable: no image source is attached for that camera.
+            PathRefused: the gripper camera cannot be brought above ``at_xy``.
         """
