@@ -132,6 +132,31 @@ def test_every_edge_grasp_is_free_in_both_placements(block_g):
             assert grasp_is_free(by_id[gid], Tu) and grasp_is_free(by_id[gid], Tv)
 
 
+def test_feasibility_agrees_with_fcl_against_a_table_box(block_g):
+    """An independent check of the vectorized table test: python-fcl boxes against a table
+    slab whose top lies just below z = 0 (so grazing contact does not count)."""
+    import fcl
+
+    part = load_part("block")
+    all_grasps = grasps(part)
+    table = fcl.CollisionObject(
+        fcl.Box(10.0, 10.0, 1.0), fcl.Transform(np.eye(3), np.array([0.0, 0.0, -0.5 - 1e-7]))
+    )
+    rng = np.random.default_rng(5)
+    seen = set()
+    for v in rng.choice(block_g.n_vertices, size=6, replace=False):
+        T = block_g.T_world_part(int(v), block_g.regrasp_xy)
+        for j in rng.choice(len(all_grasps), size=60, replace=False):
+            hit = False
+            for size, T_part_box in all_grasps[j].boxes_part:
+                Tb = T @ T_part_box
+                box = fcl.CollisionObject(fcl.Box(*size), fcl.Transform(Tb[:3, :3], Tb[:3, 3]))
+                hit |= fcl.collide(box, table, fcl.CollisionRequest(), fcl.CollisionResult()) > 0
+            assert block_g.feasible[v, j] == (not hit), (int(v), all_grasps[j].id)
+            seen.add(hit)
+    assert seen == {True, False}
+
+
 def test_distances_agree_with_networkx(block_g, peg_g):
     for g in (block_g, peg_g):
         lengths = dict(nx.all_pairs_shortest_path_length(g.graph))
