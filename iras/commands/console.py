@@ -12,8 +12,8 @@ HELP = "open the SWI-Prolog toplevel with the task planner and the Python predic
 
 BANNER = """iras console: the task planner in SWI-Prolog (planner, actions, cell, goals loaded;
 the Python geometric predicates are callable through iras_call/3). Try:
-  ?- goal(peg_in_block_clamp, G), plan(G, P).
-  ?- goal(peg_in_block_clamp, G), plan_node(G, N, []), print_node(N).
+  ?- goal(peg_in_block_clamp, _G), plan(_G, P).
+  ?- goal(peg_in_block_clamp, _G), plan_node(_G, _N, []), print_node(_N).
   ?- goal_name(N).
 Leave with  ?- halt.  or end of input (Ctrl-D).
 """
@@ -33,6 +33,8 @@ def prepare(rules: list[str]) -> None:
     eng = engine()
     for mod in ("planner", "actions", "cell", "goals", "plan_export"):
         eng.query_once("use_module(user:F)", F=str(PROLOG_DIR / f"{mod}.pl"))
+    # answers do not show variables named _X: queries can keep big terms quiet
+    eng.query_once("set_prolog_flag(toplevel_print_anon, false)")
     load_rules(rules)
 
 
