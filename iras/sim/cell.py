@@ -194,6 +194,7 @@ class KinematicCell(CellInterface):
         self._scene = CollisionScene(self.robot, self.cell, dict(self._fixture_open))
         self._bvh: dict[str, fcl.BVHModel] = {}
         self._probe: CollisionScene | None = None
+        self._fixture_fp: dict[str, FloatArray] | None = None
         self._w = WorldState(
             q=Q_READY.copy(),
             gripper_opening=self._max_opening,
@@ -235,6 +236,8 @@ class KinematicCell(CellInterface):
         return fp.footprint(self.parts[name].mesh.vertices, T)
 
     def _fixture_footprints(self) -> dict[str, FloatArray]:
+        if self._fixture_fp is not None:
+            return self._fixture_fp
         out = {}
         for name, fx in self.cell.fixtures.items():
             corners = []
@@ -244,6 +247,7 @@ class KinematicCell(CellInterface):
                 corners.append(c + T[:3, 3])
             pts = np.vstack(corners) @ fx.T_world_fixture[:3, :3].T + fx.T_world_fixture[:3, 3]
             out[name] = fp.convex_hull_2d(pts[:, :2])
+        self._fixture_fp = out
         return out
 
     def _free_on_table(
@@ -809,12 +813,18 @@ class KinematicCell(CellInterface):
                 float(target) if isinstance(target, int | float) else math.nan, self._max_opening
             )
         target = float(min(target, self._max_opening))
-        releasing = w.held is not None and target > w.gripper_opening + 1e-9
+        if w.held is not None and target <= w.gripper_opening + 1e-9:
+            # the held part stops the jaws: nothing changes
+            self._t += GRIPPER_TIME
+            self._log("open", opening=w.gripper_opening, held=w.held, blocked_by=w.held)
+            return self._measure(w.gripper_opening)
+        releasing = w.held is not None
         ignore = (f"part/{w.held}",) if w.held else ()
         sc = self._scene
         if releasing:
             sc.release()
-        hits = sc.collisions(w.q, target, ignore=ignore)[0] if target > w.gripper_opening else []
+        changed = abs(target - w.gripper_opening) > 1e-12
+        hits = sc.collisions(w.q, target, ignore=ignore)[0] if changed else []
         hits = [h for h in hits if h[0].startswith("gripper/")]
         if releasing:
             sc.hold(w.held, self.parts[w.held].mesh, w.T_tcp_held)

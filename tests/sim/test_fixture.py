@@ -65,3 +65,33 @@ def test_released_in_the_open_jaws_it_stays_in_the_fixture(cell):
     rel = [e for e in cell.events if e.kind == "release"][-1]
     assert rel.data["into"] == "fixture"
     assert cell.violations() == []
+
+
+def test_clamping_squares_a_part_set_down_askew(cell):
+    from scenario import BLOCK_PAIRS, carry_to, first_pick
+
+    from iras.geometry import pickup_grasps
+    from iras.geometry.grasp_sets import fixture_grasps, fixture_pose_for
+    from iras.geometry.transforms import make_transform, rotation_angle, rotz
+
+    fpose = fixture_pose_for("block", "clamp", BLOCK_PAIRS)
+    ok = {g.id for g in fixture_grasps("block", "clamp", BLOCK_PAIRS)}
+    grasps = [g for g in pickup_grasps(cell.parts["block"], "block_bottom") if g.id in ok]
+    first_pick(cell, "block", grasps)
+    c = fpose.T_world_placed[:3, :3] @ cell.parts["block"].center_mass
+    c += fpose.T_world_placed[:3, 3]
+    turn = make_transform(rotz(0.05), c - rotz(0.05) @ c)  # 2.9 deg about the centre of mass
+    T_askew = turn @ fpose.T_world_placed
+    T_askew[1, 3] += 0.001  # and 1 mm further from the fixed jaw
+    carry_to(cell, T_askew)
+    cell.open_gripper()
+    line_to(cell, offset(tcp(cell), dz=0.1))
+    w = cell.world
+    assert w.fixture_part["clamp"] == "block"
+    assert rotation_angle(w.T_world_part["block"][:3, :3].T @ fpose.T_world_fixtured[:3, :3]) > 0.04
+    cell.clamp("clamp")
+    T = cell.world.T_world_part["block"]
+    assert rotation_angle(T[:3, :3].T @ fpose.T_world_fixtured[:3, :3]) < 1e-9
+    np.testing.assert_allclose(T[1:3, 3], fpose.T_world_fixtured[1:3, 3], atol=1e-9)
+    assert abs(T[0, 3] - fpose.T_world_fixtured[0, 3]) < 0.003  # its place along the jaws
+    assert cell.violations() == []

@@ -4,7 +4,7 @@ import math
 
 import numpy as np
 import pytest
-from scenario import go_above_and_down, line_to, offset, pick, tcp
+from scenario import go_above_and_down, ik_near, joint_move, line_to, offset, pick, tcp
 
 from iras.geometry import pickup_grasps, stable_pose_classes
 from iras.geometry.transforms import make_transform, rotx
@@ -105,3 +105,29 @@ def test_gripper_closing_on_two_parts_is_a_violation():
     c.close_gripper()
     v = c.violations()
     assert any("two parts" in s or "2 parts" in s for s in v), v
+
+
+def test_opening_less_than_a_held_part_keeps_it(cell):
+    _first_pick(cell, "peg", "peg_shaft_tip")
+    before = cell.world
+    cell.open_gripper(0.01)
+    w = cell.world
+    assert w.held == "peg" and w.gripper_opening == pytest.approx(before.gripper_opening)
+
+
+def test_released_off_the_table_the_part_is_lost():
+    from iras.sim.cell import KinematicCell
+
+    c = KinematicCell(seed=0)
+    c.place("block", "block_bottom", 0.90, -0.25, 0.0)
+    c.place("peg", "peg_shaft_tip", 0.55, -0.5, 0.0)
+    _first_pick(c, "peg", "peg_shaft_tip")
+    line_to(c, offset(tcp(c), dz=0.1))
+    T = tcp(c)
+    T[0, 3], T[1, 3] = 0.55, c.cell.table.y_min - 0.08  # beyond the table's edge
+    joint_move(c, ik_near(c, T)[0])
+    c.open_gripper()
+    w = c.world
+    assert w.resting_class["peg"] is None and w.held is None
+    assert [e.kind for e in c.events][-1] == "lost"
+    assert "peg" not in {o.name for o in c.scene_objects()}
