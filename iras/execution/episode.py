@@ -150,7 +150,9 @@ class EpisodeRunner:
             sensing=round(ep.t_sensing, 3),
             motion_checks=round(ep.monitor.stats.motion_checks_ms, 3),
         )
+        t_checks = time.perf_counter()
         ep.finish()
+        res.timings_ms["simulator_checks"] = round((time.perf_counter() - t_checks) * 1e3, 3)
         res.timings_ms["total"] = round((time.perf_counter() - t_start) * 1e3, 3)
         return res
 

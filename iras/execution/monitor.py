@@ -27,6 +27,7 @@ import time
 from dataclasses import dataclass, field
 
 import numpy as np
+import pinocchio as pin
 
 from iras.errors import IrasError
 from iras.execution.belief import Belief
@@ -39,8 +40,16 @@ from iras.execution.tolerances import (
 )
 from iras.geometry.collision import box_corners
 from iras.geometry.gripper import named_gripper_boxes
+from iras.kinematics.collision import interpolate_joint_path
+from iras.kinematics.errors import CollisionError, DiscontinuousPath
+from iras.kinematics.ik import solve_batch
 from iras.kinematics.model import Puma762
-from iras.kinematics.motion import approach_path, joint_path, retreat_path
+from iras.kinematics.motion import approach_path, joint_path, linear_path
+from iras.kinematics.tolerances import (
+    CARTESIAN_MAX_JOINT_STEP,
+    CARTESIAN_ROT_STEP,
+    CARTESIAN_STEP,
+)
 from iras.sim.errors import PathRefused
 from iras.sim.interface import CellInterface
 
@@ -118,6 +127,17 @@ class Monitor:
         self.stats.motions += 1
         self._screen(Q, acting_on)
 
+    def line(self, T_goal, ignore=(), held_ignore=()) -> np.ndarray:
+        """A straight TCP line from where the arm is to ``T_goal``, collision-checked.
+
+        All poses are solved in one closed-form IK batch and the start's configuration family
+        is followed (the kinematics layer's :func:`~iras.kinematics.motion.linear_path` solves
+        them one by one, which it falls back on when the batch does not give a continuous
+        line).
+        """
+        return self._timed_check(_fast_line, self.scene, self.q(), T_goal, self.opening,
+                                 ignore, held_ignore)
+
     def transfer(self, q_goal, ignore=(), held_ignore=(), acting_on: str | None = None) -> None:
         """A collision-checked joint path from where the arm is to ``q_goal``.
 
@@ -126,10 +146,10 @@ class Monitor:
         :class:`Replan` is raised: a transfer is always the first motion of an action, so
         the action can be planned again from the start.
         """
-        jp = self._timed_check(joint_path, self.scene, self.q(), q_goal, self.opening,
-                               ignore, held_ignore)
+        Q = self._timed_check(_direct_or_planned, self.scene, self.q(), q_goal, self.opening,
+                              ignore, held_ignore)
         try:
-            self._move(jp.q, acting_on)
+            self._move(Q, acting_on)
         except PathRefused as e:
             obstacle = str(getattr(e, "obstacle", "") or "")
             part = obstacle.split("/", 1)[1] if obstacle.startswith("part/") else None
@@ -140,14 +160,21 @@ class Monitor:
 
     def approach(self, q_approach, q_target, ignore=(), held_ignore=(),
                  acting_on: str | None = None) -> None:
-        Q = self._timed_check(approach_path, self.scene, q_approach, q_target, self.opening,
-                              ignore, held_ignore)
+        T = self.robot.fk(np.asarray(q_target, dtype=float), "tcp")
+        Q = self.line(T, ignore, held_ignore)
+        if np.abs(Q[-1] - q_target).max() > 1e-6:
+            Q = self._timed_check(approach_path, self.scene, q_approach, q_target, self.opening,
+                                  ignore, held_ignore)
+        Q[-1] = q_target
         self._move(Q, acting_on)
 
     def retreat(self, distance: float, direction=None, ignore=(), held_ignore=(),
                 acting_on: str | None = None) -> None:
-        Q = self._timed_check(retreat_path, self.scene, self.q(), distance, direction,
-                              self.opening, ignore, held_ignore)
+        T = self.robot.fk(self.q(), "tcp")
+        d = -T[:3, 2] if direction is None else np.asarray(direction, dtype=float)
+        goal = T.copy()
+        goal[:3, 3] += distance * d / np.linalg.norm(d)
+        Q = self.line(goal, ignore, held_ignore)
         self._move(Q, acting_on)
 
     def open_to(self, opening: float | None) -> float:
@@ -259,3 +286,50 @@ class Monitor:
         wr = self.read_wrench_world()
         axial = float(wr[:3] @ axis_out)
         return abs(axial) < MATE_MAX_AXIAL_FORCE, wr
+
+
+def _direct_or_planned(scene, q_start, q_goal, opening, ignore, held_ignore) -> np.ndarray:
+    """The straight joint interpolation when it is free (one batch check), else the
+    kinematics layer's :func:`~iras.kinematics.motion.joint_path` (lifted / upright vias)."""
+    q_start, q_goal = np.asarray(q_start, dtype=float), np.asarray(q_goal, dtype=float)
+    Q = interpolate_joint_path(np.array([q_start, q_goal]))
+    if scene.robot.within_limits(Q).all():
+        hits = scene.collisions(Q, opening, ignore, held_ignore)
+        if not any(hits):
+            return Q
+    return joint_path(scene, q_start, q_goal, opening, ignore, held_ignore).q
+
+
+def _fast_line(scene, q_start, T_goal, opening, ignore, held_ignore) -> np.ndarray:
+    robot = scene.robot
+    q_start = np.asarray(q_start, dtype=float)
+    T0 = robot.fk(q_start, "tcp")
+    T1 = np.asarray(T_goal, dtype=float)
+    dist = float(np.linalg.norm(T1[:3, 3] - T0[:3, 3]))
+    w = pin.log3(T0[:3, :3].T @ T1[:3, :3])
+    ang = float(np.linalg.norm(w))
+    n = max(1, int(np.ceil(max(dist / CARTESIAN_STEP, ang / CARTESIAN_ROT_STEP) - 1e-12)))
+    t = np.linspace(0.0, 1.0, n + 1)
+    poses = np.repeat(np.eye(4)[None], n + 1, axis=0)
+    for i, ti in enumerate(t):
+        poses[i, :3, :3] = T0[:3, :3] @ pin.exp3(ti * w)
+    poses[:, :3, 3] = (1 - t)[:, None] * T0[:3, 3] + t[:, None] * T1[:3, 3]
+    sol = solve_batch(robot.tcp_to_link6(poses), q_ref=q_start)
+    d0 = np.abs(sol.q[0] - q_start).max(axis=1)
+    d0[~sol.valid[0]] = np.inf
+    k = int(np.argmin(d0))
+    ok = d0[k] < 1e-6 and sol.valid[:, k].all()
+    if ok:
+        Q = sol.q[:, k].copy()
+        Q[0] = q_start
+        ok = np.abs(np.diff(Q, axis=0)).max(initial=0.0) <= CARTESIAN_MAX_JOINT_STEP
+    if not ok:
+        try:
+            return linear_path(scene, q_start, T1, opening, ignore, held_ignore)
+        except DiscontinuousPath:
+            raise
+    hits = scene.collisions(Q, opening, ignore, held_ignore)
+    for i, h in enumerate(hits):
+        if h:
+            raise CollisionError(h[0][0], h[0][1], Q[i])
+    return Q

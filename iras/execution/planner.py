@@ -109,8 +109,14 @@ class ExecutionPlanner:
         b = belief[part]
         model = belief.models[part]
         gs = pickup_grasps(model, b.pose_class)
-        return reachable(self.robot, belief.scene, gs, b.T_world_part, q_ref=q_ref,
-                         check_line=True)
+        return reachable(self.robot, belief.scene, gs, b.T_world_part, q_ref=q_ref)
+
+    def line_ok(self, belief: Belief, part: str, grasp_id: str, q_ref) -> bool:
+        """The straight approach line of one grasp at the part's pose is free too."""
+        b = belief[part]
+        g = grasp_by_id(belief.models[part], grasp_id)
+        return bool(reachable(self.robot, belief.scene, [g], b.T_world_part, q_ref=q_ref,
+                              check_line=True).feasible[0])
 
     def goal_of(self, net: ExecNetwork, pickup: PlannedAction, belief: Belief, q_ref) -> Goal:
         """The later action's target and the permitted grasps the arm reaches there."""
@@ -190,22 +196,36 @@ class ExecutionPlanner:
         here = self.reach_at_pose(belief, part, q_ref)
         at_pose = {here.ids[i]: (here.q_approach[i], here.q_target[i])
                    for i in np.flatnonzero(here.feasible)}
+        # the approach lines are checked only for the grasps about to be used (below)
+        line_checked: dict[str, bool] = {}
+
+        def usable(g: str) -> bool:
+            if g not in line_checked:
+                line_checked[g] = self.line_ok(belief, part, g, q_ref)
+            return line_checked[g]
         goal = self.goal_of(net, pickup, belief, q_ref)
         labels = set(net.variables.get(grasp_var) or ())
         net.constrain_arc(grasp_var, pos_var, {(g, b.pose_id) for g in at_pose if g in labels})
         target_labels = net.variables.get(goal.target_var) or (goal.target_var,)
         net.constrain_arc(grasp_var, goal.target_var,
                           {(g, target_labels[0]) for g in goal.grasps})
-        both = [g for g in at_pose if g in goal.grasps]
-        if both:
-            g = min(both, key=lambda x: _joint_cost(at_pose[x][0], q_ref))
-            net.bind(grasp_var, g)
-            return PickupDecision(g, at_pose[g][0], at_pose[g][1], goal)
+        both = sorted((g for g in at_pose if g in goal.grasps),
+                      key=lambda x: _joint_cost(at_pose[x][0], q_ref))
+        for g in both:
+            if usable(g):
+                net.bind(grasp_var, g)
+                return PickupDecision(g, at_pose[g][0], at_pose[g][1], goal)
+            del at_pose[g]
         if not self.spot_is_free(belief, part):
             raise ExecutionPlanningError(f"{part} needs a regrasp but another part lies on the "
                                          f"putdown spot of {self.regrasp_area}")
-        chain = self.regrasp_planner(part).search(b.T_world_part, at_pose.keys(),
-                                                  goal.grasps.keys())
+        rp = self.regrasp_planner(part)
+        for _ in range(8):
+            chain = rp.search(b.T_world_part, at_pose.keys(), goal.grasps.keys())
+            first = chain.steps[0][0] if chain.steps else chain.final_grasp
+            if usable(first):
+                break
+            del at_pose[first]
         steps = []
         for k, (g, pl, _alts) in enumerate(chain.steps):
             pid = register_pose(pl.T_world_part, part=part, kind="placed",
