@@ -1,0 +1,35 @@
+"""2-D vision (Sec. IX): from the cell's camera images to part, stable pose class, x, y, θ.
+
+- :mod:`~iras.sensing.image`: Otsu threshold, connected components (``scipy.ndimage``).
+- :mod:`~iras.sensing.calibration`: two-plane calibration of the overhead camera.
+- :mod:`~iras.sensing.overhead`: overhead blobs and their world x, y.
+- :mod:`~iras.sensing.contour`: sub-pixel contour, straight edges, corners.
+- :mod:`~iras.sensing.gripper`: the gripper-camera features and fiducial search.
+- :mod:`~iras.sensing.exemplars`: exemplars, classification, pose from corners.
+- :mod:`~iras.sensing.sensor`: :class:`VisionSensor`, the Sensor the execution layer uses.
+- :mod:`~iras.sensing.training`: the training session (the only one that renders).
+
+See ``docs/sensing.md``.
+"""
+
+from iras.sensing.calibration import TwoPlaneCalibration
+from iras.sensing.exemplars import Exemplar, ExemplarSet, PoseEstimate, classify, estimate_pose
+from iras.sensing.gripper import GripperObservation, analyse_gripper_image
+from iras.sensing.overhead import Blob, analyse_overhead_image
+from iras.sensing.sensor import GripperLook, LocateTrace, VisionSensor
+
+__all__ = [
+    "Blob",
+    "Exemplar",
+    "ExemplarSet",
+    "GripperLook",
+    "GripperObservation",
+    "LocateTrace",
+    "PoseEstimate",
+    "TwoPlaneCalibration",
+    "VisionSensor",
+    "analyse_gripper_image",
+    "analyse_overhead_image",
+    "classify",
+    "estimate_pose",
+]

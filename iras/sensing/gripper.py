@@ -1,0 +1,190 @@
+"""The gripper-camera pipeline (Sec. IX): segmentation, features, corners, fiducial.
+
+From one image of the gripper-held camera (straight above a part, image plane parallel to
+the table): Otsu threshold and 8-connected labelling (:mod:`iras.sensing.image`); the
+component under the image centre (the largest when none is) is the part; its outer contour
+(:func:`~iras.sensing.contour.outer_contour`), split into straight edges fitted by
+regression, with the corners at their intersections; the paper's features — perimeter,
+area, number of corners, number of holes, location of the fiducial mark — where the
+fiducial is found by searching along the inward bisector of each convex corner and the
+holes by searching along the two principal axes near the centre. Everything is in pixels
+here; :mod:`iras.sensing.exemplars` classifies and turns it into a world pose.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+from scipy import ndimage
+
+from iras.sensing.contour import (
+    Polygon,
+    outer_contour,
+    polygon_area,
+    polyline_length,
+    split_segments,
+)
+from iras.sensing.image import FOUR, Component, label_components, otsu_threshold
+from iras.sensing.tolerances import (
+    FIDUCIAL_SEARCH_FRACTION,
+    HOLE_SEARCH_FRACTION,
+    MIN_BLOB_PX_GRIPPER,
+    MIN_DARK_REGION_PX,
+)
+
+
+@dataclass(frozen=True)
+class GripperObservation:
+    """What the gripper-camera pipeline extracts from one image (pixels).
+
+    Attributes:
+        threshold: the Otsu grey level.
+        component: the part's component (None: nothing in view).
+        n_components: components of at least the minimum size in the image.
+        contour: outer contour ``(N, 2)`` (u, v).
+        polygon: straight edges and corners (None when the outline has no straight edges).
+        area: area inside the contour (px²).
+        perimeter: contour length (px).
+        n_corners: corners of the polygon.
+        n_holes: holes found along the principal axes.
+        fiducial_corner: index of the polygon corner whose bisector meets the fiducial
+            (the paper's "location of the fiducial mark"), None when none does.
+        fiducial_uv: centroid of the fiducial mark (px).
+        n_fiducials: dark marks met along the corner bisectors (1 for one part).
+        centroid: centroid of the filled component (u, v).
+        axes: principal axes ``(2, 2)`` (rows: unit vectors, major first) and their half
+            lengths ``(2,)`` (px).
+        bisector_hits: (corner index, start uv, hit uv) of every bisector search, for drawing.
+        holes_uv: centroids of the holes.
+    """
+
+    threshold: int
+    component: Component | None
+    n_components: int = 0
+    contour: np.ndarray = field(default_factory=lambda: np.zeros((0, 2)), repr=False)
+    polygon: Polygon | None = field(default=None, repr=False)
+    area: float = 0.0
+    perimeter: float = 0.0
+    n_corners: int = 0
+    n_holes: int = 0
+    fiducial_corner: int | None = None
+    fiducial_uv: tuple[float, float] | None = None
+    n_fiducials: int = 0
+    centroid: tuple[float, float] = (0.0, 0.0)
+    axes: tuple[np.ndarray, np.ndarray] | None = field(default=None, repr=False)
+    bisector_hits: tuple = field(default=(), repr=False)
+    holes_uv: tuple = ()
+
+    @property
+    def features(self) -> np.ndarray:
+        """The 4-D feature vector: area, perimeter, corners, holes."""
+        return np.array([self.area, self.perimeter, float(self.n_corners), float(self.n_holes)])
+
+
+def _pick_component(comps: list[Component], labels: np.ndarray, centre: tuple[int, int]) -> Component:
+    lab = labels[centre[1], centre[0]]
+    for c in comps:
+        if c.label == lab:
+            return c
+    return comps[0]
+
+
+def analyse_gripper_image(pixels: np.ndarray) -> GripperObservation:
+    """Run the gripper-camera pipeline on a grey image ``(H, W)`` uint8."""
+    H, W = pixels.shape
+    t = otsu_threshold(pixels)
+    labels, comps = label_components(pixels > t, MIN_BLOB_PX_GRIPPER)
+    if not comps:
+        return GripperObservation(t, None)
+    comp = _pick_component(comps, labels, (W // 2, H // 2))
+    r0, r1, c0, c1 = comp.bbox
+    # Work in the component's box, padded by 2 px.
+    pr0, pr1, pc0, pc1 = max(r0 - 2, 0), min(r1 + 2, H), max(c0 - 2, 0), min(c1 + 2, W)
+    sub = labels[pr0:pr1, pc0:pc1] == comp.label
+    filled_sub = ndimage.binary_fill_holes(sub)
+    grey_sub = pixels[pr0:pr1, pc0:pc1]
+    contour = outer_contour(grey_sub, filled_sub, t + 0.5) + np.array([pc0, pr0], dtype=float)
+    area = abs(polygon_area(contour))
+    perimeter = polyline_length(contour)
+    rr, cc = np.nonzero(filled_sub)
+    centroid = np.array([cc.mean() + pc0, rr.mean() + pr0])
+    cov = np.cov(np.vstack([cc + pc0, rr + pr0]))
+    w, V = np.linalg.eigh(cov)
+    axes_dirs = np.array([V[:, 1], V[:, 0]])
+    half = np.sqrt(3.0 * np.maximum(w[::-1], 0.0))
+    # Interior dark regions: fiducial marks and holes.
+    dark_sub, n_dark = ndimage.label(filled_sub & ~sub, structure=FOUR)
+    if n_dark:
+        sizes = np.bincount(dark_sub.ravel(), minlength=n_dark + 1)
+        dark_sub[sizes[dark_sub] < MIN_DARK_REGION_PX] = 0
+
+    def dark_at(uv: np.ndarray) -> np.ndarray:
+        j = np.clip(np.rint(uv[:, 0] - pc0).astype(int), 0, dark_sub.shape[1] - 1)
+        i = np.clip(np.rint(uv[:, 1] - pr0).astype(int), 0, dark_sub.shape[0] - 1)
+        return dark_sub[i, j]
+
+    poly = split_segments(contour)
+    fid_corner = fid_uv = None
+    hits = []
+    fid_labels: set[int] = set()
+    if poly is not None and n_dark:
+        best = None
+        n = len(poly.corners)
+        for k in range(n):
+            if not poly.convex[k]:
+                continue
+            cpt = poly.corners[k]
+            bis = -poly.lines[k - 1].direction + poly.lines[k].direction
+            nb = np.linalg.norm(bis)
+            if nb < 1e-9:
+                continue
+            bis = bis / nb
+            if np.dot(centroid - cpt, bis) < 0:
+                bis = -bis
+            reach = FIDUCIAL_SEARCH_FRACTION * np.linalg.norm(centroid - cpt)
+            ts = np.arange(1.0, reach, 0.5)
+            samples = cpt + ts[:, None] * bis
+            lab = dark_at(samples)
+            hit = np.flatnonzero(lab > 0)
+            if len(hit):
+                h = hit[0]
+                hits.append((k, tuple(cpt), tuple(samples[h])))
+                fid_labels.add(int(lab[h]))
+                if best is None or ts[h] < best[0]:
+                    best = (ts[h], k, int(lab[h]))
+            else:
+                hits.append((k, tuple(cpt), tuple(samples[-1]) if len(samples) else tuple(cpt)))
+        if best is not None:
+            fid_corner = best[1]
+            ii, jj = np.nonzero(dark_sub == best[2])
+            fid_uv = (float(jj.mean() + pc0), float(ii.mean() + pr0))
+    # Holes: dark regions (not fiducials) met along the principal axes near the centre.
+    holes = set()
+    if n_dark:
+        for a, hl in zip(axes_dirs, half, strict=True):
+            ts = np.arange(-HOLE_SEARCH_FRACTION * hl, HOLE_SEARCH_FRACTION * hl + 0.5, 1.0)
+            lab = dark_at(centroid + ts[:, None] * a)
+            holes.update(int(x) for x in np.unique(lab) if x > 0 and x not in fid_labels)
+    holes_uv = []
+    for h in sorted(holes):
+        ii, jj = np.nonzero(dark_sub == h)
+        holes_uv.append((float(jj.mean() + pc0), float(ii.mean() + pr0)))
+    return GripperObservation(
+        threshold=t,
+        component=comp,
+        n_components=len(comps),
+        contour=contour,
+        polygon=poly,
+        area=area,
+        perimeter=perimeter,
+        n_corners=0 if poly is None else len(poly.corners),
+        n_holes=len(holes),
+        fiducial_corner=fid_corner,
+        fiducial_uv=fid_uv,
+        n_fiducials=len(fid_labels),
+        centroid=(float(centroid[0]), float(centroid[1])),
+        axes=(axes_dirs, half),
+        bisector_hits=tuple(hits),
+        holes_uv=tuple(holes_uv),
+    )

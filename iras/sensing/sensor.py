@@ -1,0 +1,254 @@
+"""The 2-D vision module as a :class:`~iras.detection.Sensor` (Sec. IX).
+
+:class:`VisionSensor` locates a part with the cell's two cameras and nothing else: one
+overhead image (blobs and their world x, y through the two-plane calibration), then, blob by
+blob (nearest the hint first, else the blob whose overhead area best fits the part), one
+gripper-camera image straight above the blob (``cell.take_image("gripper", at_xy=...)``),
+classified into a part and stable pose class by the exemplars; the first blob that is the
+asked-for part gives its pose (x, y of the centre of mass, theta, as
+:func:`iras.geometry.placement_transform` takes them). It never reads the world state.
+
+When the part is not found it raises :class:`~iras.errors.SensingFailure` with the reason,
+most telling first: ``"overlap"`` (a blob too large for one part, or a gripper view whose
+component fits no exemplar and is as large as a part), ``"out_of_view"`` (a blob cut by the
+image border, or a gripper view that stays cut after re-centring), ``"no_match"`` (a
+component that matches no exemplar, or whose corners do not fit its class's outline),
+``"unreachable_view"`` (the arm cannot put the camera above a blob), ``"not_found"``.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from iras.detection import PartDetection
+from iras.errors import IrasError, SensingFailure, UnknownPart
+from iras.sensing.calibration import TwoPlaneCalibration
+from iras.sensing.exemplars import (
+    CALIBRATION_FILE,
+    EXEMPLAR_FILE,
+    ExemplarSet,
+    PoseEstimate,
+    classify,
+    estimate_pose,
+)
+from iras.sensing.gripper import GripperObservation, analyse_gripper_image
+from iras.sensing.overhead import Blob, analyse_overhead_image
+from iras.sensing.tolerances import MAX_CORNER_RMS, OVERLAP_AREA_FRACTION, RECENTRE_PX
+
+CELL_FILE = Path(__file__).resolve().parents[1] / "data" / "cell.json"
+#: Overhead blobs within this distance of a fixture's origin are the fixture (m).
+FIXTURE_RADIUS = 0.12
+_REASON_RANK = ("overlap", "out_of_view", "no_match", "unreachable_view", "not_found")
+
+
+@dataclass(frozen=True)
+class GripperLook:
+    """One gripper-camera look at a blob: what it showed and what it was taken for.
+
+    Attributes:
+        at_xy: where the camera was put (m).
+        image: the image (pixels + camera model).
+        obs: the pipeline's observation.
+        pose_class: the matched class (None: no match).
+        part: the matched part.
+        d2: squared scaled distance to the nearest exemplar.
+        pose: the pose estimate (None: not computed or refused).
+        failure: (reason, detail) when the look gave no usable detection.
+        ms: processing time (ms), without the cell's time to take the image.
+    """
+
+    at_xy: tuple[float, float]
+    image: object
+    obs: GripperObservation
+    pose_class: str | None = None
+    part: str | None = None
+    d2: float = math.inf
+    pose: PoseEstimate | None = None
+    failure: tuple[str, str] | None = None
+    ms: float = 0.0
+
+
+@dataclass
+class LocateTrace:
+    """Everything one ``locate`` saw, for ``iras vision show`` and the benchmark."""
+
+    overhead_image: object = None
+    overhead_threshold: int = 0
+    blobs: list[Blob] = field(default_factory=list)
+    looks: list[GripperLook] = field(default_factory=list)
+    overhead_ms: float = 0.0
+
+
+class VisionSensor:
+    """Locate parts from images (see the module docstring).
+
+    Args:
+        cell: a :class:`~iras.sim.interface.CellInterface` whose ``take_image("overhead")``
+            and ``take_image("gripper", at_xy=(x, y))`` return
+            :class:`~iras.sim.cameras.CameraImage`-like objects (``pixels``, ``camera``).
+        exemplars: the trained exemplars (``iras/data/exemplars/exemplars.json`` when None).
+        calibration: the overhead calibration (``overhead_calibration.json`` when None).
+        fixtures_xy: world x, y of fixtures whose blobs to ignore (cell.json's when None).
+        max_looks: at most this many gripper looks per ``locate``.
+    """
+
+    source = "vision"
+
+    def __init__(self, cell, exemplars: ExemplarSet | None = None,
+                 calibration: TwoPlaneCalibration | None = None,
+                 fixtures_xy: list[tuple[float, float]] | None = None, max_looks: int = 6):
+        self.cell = cell
+        try:
+            self.exemplars = exemplars or ExemplarSet.load(EXEMPLAR_FILE)
+            self.calibration = calibration or TwoPlaneCalibration.load(CALIBRATION_FILE)
+        except (OSError, ValueError, KeyError) as exc:
+            raise IrasError(f"vision exemplars or calibration unusable ({exc}); run `iras vision train`") from None
+        if fixtures_xy is None:
+            cell_json = json.loads(CELL_FILE.read_text(encoding="utf-8"))
+            fixtures_xy = [tuple(f["T_world_fixture"]["xyz"][:2]) for f in cell_json.get("fixtures", [])]
+        self.fixtures_xy = [tuple(map(float, xy)) for xy in fixtures_xy]
+        self.max_looks = int(max_looks)
+        self.parts = sorted({e.part for e in self.exemplars.exemplars})
+        self.max_part_area = max(e.overhead_area[2] for e in self.exemplars.exemplars)
+        self.min_gripper_area = min(e.mean[0] for e in self.exemplars.exemplars)
+        self.last_trace: LocateTrace | None = None
+
+    # -- the Sensor protocol ---------------------------------------------------------------
+
+    def locate(self, part: str, hint_xy: tuple[float, float] | None = None) -> PartDetection:
+        """Locate ``part`` (see the module docstring).
+
+        Raises:
+            UnknownPart: no exemplars for ``part``.
+            SensingFailure: the part could not be located (reason as above).
+        """
+        if part not in self.parts:
+            raise UnknownPart(part, self.parts)
+        t_start = time.perf_counter()
+        trace = LocateTrace()
+        self.last_trace = trace
+        blobs = self.overhead(trace)
+        reasons: list[tuple[str, str]] = []
+        for b in blobs:
+            if b.overlap:
+                reasons.append(("overlap", f"overhead blob of {b.area} px at ({b.xy[0]:.3f}, {b.xy[1]:.3f}) is larger than one part"))
+            elif b.touches_border:
+                reasons.append(("out_of_view", f"overhead blob at ({b.xy[0]:.3f}, {b.xy[1]:.3f}) is cut by the image border"))
+        candidates = [b for b in blobs if not b.overlap and not b.touches_border]
+        candidates = self._order(candidates, part, hint_xy)
+        for b in candidates[: self.max_looks]:
+            look = self.look(b.xy, trace)
+            if look.failure is not None:
+                reasons.append(look.failure)
+                continue
+            if look.part != part:
+                continue
+            pose = look.pose
+            ms = trace.overhead_ms + sum(lk.ms for lk in trace.looks)
+            return PartDetection(
+                part, look.pose_class, float(pose.xy[0]), float(pose.xy[1]), float(pose.theta),
+                source=self.source, ms=ms,
+                info={
+                    "overhead_ms": trace.overhead_ms,
+                    "gripper_ms": sum(lk.ms for lk in trace.looks),
+                    "looks": len(trace.looks),
+                    "face": pose.face,
+                    "corner_rms_m": pose.rms,
+                    "theta_all_edges": pose.theta_all_edges,
+                    "d2": look.d2,
+                    "features": look.obs.features.tolist(),
+                    "blob_xy": list(b.xy),
+                    "wall_ms": (time.perf_counter() - t_start) * 1e3,
+                },
+            )
+        if not blobs:
+            raise SensingFailure(part, "not_found", "the overhead image shows no object on the table")
+        if reasons:
+            reasons.sort(key=lambda r: _REASON_RANK.index(r[0]))
+            raise SensingFailure(part, reasons[0][0], reasons[0][1])
+        raise SensingFailure(part, "not_found", f"{len(trace.looks)} object(s) looked at, none is {part!r}")
+
+    # -- the two pipelines on the cell's images ---------------------------------------------
+
+    def overhead(self, trace: LocateTrace | None = None) -> list[Blob]:
+        """Take and analyse an overhead image; blobs of fixtures are left out."""
+        img = self.cell.take_image("overhead")
+        t0 = time.perf_counter()
+        thr, blobs = analyse_overhead_image(np.asarray(img.pixels), self.calibration, self.max_part_area)
+        blobs = [b for b in blobs if all(math.dist(b.xy, f) > FIXTURE_RADIUS for f in self.fixtures_xy)]
+        ms = (time.perf_counter() - t0) * 1e3
+        if trace is not None:
+            trace.overhead_image, trace.overhead_threshold, trace.blobs, trace.overhead_ms = img, thr, blobs, ms
+        return blobs
+
+    def look(self, xy: tuple[float, float], trace: LocateTrace | None = None) -> GripperLook:
+        """Put the gripper camera above ``xy``, analyse its image, classify and (when it
+        matches) estimate the pose; re-centres once on a component cut by the border."""
+        look = self._look_once(xy)
+        if trace is not None:
+            trace.looks.append(look)
+        if look.failure is not None and look.failure[0] == "out_of_view" and look.obs.component is not None:
+            u, v = look.obs.centroid
+            cam = look.image.camera
+            if math.hypot(u - cam.width / 2, v - cam.height / 2) > RECENTRE_PX:
+                new_xy = tuple(cam.backproject_to_plane(np.array([[u, v]]), 0.03)[0, :2])
+                look = self._look_once(new_xy)
+                if trace is not None:
+                    trace.looks.append(look)
+        return look
+
+    def _look_once(self, xy: tuple[float, float]) -> GripperLook:
+        try:
+            img = self.cell.take_image("gripper", at_xy=(float(xy[0]), float(xy[1])))
+        except SensingFailure:
+            raise
+        except IrasError as exc:
+            empty = GripperObservation(0, None)
+            return GripperLook(tuple(xy), None, empty, failure=("unreachable_view", str(exc)))
+        t0 = time.perf_counter()
+        obs = analyse_gripper_image(np.asarray(img.pixels))
+        look = self._judge(tuple(xy), img, obs)
+        return _with_ms(look, (time.perf_counter() - t0) * 1e3)
+
+    def _judge(self, xy, img, obs: GripperObservation) -> GripperLook:
+        if obs.component is None:
+            return GripperLook(xy, img, obs, failure=("not_found", f"nothing in the gripper camera's view at ({xy[0]:.3f}, {xy[1]:.3f})"))
+        if obs.component.touches_border:
+            return GripperLook(xy, img, obs, failure=("out_of_view", f"the object under the gripper camera at ({xy[0]:.3f}, {xy[1]:.3f}) is cut by the image border"))
+        ex, d2, ranking = classify(obs.features, self.exemplars)
+        if ex is None or obs.n_fiducials > 1:
+            big = obs.area >= OVERLAP_AREA_FRACTION * self.min_gripper_area
+            reason = "overlap" if (big or obs.n_fiducials > 1) else "no_match"
+            why = (f"{obs.n_fiducials} fiducial marks in one component" if obs.n_fiducials > 1
+                   else f"features {np.round(obs.features, 1).tolist()} match no exemplar (nearest {ranking[0][0]}, d2 = {d2:.1f})")
+            return GripperLook(xy, img, obs, d2=d2, failure=(reason, why))
+        pose = estimate_pose(obs, img.camera, ex)
+        if pose is None:
+            return GripperLook(xy, img, obs, ex.pose_class, ex.part, d2, None,
+                               ("no_match", f"{ex.pose_class}: no fiducial mark found along the corner bisectors"))
+        if pose.rms > MAX_CORNER_RMS:
+            return GripperLook(xy, img, obs, ex.pose_class, ex.part, d2, pose,
+                               ("no_match", f"{ex.pose_class}: corners off its outline by {pose.rms * 1000:.2f} mm RMS"))
+        return GripperLook(xy, img, obs, ex.pose_class, ex.part, d2, pose)
+
+    def _order(self, blobs: list[Blob], part: str, hint_xy) -> list[Blob]:
+        if hint_xy is not None:
+            return sorted(blobs, key=lambda b: math.dist(b.xy, hint_xy))
+        areas = [e.overhead_area[1] for e in self.exemplars.exemplars if e.part == part]
+
+        def misfit(b: Blob) -> float:
+            return min(abs(math.log(b.area / a)) for a in areas)
+
+        return sorted(blobs, key=misfit)
+
+
+def _with_ms(look: GripperLook, ms: float) -> GripperLook:
+    from dataclasses import replace
+
+    return replace(look, ms=ms)

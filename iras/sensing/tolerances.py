@@ -1,0 +1,44 @@
+"""Named thresholds of the vision pipelines (pixels unless stated), set once here."""
+
+#: Components smaller than this (pixels) are noise, not objects (overhead and gripper images).
+MIN_BLOB_PX_OVERHEAD = 25
+MIN_BLOB_PX_GRIPPER = 400
+
+#: The differential chain code (turning angle) is taken over this arc length each way (px).
+CORNER_SPAN_PX = 8.0
+#: Turning angles above this are corners (rad, 35 deg); a 90 deg corner turns about 90 deg.
+CORNER_TURN = 0.61
+#: Corners closer than this along the contour are one (the sharper is kept) (px).
+MIN_EDGE_PX = 18.0
+#: Consecutive edges closer in direction than this are one edge (rad, 17 deg).
+MERGE_ANGLE = 0.30
+#: Contour points this close to a segment's ends are left out of its line fit (px).
+FIT_TRIM_PX = 3.0
+
+#: The fiducial is searched along each convex corner's bisector up to this fraction of the
+#: corner's distance to the centroid.
+FIDUCIAL_SEARCH_FRACTION = 0.35
+#: Interior dark regions smaller than this are speckle, neither fiducial nor hole (px).
+MIN_DARK_REGION_PX = 12
+#: Holes are searched along the principal axes within this fraction of the half extent.
+HOLE_SEARCH_FRACTION = 0.5
+
+#: Floors of the per-feature spread used by the classifier (area, perimeter: relative;
+#: corners, holes: absolute).
+FEATURE_SPREAD_FLOOR = (0.006, 0.006, 0.25, 0.25)
+#: A component matches an exemplar when its normalized squared distance is at most this.
+MATCH_D2 = 36.0
+#: An unmatched component at least this fraction of the smallest exemplar area is taken
+#: for touching or overlapping parts (reason "overlap"), a smaller one for "no_match".
+OVERLAP_AREA_FRACTION = 0.9
+#: Pose fit: RMS corner residual above which the pose is refused (m).
+MAX_CORNER_RMS = 0.0015
+
+#: Overhead blobs larger than this factor times the largest single-part overhead area are
+#: overlapping parts.
+OVERHEAD_OVERLAP_FACTOR = 1.18
+#: Height of the plane the overhead centroid rays are intersected with (m).
+OVERHEAD_PLANE_Z = 0.03
+#: The gripper camera is re-centred on the component when its centroid is farther than
+#: this from the image centre (px) and the component touches the border.
+RECENTRE_PX = 40.0
