@@ -239,3 +239,37 @@ def test_clamp_errors_name_the_reason():
         solve_fixture_pose(part, clamp, [("nosuch", "base"), ("yneg", "fixed_jaw")])
     with pytest.raises(IrasError, match="no face"):
         solve_fixture_pose(part, clamp, [("bottom", "nosuch"), ("yneg", "fixed_jaw")])
+
+
+def test_all_block_face_pairs_in_a_turned_clamp():
+    """Every pair of block faces against (base, fixed jaw), with the clamp turned to random
+    yaws in the cell: either an IrasError that says why, or a pose whose faces touch."""
+    from iras.geometry.cell import FixtureInstance
+    from iras.geometry.transforms import make_transform, rotz
+
+    part, clamp = load_part("block"), load_cell().fixture("clamp")
+    rng = np.random.default_rng(RNG_SEED + 6)
+    faces = [f.id for f in part.plane_faces() if f.id != "hole_floor"]
+    solved = 0
+    for _ in range(3):
+        T_wf = make_transform(rotz(rng.uniform(-math.pi, math.pi)), [0.8, 0.3, 0.0])
+        turned = FixtureInstance("clamp", clamp.model, T_wf)
+        for a in faces:
+            for b in faces:
+                try:
+                    fp = solve_fixture_pose(part, turned, [(a, "base"), (b, "fixed_jaw")],
+                                            Rotation.random(random_state=rng).as_matrix())
+                except FixturePoseError as exc:
+                    assert exc.reason
+                    if a == b or part.face(a).normal @ part.face(b).normal < -0.5:
+                        assert isinstance(exc, CoplanarFacePairs)
+                    continue
+                solved += 1
+                for pf, ff in ((a, "base"), (b, "fixed_jaw")):
+                    n, d = _face_plane_world(part, pf, fp.T_world_fixtured)
+                    jf = clamp.model.face(ff)
+                    nj = T_wf[:3, :3] @ jf.normal
+                    assert np.allclose(n, -nj, atol=1e-9)
+                    assert d == pytest.approx(-(nj @ transform_points(T_wf, jf.point)), abs=1e-9)
+    # bottom/top/sides on the base against the 45 mm sides: at least these solve
+    assert solved >= 3 * 6
