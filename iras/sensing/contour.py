@@ -17,7 +17,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy import ndimage
 
 from iras.sensing.tolerances import (
     CORNER_SPAN_PX,
@@ -80,15 +79,12 @@ def outer_contour(grey: np.ndarray, filled: np.ndarray, level: float) -> np.ndar
     c0, c1 = max(cols[0] - 2, 0), min(cols[-1] + 3, grey.shape[1])
     fm = filled[r0:r1, c0:c1]
     g = grey[r0:r1, c0:c1].astype(float)
-    inner = ndimage.binary_erosion(fm, iterations=1)
-    outer = ndimage.binary_dilation(fm, iterations=1)
-    hi, lo = max(255.0, level + 1), min(0.0, level - 1)
-    f = np.where(inner, hi, np.where(outer, g, lo))
-    # Pixels of the component below the level, or ring pixels outside it above: clamp so
-    # the binary pattern is exactly the component's.
-    f = np.where(fm & (f <= level), level + 1e-3, f)
-    f = np.where(~fm & (f > level), level - 1e-3, f)
-    f = np.pad(f, 1, constant_values=lo)
+    # Clamp so that the binary pattern at ``level`` is exactly the filled component's: its
+    # interior marks count as object, other objects as background; the grey values of the
+    # boundary pixels and their outside neighbours are kept for sub-pixel interpolation.
+    eps = 1e-3
+    f = np.where(fm, np.maximum(g, level + eps), np.minimum(g, level - eps))
+    f = np.pad(f, 1, constant_values=min(0.0, level - 1))
     pts = _march(f, level)
     return pts + np.array([c0 - 1, r0 - 1], dtype=float)
 
@@ -116,38 +112,45 @@ def _march(f: np.ndarray, level: float) -> np.ndarray:
             return H * W + i * W + j
         return H * W + i * W + j + 1
 
-    succ: dict[int, int] = {}
-    point: dict[int, tuple[float, float]] = {}
+    froms, tos, starts = [], [], []
     cc = case[ci, cj]
     for k in np.unique(cc):
         sel = cc == k
         i, j = ci[sel], cj[sel]
         for e1, e2 in _CASES[int(k)]:
-            a_ids = edge_id(e1, i, j)
-            b_ids = edge_id(e2, i, j)
-            succ.update(zip(a_ids.tolist(), b_ids.tolist(), strict=True))
-            for e, ids in ((e1, a_ids), (e2, b_ids)):
-                if e in "TB":
-                    p = hpoint(i if e == "T" else i + 1, j)
-                else:
-                    p = vpoint(i, j if e == "L" else j + 1)
-                point.update(zip(ids.tolist(), map(tuple, p.tolist()), strict=True))
+            froms.append(edge_id(e1, i, j))
+            tos.append(edge_id(e2, i, j))
+            if e1 in "TB":
+                starts.append(hpoint(i if e1 == "T" else i + 1, j))
+            else:
+                starts.append(vpoint(i, j if e1 == "L" else j + 1))
+    if not froms:
+        return np.zeros((0, 2))
+    fr = np.concatenate(froms)
+    to = np.concatenate(tos)
+    pts = np.concatenate(starts)
+    order = np.argsort(fr)
+    fr_sorted = fr[order]
+    pos = np.searchsorted(fr_sorted, to)
+    pos = np.clip(pos, 0, len(fr) - 1)
+    ok = fr_sorted[pos] == to
+    nxt = np.where(ok, order[pos], -1)  # segment index that follows each segment
+    nxt_list = nxt.tolist()
     # Follow the successor links; keep the longest loop.
+    seen = np.zeros(len(fr), dtype=bool)
     best: list[int] = []
-    seen: set[int] = set()
-    for start in succ:
-        if start in seen:
+    for start in range(len(fr)):
+        if seen[start]:
             continue
-        loop = [start]
-        seen.add(start)
-        cur = succ.get(start)
-        while cur is not None and cur != start and cur not in seen:
+        loop = []
+        cur = start
+        while cur >= 0 and not seen[cur]:
+            seen[cur] = True
             loop.append(cur)
-            seen.add(cur)
-            cur = succ.get(cur)
+            cur = nxt_list[cur]
         if len(loop) > len(best):
             best = loop
-    return np.array([point[e] for e in best], dtype=float)
+    return pts[best]
 
 
 def polygon_area(pts: np.ndarray) -> float:

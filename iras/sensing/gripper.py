@@ -102,7 +102,16 @@ def analyse_gripper_image(pixels: np.ndarray) -> GripperObservation:
     # Work in the component's box, padded by 2 px.
     pr0, pr1, pc0, pc1 = max(r0 - 2, 0), min(r1 + 2, H), max(c0 - 2, 0), min(c1 + 2, W)
     sub = labels[pr0:pr1, pc0:pc1] == comp.label
-    filled_sub = ndimage.binary_fill_holes(sub)
+    # Background inside the component (4-connected regions of the box's background that do
+    # not reach the box border): its holes and fiducial marks. Filling them gives the
+    # filled component.
+    dark_sub, n_dark = ndimage.label(~sub, structure=FOUR)
+    border = np.unique(np.concatenate([dark_sub[0], dark_sub[-1], dark_sub[:, 0], dark_sub[:, -1]]))
+    interior = np.ones(n_dark + 1, dtype=bool)
+    interior[border] = False
+    interior[0] = False
+    dark_sub = np.where(interior[dark_sub], dark_sub, 0)
+    filled_sub = sub | (dark_sub > 0)
     grey_sub = pixels[pr0:pr1, pc0:pc1]
     contour = outer_contour(grey_sub, filled_sub, t + 0.5) + np.array([pc0, pr0], dtype=float)
     area = abs(polygon_area(contour))
@@ -113,11 +122,10 @@ def analyse_gripper_image(pixels: np.ndarray) -> GripperObservation:
     w, V = np.linalg.eigh(cov)
     axes_dirs = np.array([V[:, 1], V[:, 0]])
     half = np.sqrt(3.0 * np.maximum(w[::-1], 0.0))
-    # Interior dark regions: fiducial marks and holes.
-    dark_sub, n_dark = ndimage.label(filled_sub & ~sub, structure=FOUR)
     if n_dark:
         sizes = np.bincount(dark_sub.ravel(), minlength=n_dark + 1)
         dark_sub[sizes[dark_sub] < MIN_DARK_REGION_PX] = 0
+        n_dark = int(np.count_nonzero(sizes[1:][interior[1:]] >= MIN_DARK_REGION_PX))
 
     def dark_at(uv: np.ndarray) -> np.ndarray:
         j = np.clip(np.rint(uv[:, 0] - pc0).astype(int), 0, dark_sub.shape[1] - 1)
