@@ -27,6 +27,7 @@ PROVIDERS: tuple[str, ...] = (
     "iras.logic.builtin_predicates",
     "iras.planning.model_predicates",
     "iras.geometry.predicates",
+    "iras.kinematics.predicates",
 )
 
 
