@@ -184,19 +184,21 @@ def _false(v: Any) -> bool:
 
 
 def _with_poses(plan: Plan) -> Plan:
-    """Attach the 4x4 of every pose id in the label sets (so a cached plan keeps them)."""
+    """Attach the 4x4 of every pose id a ``same_pose`` constraint posted (PTm, FTm, ...), so a
+    plan read from the cache keeps them."""
     from iras.geometry.poses import pose_entry
 
+    ids = {c[2] for a in plan.actions for c in a.geometric
+           if isinstance(c, tuple) and len(c) == 3 and c[0] == "same_pose"}
+    for name, labels in plan.variables.items():  # the fixture's poses are posted by its rule
+        if name.startswith("fpos") and labels:
+            ids.update(labels)
     poses: dict[str, list[list[float]]] = {}
-    for name, labels in plan.variables.items():
-        if name.startswith(("grasp", "slot")):
-            continue  # not poses
-        for lab in labels or ():
-            if isinstance(lab, str) and lab not in poses:
-                try:
-                    poses[lab] = pose_entry(lab).T_world_part.tolist()
-                except IrasError:
-                    continue
+    for lab in sorted(x for x in ids if isinstance(x, str)):
+        try:
+            poses[lab] = pose_entry(lab).T_world_part.tolist()
+        except IrasError:
+            continue
     if not poses:
         return plan
     return dataclasses.replace(plan, poses=poses)
