@@ -427,22 +427,10 @@ geo(Call0, Result) :-
         Result = R1
     ).
 
-%  geo_call(+Name, +Args, -Result): the geometry layer's predicate Name; when
-%  it is not registered, or registered with other arguments, the planner's
-%  interim predicate model_Name computed from the same part models
-%  (iras/planning/model_predicates.py).
+%  geo_call(+Name, +Args, -Result): the geometry layer's registered
+%  predicate Name (iras/geometry/predicates.py, see docs/predicates.md).
 geo_call(Name, Args, Result) :-
-    catch(iras_call(Name, Args, Result), error(python_error(Class, Msg), C),
-          fallback(Class, Msg, C, Name, Args, Result)).
-
-fallback(Class, Msg, C, Name, Args, Result) :-
-    (   (   Class == 'UnknownPredicate'
-        ;   Class == 'IrasError', sub_atom_icasechk(Msg, _, 'input argument')
-        )
-    ->  atom_concat(model_, Name, Fallback),
-        iras_call(Fallback, Args, Result)
-    ;   throw(error(python_error(Class, Msg), C))
-    ).
+    iras_call(Name, Args, Result).
 
 %  A part instance stands for its model in every geometric call.
 model_of(A, M) :-

@@ -25,7 +25,6 @@ from iras.errors import IrasError
 #: Modules that define a ``PREDICATES`` mapping. Add a layer's module here to expose it.
 PROVIDERS: tuple[str, ...] = (
     "iras.logic.builtin_predicates",
-    "iras.planning.model_predicates",
     "iras.geometry.predicates",
     "iras.kinematics.predicates",
 )

@@ -19,8 +19,7 @@ from typing import Any
 
 _ROOT = Path(__file__).resolve().parents[2]
 _SOURCES = ("prolog/actions.pl", "prolog/planner.pl", "prolog/cell.pl", "prolog/goals.pl",
-            "prolog/plan_export.pl", "iras/planning/model_predicates.py",
-            "iras/geometry/predicates.py")
+            "prolog/plan_export.pl", "iras/geometry/predicates.py")
 #: Bump when the stored form changes.
 FORMAT = 1
 
