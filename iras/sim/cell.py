@@ -78,6 +78,7 @@ from iras.sim.tolerances import (
     JAW_CLOSED,
     JAW_WIDTH_NOISE,
     JOINT_SPEED,
+    MATE_CORRIDOR_ANGLE,
     MATE_HOLD_DEPTH,
     MATE_SEAT_TOL,
     MOVE_RESOLUTION,
@@ -119,6 +120,7 @@ class _MotionRecord:
     parts: dict[str, Mat4]
     fixture_openings: dict[str, float]
     partner: str | None
+    held_mesh: Any = None
 
 
 def _mesh_bvh(mesh) -> fcl.BVHModel:
@@ -165,17 +167,7 @@ class KinematicCell(CellInterface):
         if not isinstance(self.faults, FaultRates):
             raise InvalidValue("faults", faults, "must be a FaultRates")
         self.robot: Puma762 = load_puma762(json.loads(self.cell.path.read_text()))
-        names = list(parts)
-        if len(set(names)) != len(names):
-            raise InvalidValue("parts", names, "a part is named twice")
-        self.parts: dict[str, PartModel] = {}
-        for n in names:
-            try:
-                self.parts[n] = load_part(n)
-            except IrasError:
-                from iras.geometry.parts import known_parts
-
-                raise UnknownPart(n, known_parts()) from None
+        self.parts: dict[str, PartModel] = _load_instances(parts)
         self._seed_seq = np.random.SeedSequence(int(seed))
         s_throw, s_fault, s_noise, s_render = self._seed_seq.spawn(4)
         self._rng_throw = np.random.default_rng(s_throw)
@@ -194,6 +186,7 @@ class KinematicCell(CellInterface):
         self._scene = CollisionScene(self.robot, self.cell, dict(self._fixture_open))
         self._bvh: dict[str, fcl.BVHModel] = {}
         self._probe: CollisionScene | None = None
+        self._held_mesh_cache = None
         self._fixture_fp: dict[str, FloatArray] | None = None
         self._w = WorldState(
             q=Q_READY.copy(),
@@ -279,7 +272,7 @@ class KinematicCell(CellInterface):
             sc.remove_part(n)
         sc.set_part(name, self.parts[name].mesh, T)
         if w.held is not None and w.held != name:
-            sc.hold(w.held, self.parts[w.held].mesh, w.T_tcp_held)
+            sc.hold(w.held, self._held_mesh(), w.T_tcp_held)
         elif sc.held is not None:
             sc.release()
         hits = sc.collisions(w.q, w.gripper_opening, first_only=False)[0]
@@ -293,10 +286,52 @@ class KinematicCell(CellInterface):
         }
 
     def _obstacle_parts(self) -> dict[str, Mat4]:
-        """Parts that are obstacles for the arm: all but the held one and lost ones."""
+        """Parts that are obstacles for the arm: all but the held one, the parts mated to it
+        (they ride along) and lost ones."""
+        held = self._w.held
+        riders = self._riders(held) if held is not None else {}
         return {
-            n: T for n, T in self._w.T_world_part.items() if n != self._w.held and not self._lost(n)
+            n: T
+            for n, T in self._w.T_world_part.items()
+            if n != held and n not in riders and not self._lost(n)
         }
+
+    def _riders(self, carrier: str) -> dict[str, Mat4]:
+        """Parts mated to ``carrier`` (directly or through another rider), with their pose
+        in the carrier's frame: they move with it."""
+        w = self._w
+        T_inv = invert(w.T_world_part[carrier])
+        out: dict[str, Mat4] = {}
+        frontier = [carrier]
+        while frontier:
+            c = frontier.pop()
+            for r, base in w.mated.items():
+                if base == c and r not in out and r != carrier:
+                    out[r] = T_inv @ w.T_world_part[r]
+                    frontier.append(r)
+        return out
+
+    def _held_mesh(self):
+        """The held part's mesh, with the parts riding on it merged in (held part frame)."""
+        held = self._w.held
+        riders = self._riders(held)
+        if not riders:
+            return self.parts[held].mesh
+        key = (held, tuple(sorted((r, np.round(T, 9).tobytes()) for r, T in riders.items())))
+        if self._held_mesh_cache is None or self._held_mesh_cache[0] != key:
+            meshes = [self.parts[held].mesh]
+            for r, T in riders.items():
+                m = self.parts[r].mesh.copy()
+                m.apply_transform(T)
+                meshes.append(m)
+            self._held_mesh_cache = (key, trimesh.util.concatenate(meshes))
+        return self._held_mesh_cache[1]
+
+    def _move_riders(self, carrier: str, riders: dict[str, Mat4]) -> None:
+        """Put the riders of ``carrier`` (poses in its frame) back on it after it moved."""
+        T_new = self._w.T_world_part[carrier]
+        for r, T_cr in riders.items():
+            self._w.T_world_part[r] = T_new @ T_cr
 
     def _lost(self, name: str) -> bool:
         return bool(self._w.T_world_part[name][2, 3] < self.cell.pedestal_bottom_z + 0.5)
@@ -311,7 +346,7 @@ class KinematicCell(CellInterface):
         for fx, o in self._fixture_open.items():
             sc.set_fixture_opening(fx, o)
         if self._w.held is not None:
-            sc.hold(self._w.held, self.parts[self._w.held].mesh, self._w.T_tcp_held)
+            sc.hold(self._w.held, self._held_mesh(), self._w.T_tcp_held)
         elif sc.held is not None:
             sc.release()
 
@@ -389,6 +424,8 @@ class KinematicCell(CellInterface):
             raise InvalidValue(f"pose class of {part}", pose_class, str(e)) from None
         if self._w.held == part:
             raise PlacementRefused(part, "it is held by the gripper")
+        if self._riders(part):
+            raise PlacementRefused(part, f"{', '.join(self._riders(part))} is mated to it")
         T = placement_transform(cls, float(theta), (float(x), float(y)))
         others = {
             n: Tp for n, Tp in self._w.T_world_part.items() if n != part and not self._lost(n)
@@ -433,21 +470,9 @@ class KinematicCell(CellInterface):
         raise err
 
     def _mating(self) -> _Mating | None:
-        """The mate the held part could be inserted into now (a partner in the cell)."""
-        held = self._w.held
-        if held is None:
-            return None
-        part = self.parts[held]
-        for mate_id, m in part.mates.items():
-            if m.other_part in self.parts and m.other_part != held:
-                other = self.parts[m.other_part]
-                return _Mating(
-                    mate_id,
-                    m.other_part,
-                    part.mate_features[m.feature],
-                    other.mate_features[m.other_feature],
-                )
-        return None
+        """The mate the held part could be inserted into now (the nearest hole of a partner
+        in the cell)."""
+        return None if self._w.held is None else self._mating_of(self._w.held)
 
     def move(self, path: JointBatch) -> None:
         """Move the arm from its configuration through the waypoints ``path`` (N, 6), rad,
@@ -640,6 +665,7 @@ class KinematicCell(CellInterface):
                 parts={n: T.copy() for n, T in self._obstacle_parts().items()},
                 fixture_openings=dict(self._fixture_open),
                 partner=mating.partner if mating is not None else None,
+                held_mesh=self._held_mesh() if w.held is not None else None,
             )
         )
         duration = float(np.sum(np.max(np.abs(np.diff(Q, axis=0)), axis=1))) / JOINT_SPEED
@@ -659,9 +685,12 @@ class KinematicCell(CellInterface):
             duration=duration,
             held=w.held,
         )
+        riders = self._riders(w.held) if w.held is not None else {}
         if w.held is not None:
             if slip_at is not None:
                 T_drop = T_tcp[slip_at] @ w.T_tcp_held
+                w.T_world_part[w.held] = T_drop
+                self._move_riders(w.held, riders)
                 part = w.held
                 w.held, w.T_tcp_held = None, None
                 w.gripper_opening = JAW_CLOSED
@@ -677,6 +706,7 @@ class KinematicCell(CellInterface):
                 self._let_fall(part, T_drop)
             else:
                 w.T_world_part[w.held] = T_tcp[-1] @ w.T_tcp_held
+                self._move_riders(w.held, riders)
                 self._leave_fixture_and_mate(w.held)
         for name in bumped:
             self._bump(name)
@@ -696,7 +726,7 @@ class KinematicCell(CellInterface):
             self._log("left_fixture", part=part, fixture=fx)
         partner = w.mated.get(part)
         if partner is not None:
-            m = self._mating()
+            m = _mating_for(self.parts, part, partner)
             st = peg_hole_state(w.T_world_part[part], m.peg, w.T_world_part[partner], m.hole)
             if not st.inserted:
                 del w.mated[part]
@@ -718,7 +748,7 @@ class KinematicCell(CellInterface):
             )
             pts.append(c @ T[:3, :3].T + T[:3, 3])
         if self._w.held is not None:
-            lo, hi = self.parts[self._w.held].mesh.bounds
+            lo, hi = self._held_mesh().bounds
             c = np.array(
                 [[x, y, z] for x in (lo[0], hi[0]) for y in (lo[1], hi[1]) for z in (lo[2], hi[2])]
             )
@@ -827,7 +857,7 @@ class KinematicCell(CellInterface):
         hits = sc.collisions(w.q, target, ignore=ignore)[0] if changed else []
         hits = [h for h in hits if h[0].startswith("gripper/")]
         if releasing:
-            sc.hold(w.held, self.parts[w.held].mesh, w.T_tcp_held)
+            sc.hold(w.held, self._held_mesh(), w.T_tcp_held)
         if hits:
             self._log("gripper_refused", opening=target, link=hits[0][0], obstacle=hits[0][1])
             raise GripperBlocked(target, hits[0][0], hits[0][1])
@@ -843,6 +873,7 @@ class KinematicCell(CellInterface):
     def _release(self) -> None:
         w = self._w
         part, T = w.held, w.T_world_part[w.held]
+        riders = self._riders(part)
         w.held, w.T_tcp_held = None, None
         self._slip_pending = None
         fx = w.fixture_of(part) or next(
@@ -854,6 +885,7 @@ class KinematicCell(CellInterface):
                 w.fixture_part[fx] = part
                 w.T_world_part[part] = T_rest
                 w.resting_class[part] = None
+                self._move_riders(part, riders)
                 self._log("release", part=part, into="fixture", fixture=fx)
                 return
         m = self._mating_of(part)
@@ -866,6 +898,7 @@ class KinematicCell(CellInterface):
                 w.T_world_part[part] = T_rest
                 w.mated[part] = m.partner
                 w.resting_class[part] = None
+                self._move_riders(part, riders)
                 pe, ae = self.mate_error(part, m.partner, m.mate_id)
                 self._log(
                     "release",
@@ -879,20 +912,28 @@ class KinematicCell(CellInterface):
         self._let_fall(part, T)
 
     def _mating_of(self, part: str) -> _Mating | None:
-        p = self.parts[part]
-        for mate_id, m in p.mates.items():
-            if m.other_part in self.parts:
-                return _Mating(
-                    mate_id,
-                    m.other_part,
-                    p.mate_features[m.feature],
-                    self.parts[m.other_part].mate_features[m.other_feature],
-                )
-        return None
+        """The mate of ``part`` whose hole is nearest its peg now, or None."""
+        best, best_d = None, math.inf
+        T = self._w.T_world_part[part]
+        for other in self.parts:
+            if other == part:
+                continue
+            for m in _matings(self.parts, part, other):
+                tip = T[:3, :3] @ (m.peg.point + m.peg.length * m.peg.axis) + T[:3, 3]
+                To = self._w.T_world_part[other]
+                entry = To[:3, :3] @ m.hole.point + To[:3, 3]
+                d = float(np.linalg.norm(tip - entry))
+                if d < best_d:
+                    best, best_d = m, d
+        return best
 
     def _let_fall(self, part: str, T: Mat4) -> None:
-        """``part`` (no longer held) drops from ``T`` onto the table."""
+        """``part`` (no longer held) drops from ``T`` onto the table. Parts mated to it stay
+        in it when their hole still opens upwards (within MATE_CORRIDOR_ANGLE), else they
+        fall out."""
         w = self._w
+        w.T_world_part[part] = T
+        riders = self._riders(part)
         self._detach(part)
         c = com_world(self.parts[part], T)
         tb = self.cell.table
@@ -901,11 +942,16 @@ class KinematicCell(CellInterface):
             T_floor[2, 3] += self.cell.pedestal_bottom_z - lowest_z(self.parts[part], T)
             w.T_world_part[part] = T_floor
             w.resting_class[part] = None
+            self._move_riders(part, riders)
             self._log("lost", part=part, x=float(c[0]), y=float(c[1]))
             return
         height = lowest_z(self.parts[part], T)
         cls, T_rest = settle(self.parts[part], T, 0.0)
-        others = {n: To for n, To in w.T_world_part.items() if n != part and not self._lost(n)}
+        others = {
+            n: To
+            for n, To in w.T_world_part.items()
+            if n != part and n not in riders and not self._lost(n)
+        }
         T_free = self._free_spot(part, T_rest, others)
         if T_free is None:
             T_free = T_rest
@@ -925,6 +971,18 @@ class KinematicCell(CellInterface):
             height=height,
             slid=float(np.linalg.norm(T_free[:2, 3] - T_rest[:2, 3])),
         )
+        self._move_riders(part, riders)
+        for r in riders:
+            base = w.mated.get(r)
+            if base is None:
+                continue
+            m = _mating_for(self.parts, r, base)
+            Tb = w.T_world_part[base]
+            up = float((Tb[:3, :3] @ m.hole.axis)[2])
+            if up < math.cos(MATE_CORRIDOR_ANGLE):
+                del w.mated[r]
+                self._log("unmated", part=r, partner=base, cause="fell out")
+                self._let_fall(r, w.T_world_part[r])
 
     def _free_spot(self, part: str, T: Mat4, others: dict[str, Mat4]) -> Mat4 | None:
         """``T`` or the nearest shift of it (rings of 5 mm) where the part rests free."""
@@ -988,14 +1046,20 @@ class KinematicCell(CellInterface):
             self._log("close", width=JAW_CLOSED, held=None)
             self._sync_scene()
             return self._measure(JAW_CLOSED)
-        if len(found) > 1:
-            names = [n for n, _ in found]
+        # the jaws stop on the outermost points: the parts they touch are those reaching
+        # the extent of everything between them
+        lo = min(e[0] for _, e in found)
+        hi = max(e[1] for _, e in found)
+        touched = [(n, e) for n, e in found if e[0] <= lo + 1e-4 or e[1] >= hi - 1e-4]
+        if len(touched) > 1:
+            names = [n for n, _ in touched]
             self._double_grasps.append(
                 f"the gripper closed on {len(names)} parts at once: {', '.join(names)} "
                 f"(t = {self._t:.2f} s)"
             )
             self._log("double_grasp", parts=names)
-        name, (ymin, ymax) = min(found, key=lambda f: abs(f[1][0] + f[1][1]))
+        name, (ymin, ymax) = max(touched, key=lambda f: f[1][1] - f[1][0])
+        ymin, ymax = lo, hi
         width = ymax - ymin
         if self.faults.slip > 0 and self._rng_fault.random() < self.faults.slip:
             if self._rng_fault.random() < 0.5:
@@ -1086,7 +1150,9 @@ class KinematicCell(CellInterface):
             self._log("clamp_refused", fixture=fixture, part=part, reason=str(e))
             raise ClampRefused(fixture, part, str(e)) from None
         self._t += CLAMP_TIME
+        riders = self._riders(part)
         w.T_world_part[part] = T_fix
+        self._move_riders(part, riders)
         w.fixture_part[fixture] = part
         w.clamped[fixture] = True
         w.resting_class[part] = None
@@ -1276,7 +1342,7 @@ class KinematicCell(CellInterface):
             for fx, o in rec.fixture_openings.items():
                 scene.set_fixture_opening(fx, o)
             if rec.held is not None:
-                scene.hold(rec.held, self.parts[rec.held].mesh, rec.T_tcp_held)
+                scene.hold(rec.held, rec.held_mesh, rec.T_tcp_held)
             elif scene.held is not None:
                 scene.release()
             held_ignore = (f"part/{rec.partner}",) if rec.partner else ()
@@ -1352,7 +1418,7 @@ class KinematicCell(CellInterface):
             if n not in self.parts:
                 raise UnknownPart(n, list(self.parts))
         p = self.parts[held_part]
-        ids = [i for i, m in p.mates.items() if m.other_part == other_part]
+        ids = [m.mate_id for m in _matings(self.parts, held_part, other_part)]
         if mate_id is None:
             if not ids:
                 raise InvalidValue("mate", (held_part, other_part), "no mate joins these parts")
@@ -1373,17 +1439,52 @@ class KinematicCell(CellInterface):
         return best
 
 
-def _mating_for(parts: dict[str, PartModel], held: str, partner: str) -> _Mating:
-    p = parts[held]
+def _load_instances(parts) -> dict[str, PartModel]:
+    """Part instances of the cell: a sequence of names (a model name, or an instance name
+    ``<model>_<k>`` such as ``peg_1``) or a mapping instance -> model name."""
+    from iras.geometry.parts import known_parts
+
+    if isinstance(parts, str):
+        raise InvalidValue("parts", parts, "must be a sequence of part names or a mapping")
+    items = list(parts.items()) if hasattr(parts, "items") else [(n, None) for n in parts]
+    names = [str(n) for n, _ in items]
+    if len(set(names)) != len(names):
+        raise InvalidValue("parts", names, "a part is named twice")
+    known = known_parts()
+    out: dict[str, PartModel] = {}
+    for name, model in items:
+        name = str(name)
+        if model is None:
+            model = name
+            if model not in known:
+                stem, sep, k = name.rpartition("_")
+                if sep and k.isdigit() and stem in known:
+                    model = stem
+        if model not in known:
+            raise UnknownPart(str(model), known)
+        out[name] = load_part(model)
+    return out
+
+
+def _matings(parts: dict[str, PartModel], held: str, partner: str) -> list[_Mating]:
+    """Every mate of instance ``held``'s peg with instance ``partner``'s holes."""
+    p, o = parts[held], parts[partner]
+    out = []
     for mate_id, m in p.mates.items():
-        if m.other_part == partner:
-            return _Mating(
-                mate_id,
-                partner,
-                p.mate_features[m.feature],
-                parts[partner].mate_features[m.other_feature],
+        if m.other_part == o.name and m.other_feature in o.mate_features:
+            out.append(
+                _Mating(
+                    mate_id, partner, p.mate_features[m.feature], o.mate_features[m.other_feature]
+                )
             )
-    raise InvalidValue("mate", (held, partner), "no mate joins these parts")
+    return out
+
+
+def _mating_for(parts: dict[str, PartModel], held: str, partner: str) -> _Mating:
+    found = _matings(parts, held, partner)
+    if not found:
+        raise InvalidValue("mate", (held, partner), "no mate joins these parts")
+    return found[0]
 
 
 __all__ = ["KinematicCell"]

@@ -82,3 +82,37 @@ def test_jam_fault_fires_at_rate_one_and_never_at_zero(rate):
         carry_to(cell, mate_goal(cell), back=0.06, vertical=True)
         assert not [x for x in cell.events if x.kind == "jam"]
     assert cell.violations() == []
+
+
+def test_a_mated_assembly_is_carried_as_one_body():
+    from scenario import BLOCK_PAIRS, block_into_clamp, first_pick
+
+    from iras.geometry.grasp_sets import fixture_grasps
+
+    cell = make_cell(seed=0)
+    block_into_clamp(cell)
+    peg_for_mate(cell)
+    carry_to(cell, mate_goal(cell), back=0.06, vertical=True)
+    cell.open_gripper()
+    line_to(cell, offset(tcp(cell), dz=0.1))
+    cell.unclamp("clamp")
+    w = cell.world
+    T_block_peg = np.linalg.inv(w.T_world_part["block"]) @ w.T_world_part["peg"]
+    first_pick(cell, "block", fixture_grasps("block", "clamp", BLOCK_PAIRS))
+    w = cell.world
+    assert w.held == "block" and w.fixture_part["clamp"] is None
+    assert w.mated == {"peg": "block"}
+    # set the assembly down in the regrasp area, block on its bottom
+    T = w.T_world_part["block"].copy()
+    T[:3, 3] = [0.70, -0.55, 0.0]
+    carry_to(cell, T)
+    cell.open_gripper()
+    line_to(cell, offset(tcp(cell), dz=0.1))
+    w = cell.world
+    assert w.resting_class["block"] == "block_bottom" and w.mated == {"peg": "block"}
+    np.testing.assert_allclose(
+        np.linalg.inv(w.T_world_part["block"]) @ w.T_world_part["peg"], T_block_peg, atol=1e-9
+    )
+    pe, ae = cell.mate_error("peg", "block")
+    assert pe < 1e-6 and ae < 1e-6
+    assert cell.violations() == []

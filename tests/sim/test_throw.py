@@ -61,3 +61,21 @@ def test_pose_classes_are_drawn_by_their_probabilities():
             k = counts[part].get(cls.name, 0)
             sigma = np.sqrt(n * p * (1 - p))
             assert abs(k - n * p) <= 4 * sigma + 1, (part, cls.name, k, n * p)
+
+
+def test_part_instances_and_unknown_parts():
+    import pytest
+
+    from iras.errors import UnknownPart
+
+    c = KinematicCell(parts=("block", "peg_1", "peg_2"), seed=2)
+    assert c.parts["peg_1"].name == "peg" and c.parts["peg_2"].name == "peg"
+    out = c.throw(seed=4)
+    assert set(out) == {"block", "peg_1", "peg_2"}
+    F = _footprints(c)
+    assert fp.separated(F["peg_1"], F["peg_2"], THROW_MIN_GAP)
+    c2 = KinematicCell(parts={"b": "block", "p": "peg"})
+    assert c2.parts["b"].name == "block"
+    assert c2.mate_error("p", "b")[0] > 0.0  # a mate joins the instances by their models
+    with pytest.raises(UnknownPart):
+        KinematicCell(parts=("gear",))
