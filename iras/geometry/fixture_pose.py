@@ -193,7 +193,8 @@ def _mm(A, B):
 
 
 def _tr(A):
-    return tuple(tuple(A[j][i] for j in range(3)) for i in range(3))
+    (a, b, c), (d, e, f), (g, h, i) = A
+    return ((a, d, g), (b, e, h), (c, f, i))
 
 
 def _cross(a, b):
@@ -262,17 +263,27 @@ def fixture_rotation(xi: Sequence[Vec3], eta: Sequence[Vec3], method: str = "bre
         ImpossibleFacePairs: the angle between ξ_1 and ξ_2 differs from that between η_1
             and η_2, so both pairs cannot touch at once.
     """
-    x1, x2 = (_unit(tuple(float(c) for c in v)) for v in xi)
-    e1, e2 = (_unit(tuple(float(c) for c in v)) for v in eta)
+    x1, x2 = (_unit(_floats(v)) for v in xi)
+    e1, e2 = (_unit(_floats(v)) for v in eta)
     _check_pairs(x1, x2, e1, e2)
-    root = _ROOTS[method]
+    return np.array(_rotation(x1, x2, e1, e2, _ROOTS[method]))
+
+
+def _floats(v) -> tuple[float, float, float]:
+    if isinstance(v, np.ndarray):
+        return tuple(v.tolist())
+    return tuple(float(c) for c in v)
+
+
+def _rotation(x1, x2, e1, e2, root):
+    """R = R2 · R1 for unit, checked normals given as float triples (rows of tuples)."""
     R1 = _align_first(x1, e1, root)
     R_hat = _to_z(e1, root)
     s = _mv(R_hat, _mv(R1, x2))
     t = _mv(R_hat, (-e2[0], -e2[1], -e2[2]))
     psi = math.atan2(t[1], t[0]) - math.atan2(s[1], s[0])
     R2 = _mm(_mm(_tr(R_hat), _rz(psi)), R_hat)
-    return np.array(_mm(R2, R1))
+    return _mm(R2, R1)
 
 
 def _check_pairs(x1, x2, e1, e2, part: str = "object", fixture: str = "fixture",
@@ -355,13 +366,61 @@ def solve_fixture_pose(part: PartModel, fixture: FixtureInstance,
                                    f"part face {pf.id!r} is not planar")
     R_f = fixture.T_world_fixture[:3, :3]
     R0 = np.eye(3) if R_world_part0 is None else np.asarray(R_world_part0, dtype=float)
-    xi = [R_f.T @ R0 @ pf.normal for pf in pfaces]
-    eta = [ff.normal for ff in ffaces]
-    _check_pairs(*(tuple(map(float, v)) for v in (*xi, *eta)), part.name, fixture.name,
-                 list(pairs))
-    R = fixture_rotation(xi, eta, method)
+    M = R_f.T @ R0
+    x1, x2 = (_unit(_floats(M @ pf.normal)) for pf in pfaces)
+    e1, e2 = (_unit(_floats(ff.normal)) for ff in ffaces)
+    _check_pairs(x1, x2, e1, e2, part.name, fixture.name, list(pairs))
+    R = np.array(_rotation(x1, x2, e1, e2, _ROOTS[method]))
     R_fp = R @ R_f.T @ R0  # part orientation in the fixture frame
+    T_fp, width, T_placed, T_fixtured = _placement(part, fixture, pairs, R_fp)
+    return FixturePose(part=part.name, fixture=fixture.name, pairs=pairs, R=R,
+                       T_fixture_part=T_fp, T_world_placed=T_placed,
+                       T_world_fixtured=T_fixtured, width=width,
+                       open_opening=model.max_opening)
 
+
+#: Memo of :func:`_placement_uncached` (its result or its error) by part, fixture and
+#: pairs, valid while the orientation R_fp matches: R_fp is fixed by the two pairs whatever
+#: R_0 was, so the planes, the width and the penetration checks are computed once per
+#: contact configuration (a different R_fp, from a changed model, recomputes).
+_PLACEMENTS: dict[tuple, tuple] = {}
+_PLACEMENTS_MAX = 512
+
+
+def _placement(part: PartModel, fixture: FixtureInstance, pairs: tuple[tuple[str, str], ...],
+               R_fp: Mat3) -> tuple[Mat4, float, Mat4, Mat4]:
+    """``(T_fixture_part, Wo, PTm, FTm)``, read-only, memoized (see :data:`_PLACEMENTS`)."""
+    Tw = fixture.T_world_fixture
+    key = (id(part), id(fixture.model), fixture.name, pairs, Tw.tobytes())
+    hit = _PLACEMENTS.get(key)
+    if (hit is None or hit[0] is not part or hit[1] is not fixture.model
+            or float(np.abs(hit[2] - R_fp).max()) > 1e-9):
+        try:
+            T_fp, width = _placement_uncached(part, fixture, pairs, R_fp)
+            T_placed_f = T_fp.copy()
+            T_placed_f[:3, 3] += FIXTURE_PLACEMENT_OFFSET * fixture.model.clamping_axis
+            result: tuple | FixturePoseError = (T_fp, width, Tw @ T_placed_f, Tw @ T_fp)
+            for T in result[::2] + result[3:]:
+                T.setflags(write=False)
+        except FixturePoseError as exc:
+            result = exc
+        if len(_PLACEMENTS) >= _PLACEMENTS_MAX:
+            _PLACEMENTS.clear()
+        hit = _PLACEMENTS[key] = (part, fixture.model, R_fp.copy(), result)
+    result = hit[3]
+    if isinstance(result, FixturePoseError):
+        raise type(result)(result.part, result.fixture, result.pairs, result.reason)
+    return result
+
+
+def _placement_uncached(part: PartModel, fixture: FixtureInstance,
+                        pairs: tuple[tuple[str, str], ...], R_fp: Mat3) -> tuple[Mat4, float]:
+    """The fixtured pose T_fixture_part with orientation ``R_fp`` and the width Wo: each
+    part face in its fixture face's plane, centred on the datum along the free direction;
+    checked against the opening, the fixture boxes and the table."""
+    model = fixture.model
+    pfaces = [part.face(a) for a, _ in pairs]
+    ffaces = [model.face(b) for _, b in pairs]
     axis = model.clamping_axis
     verts = np.asarray(part.mesh.vertices) @ R_fp.T
     width = float(np.ptp(verts @ axis))
@@ -399,13 +458,7 @@ def solve_fixture_pose(part: PartModel, fixture: FixtureInstance,
                                f"{fixture.name} opens to {model.max_opening * 1000:.1f} mm, "
                                f"less the {FIXTURE_PLACEMENT_OFFSET * 1000:.1f} mm set-down gap")
     _check_no_penetration(part, fixture, T_fp, width, list(pairs))
-    T_placed_f = T_fp.copy()
-    T_placed_f[:3, 3] += FIXTURE_PLACEMENT_OFFSET * axis
-    Tw = fixture.T_world_fixture
-    return FixturePose(part=part.name, fixture=fixture.name, pairs=pairs, R=R,
-                       T_fixture_part=T_fp, T_world_placed=Tw @ T_placed_f,
-                       T_world_fixtured=Tw @ T_fp, width=width,
-                       open_opening=model.max_opening)
+    return T_fp, width
 
 
 def _check_no_penetration(part: PartModel, fixture: FixtureInstance, T_fp: Mat4, width: float,

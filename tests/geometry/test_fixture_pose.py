@@ -208,6 +208,15 @@ def test_clamp_example_block_faces_touch_the_clamp():
     assert com_f[0] == pytest.approx(clamp.model.datum[0], abs=1e-9)
 
 
+def test_fixture_pose_arrays_are_read_only_and_repeatable():
+    part, clamp = load_part("block"), load_cell().fixture("clamp")
+    a = solve_fixture_pose(part, clamp, GOAL_PAIRS)
+    b = solve_fixture_pose(part, clamp, GOAL_PAIRS, Rotation.random(random_state=1).as_matrix())
+    assert np.array_equal(a.T_world_fixtured, b.T_world_fixtured)
+    with pytest.raises(ValueError):
+        a.T_world_fixtured[0, 3] = 0.0
+
+
 def test_clamp_moving_jaw_pair_pushes_part_onto_fixed_jaw():
     part, clamp = load_part("block"), load_cell().fixture("clamp")
     fixed = solve_fixture_pose(part, clamp, GOAL_PAIRS)
@@ -230,9 +239,11 @@ def test_clamp_errors_name_the_reason():
         solve_fixture_pose(part, clamp, [("bottom", "base"), ("top", "fixed_jaw")])
     with pytest.raises(FixturePoseError, match="exactly two"):
         solve_fixture_pose(part, clamp, [("bottom", "base")])
-    # the block's 90 mm length does not fit the 80 mm clamp
-    with pytest.raises(FixturePoseError, match="wide between the jaws"):
-        solve_fixture_pose(part, clamp, [("bottom", "base"), ("xneg", "fixed_jaw")])
+    # the block's 90 mm length does not fit the 80 mm clamp (asked twice: the memo of the
+    # placement keeps the error too)
+    for _ in range(2):
+        with pytest.raises(FixturePoseError, match="wide between the jaws"):
+            solve_fixture_pose(part, clamp, [("bottom", "base"), ("xneg", "fixed_jaw")])
     with pytest.raises(FixturePoseError, match="not planar"):
         solve_fixture_pose(part, clamp, [("hole_wall", "base"), ("yneg", "fixed_jaw")])
     with pytest.raises(IrasError, match="no face"):
