@@ -104,6 +104,9 @@ class _Obstacle:
     lo: FloatArray
     hi: FloatArray
     mesh: object = None
+    #: the obstacle is exactly its axis-aligned bounding box (a box aligned with the world
+    #: axes): overlap can then often be decided without fcl (see ``_query``)
+    aabb_exact: bool = False
 
 
 def _fcl_mesh(mesh) -> fcl.BVHModel:
@@ -217,6 +220,8 @@ class CollisionScene:
                         pairs.append((i, j))
         self._self_pairs = np.array(pairs, dtype=int).reshape(-1, 2)
         self._is_tool = np.array([s.frame in ("link6", "tcp") for s in shapes])
+        # boxes and cylinders get exact (tight) world bounding boxes; the held mesh does not
+        self._tight = np.array([not s.name.startswith("held/") for s in shapes])
         self._cyl_idx = np.flatnonzero(self._is_cyl)
         self._box_idx = np.flatnonzero(~self._is_cyl)
         self._cyl_r = self._cyl[self._cyl_idx, 0]
@@ -226,8 +231,12 @@ class CollisionScene:
     def _add_box(self, name: str, size, T_world: Mat4) -> None:
         size = np.asarray(size, dtype=float) - 2.0 * CONTACT_SHRINK
         obj = fcl.CollisionObject(fcl.Box(*size), fcl.Transform(T_world[:3, :3], T_world[:3, 3]))
-        ext = np.abs(T_world[:3, :3]) @ (size / 2.0)
-        self._obstacles[name] = _Obstacle(name, obj, T_world[:3, 3] - ext, T_world[:3, 3] + ext)
+        A = np.abs(T_world[:3, :3])
+        ext = A @ (size / 2.0)
+        exact = bool(np.all((A < 1e-12) | (A > 1.0 - 1e-12)))  # axes permuted, not turned
+        self._obstacles[name] = _Obstacle(
+            name, obj, T_world[:3, 3] - ext, T_world[:3, 3] + ext, aabb_exact=exact
+        )
         self._obs_cache = None
 
     def _add_static_obstacles(self, fixture_openings: dict[str, float]) -> None:
@@ -374,6 +383,7 @@ class CollisionScene:
         first_only: bool = True,
         T_tcp_held: FloatArray | None = None,
         tool: bool = True,
+        held_ignore_rows: FloatArray | None = None,
     ) -> list[list[tuple[str, str]]]:
         """Collision pairs of each configuration of a batch.
 
@@ -389,6 +399,9 @@ class CollisionScene:
             tool: also check the tool (link6, gripper, held part) against the obstacles;
                 ``False`` when :meth:`tool_collisions` has already done so for these TCP
                 poses (the tool's pose does not depend on the configuration family).
+            held_ignore_rows: (K,) bool: apply ``held_ignore`` only to these configurations
+                (e.g. the set-down pose of a batch that also holds approach poses); all
+                when None.
 
         Returns:
             For each configuration the list of ``(object, obstacle)`` pairs in collision
@@ -401,7 +414,7 @@ class CollisionScene:
             T_tcp_held = np.broadcast_to(np.asarray(T_tcp_held, dtype=float), (K, 4, 4))
         T = self._shape_poses(openings, T_tcp_held, Q=Q)
         mask = None if tool else ~self._is_tool
-        return self._query(T, mask, True, ignore, held_ignore, first_only)
+        return self._query(T, mask, True, ignore, held_ignore, first_only, held_ignore_rows)
 
     def tool_collisions(
         self,
@@ -411,16 +424,20 @@ class CollisionScene:
         held_ignore: Collection[str] = (),
         first_only: bool = True,
         T_tcp_held: FloatArray | None = None,
+        held_ignore_rows: FloatArray | None = None,
     ) -> list[list[tuple[str, str]]]:
         """Collisions of the tool alone (link6's flange stub, the gripper, the held part) at
-        TCP poses (K, 4, 4), against the obstacles; no forward kinematics needed."""
+        TCP poses (K, 4, 4), against the obstacles; no forward kinematics needed. Arguments
+        as for :meth:`collisions`."""
         T_world_tcp = np.asarray(T_world_tcp, dtype=float).reshape(-1, 4, 4)
         K = len(T_world_tcp)
         openings = self._openings(opening, K)
         if T_tcp_held is not None:
             T_tcp_held = np.broadcast_to(np.asarray(T_tcp_held, dtype=float), (K, 4, 4))
         T = self._shape_poses(openings, T_tcp_held, T_world_tcp=T_world_tcp)
-        return self._query(T, self._is_tool, False, ignore, held_ignore, first_only)
+        return self._query(
+            T, self._is_tool, False, ignore, held_ignore, first_only, held_ignore_rows
+        )
 
     def _query(
         self,
@@ -430,6 +447,7 @@ class CollisionScene:
         ignore: Collection[str],
         held_ignore: Collection[str],
         first_only: bool,
+        held_ignore_rows: FloatArray | None = None,
     ) -> list[list[tuple[str, str]]]:
         K = len(T)
         R = T[..., :3, :3]
@@ -446,51 +464,80 @@ class CollisionScene:
         ext[:, bi] = np.einsum("ksij,sj->ksi", np.abs(R[:, bi]), self._half[bi])
         lo, hi = centres - ext, centres + ext  # (K, S, 3)
 
-        names, olo, ohi, oobjs, allowed = self._obstacle_arrays()
+        names, olo, ohi, oobjs, allowed, exact = self._obstacle_arrays()
+        held_obs: list[int] = []
         if ignore or held_ignore:
             allowed = allowed.copy()
             for o, n in enumerate(names):
                 if n in ignore:
                     allowed[:, o] = False
                 elif n in held_ignore and self._held is not None:
-                    allowed[-1, o] = False
+                    held_obs.append(o)
+        if held_obs and held_ignore_rows is None:
+            allowed[-1, held_obs] = False
+            held_obs = []
         if world_mask is not None:
             allowed = allowed & world_mask[:, None]
+        lo4, hi4 = lo[:, :, None], hi[:, :, None]  # (K, S, 1, 3) against (O, 3)
         cand_world = (
-            np.all((lo[:, :, None] <= ohi) & (hi[:, :, None] >= olo), axis=-1) & allowed
-        )  # (K, S, O)
+            np.all((lo4 <= ohi) & (hi4 >= olo), axis=-1) & allowed
+        )  # (K, S, O): bounding boxes overlap
+        if held_obs:  # the held part may touch these only in the rows flagged
+            rows = np.flatnonzero(np.asarray(held_ignore_rows, dtype=bool))
+            cand_world[rows[:, None], -1, np.asarray(held_obs)[None, :]] = False
+        # Exact without fcl: against an obstacle that is its own axis-aligned box, an object
+        # whose bounding box lies within the obstacle's extent along two axes collides
+        # exactly when the boxes overlap along the third (its extreme points along that
+        # axis lie inside the obstacle's footprint). Most arm/table pairs are decided here.
+        sure = np.zeros_like(cand_world)
+        if exact.any() and cand_world.any():
+            inside = ((lo4 >= olo) & (hi4 <= ohi)).sum(axis=-1) >= 2
+            sure = cand_world & inside & exact & self._tight[:, None]
         sp = self._self_pairs if with_self else self._self_pairs[:0]
         cand_self = np.all(
             (lo[:, sp[:, 0]] <= hi[:, sp[:, 1]]) & (hi[:, sp[:, 0]] >= lo[:, sp[:, 1]]), axis=-1
         )  # (K, P)
         results: list[list[tuple[str, str]]] = [[] for _ in range(K)]
-        ks = np.flatnonzero(cand_world.any(axis=(1, 2)) | cand_self.any(axis=1))
         req = self._request
         objs = self._objs
         shapes = self._shapes
         collide, Result, Transform = fcl.collide, fcl.CollisionResult, fcl.Transform
-        for k in ks:
+        kw, sw, ow = np.nonzero(cand_world)
+        sure_w = sure[kw, sw, ow].tolist()
+        ks_, ps_ = np.nonzero(cand_self)
+        # per configuration: world pairs (shape, obstacle) in shape-major order, then self
+        # pairs, as index ranges into the flat arrays above
+        w_start = np.searchsorted(kw, np.arange(K + 1))
+        s_start = np.searchsorted(ks_, np.arange(K + 1))
+        sw_l, ow_l, ps_l = sw.tolist(), ow.tolist(), ps_.tolist()
+        todo = np.flatnonzero((w_start[1:] > w_start[:-1]) | (s_start[1:] > s_start[:-1]))
+        for k in todo.tolist():
             placed: set[int] = set()
             Tk = T[k]
             hits = results[k]
-            pairs = [
-                (int(s), oobjs[o], names[o])
-                for s, o in zip(*np.nonzero(cand_world[k]), strict=True)
-            ]
-            pairs += [(int(sp[p, 0]), int(sp[p, 1]), None) for p in np.flatnonzero(cand_self[k])]
-            for s, other, oname in pairs:
-                for idx in (s, other) if oname is None else (s,):
+            for i in range(w_start[k], w_start[k + 1]):
+                s_i, o_i = sw_l[i], ow_l[i]
+                if sure_w[i]:
+                    hit = True
+                else:
+                    if s_i not in placed:
+                        objs[s_i].setTransform(Transform(Tk[s_i, :3, :3], Tk[s_i, :3, 3]))
+                        placed.add(s_i)
+                    hit = collide(objs[s_i], oobjs[o_i], req, Result())
+                if hit:
+                    hits.append((shapes[s_i].name, names[o_i]))
+                    if first_only:
+                        break
+            if hits and first_only:
+                continue
+            for i in range(s_start[k], s_start[k + 1]):
+                a, b = int(sp[ps_l[i], 0]), int(sp[ps_l[i], 1])
+                for idx in (a, b):
                     if idx not in placed:
                         objs[idx].setTransform(Transform(Tk[idx, :3, :3], Tk[idx, :3, 3]))
                         placed.add(idx)
-                if oname is None:
-                    hit = collide(objs[s], objs[other], req, Result())
-                    label = shapes[other].name
-                else:
-                    hit = collide(objs[s], other, req, Result())
-                    label = oname
-                if hit:
-                    hits.append((shapes[s].name, label))
+                if collide(objs[a], objs[b], req, Result()):
+                    hits.append((shapes[a].name, shapes[b].name))
                     if first_only:
                         break
         return results
@@ -509,6 +556,7 @@ class CollisionScene:
                 np.array([o.hi for o in obs], dtype=float).reshape(-1, 3),
                 [o.obj for o in obs],
                 allowed,
+                np.array([o.aabb_exact for o in obs], dtype=bool),
             )
         return self._obs_cache
 

@@ -28,13 +28,14 @@ import numpy as np
 
 from iras.errors import InvalidValue
 from iras.kinematics.collision import CollisionScene
-from iras.kinematics.ik import CONFIG_NAMES, solve_batch
+from iras.kinematics.ik import CONFIG_NAMES, TWO_PI, solve_batch
 from iras.kinematics.model import Puma762
 from iras.kinematics.tolerances import (
     APPROACH_DISTANCE,
     CARTESIAN_MAX_JOINT_STEP,
     CARTESIAN_STEP,
     GRASP_CLEARANCE,
+    JOINT_LIMIT_EPS,
 )
 from iras.types import FloatArray, Mat4, Vec3, Vec6
 
@@ -148,15 +149,27 @@ def approach_poses(T_world_tcp: FloatArray, approach: float | Vec3) -> FloatArra
 def _solve_two(
     robot: Puma762, T_app: FloatArray, T_tgt: FloatArray, q_ref: Vec6 | None
 ) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
-    """IK of approach and target poses; returns (qa, qt, common-valid (G, 8), cost (G, 8))."""
+    """IK of approach and target poses; returns (qa, qt, common-valid (G, 8), cost (G, 8)).
+
+    Both are solved in one batch with the reference ``q_ref``; then joints 4 and 6 of the
+    target (ranges over a turn) take the equivalent nearest the approach solution of the same
+    family when that is within the limits, so approach -> target never turns a wrist joint
+    by a full turn needlessly.
+    """
     G = len(T_app)
     poses = robot.tcp_to_link6(np.concatenate([T_app, T_tgt]))
     ref = np.zeros(6) if q_ref is None else np.asarray(q_ref, dtype=float)
-    A = solve_batch(poses[:G], q_ref=ref)
-    B = solve_batch(poses[G:], q_ref=A.q)
-    both = A.valid & B.valid
-    cost = np.abs(A.q - ref).max(axis=2) + np.abs(B.q - A.q).max(axis=2)
-    return A.q, B.q, both, np.where(both, cost, np.inf)
+    S = solve_batch(poses, q_ref=ref)
+    qa, qt = S.q[:G], S.q[G:].copy()
+    for j in (3, 5):
+        shifted = qt[..., j] + TWO_PI * np.rint((qa[..., j] - qt[..., j]) / TWO_PI)
+        inside = (shifted >= robot.lower[j] - JOINT_LIMIT_EPS) & (
+            shifted <= robot.upper[j] + JOINT_LIMIT_EPS
+        )
+        qt[..., j] = np.where(inside, shifted, qt[..., j])
+    both = S.valid[:G] & S.valid[G:]
+    cost = np.abs(qa - ref).max(axis=2) + np.abs(qt - qa).max(axis=2)
+    return qa, qt, both, np.where(both, cost, np.inf)
 
 
 def _line_ok(
@@ -240,8 +253,17 @@ def _constrain(
     if len(pending):
         Th = None if Th_all is None else Th_all[pending]
         op = opening[pending]
-        tool_a = scene.tool_collisions(T_app[pending], op, ignore, (), T_tcp_held=Th)
-        tool_t = scene.tool_collisions(T_tgt[pending], op, ignore, held_ignore, T_tcp_held=Th)
+        n = len(pending)
+        rows = np.arange(2 * n) >= n  # approach rows first, then target rows
+        tool = scene.tool_collisions(
+            np.concatenate([T_app[pending], T_tgt[pending]]),
+            np.concatenate([op, op]),
+            ignore,
+            held_ignore,
+            T_tcp_held=None if Th is None else np.concatenate([Th, Th]),
+            held_ignore_rows=rows,
+        )
+        tool_a, tool_t = tool[:n], tool[n:]
         keep = []
         for j, g in enumerate(pending):
             if tool_a[j]:
@@ -259,22 +281,18 @@ def _constrain(
         Qa, Qt = qa[pending, k], qt[pending, k]
         op = opening[pending]
         Th = None if Th_all is None else Th_all[pending]
-        hits_a = scene.collisions(Qa, op, ignore, (), T_tcp_held=Th, tool=False)
-        free = np.array([not h for h in hits_a], dtype=bool)
-        hits_t: list[list[tuple[str, str]]] = [[] for _ in pending]
-        sel = np.flatnonzero(free)
-        if len(sel):
-            ht = scene.collisions(
-                Qt[sel],
-                op[sel],
-                ignore,
-                held_ignore,
-                T_tcp_held=None if Th is None else Th[sel],
-                tool=False,
-            )
-            for j, h in zip(sel, ht, strict=True):
-                hits_t[j] = h
-                free[j] = not h
+        n = len(pending)
+        hits = scene.collisions(
+            np.concatenate([Qa, Qt]),
+            np.concatenate([op, op]),
+            ignore,
+            held_ignore,
+            T_tcp_held=None if Th is None else np.concatenate([Th, Th]),
+            tool=False,
+            held_ignore_rows=np.arange(2 * n) >= n,
+        )
+        hits_a, hits_t = hits[:n], hits[n:]
+        free = np.array([not a and not t for a, t in zip(hits_a, hits_t, strict=True)])
         for j, g in enumerate(pending):
             if not free[j]:
                 h, where = (hits_a[j], "approach") if hits_a[j] else (hits_t[j], "target")

@@ -91,7 +91,7 @@ def test_gripper_folded_back_onto_the_trunk_collides_with_it_and_the_pedestal(ro
 def _brute_force(scene, Q, opening):
     """All colliding (object, obstacle) pairs by fcl without any prefilter."""
     T = scene._shape_poses(np.full(len(Q), opening), None, Q=Q)
-    names, _, _, objs, allowed = scene._obstacle_arrays()
+    names, _, _, objs, allowed, _ = scene._obstacle_arrays()
     out = []
     for k in range(len(Q)):
         hits = set()
@@ -121,6 +121,12 @@ def test_aabb_prefilter_misses_no_collision(robot, cell):
     world = [{h for h in g if h[1] in scene.obstacle_names} for g in got]
     assert world == want
     assert sum(bool(w) for w in want) > 20  # the sample does exercise collisions
+    # with a held part (a mesh: its bounding box is not tight, no shortcut may apply)
+    scene.hold("block", load_part("block").mesh, np.eye(4))
+    got = scene.collisions(Q, opening=0.04, first_only=False)
+    want = _brute_force(scene, Q, 0.04)
+    assert [{h for h in g if h[1] in scene.obstacle_names} for g in got] == want
+    assert sum(any(h[0] == "held/block" for h in w) for w in want) > 10
 
 
 def test_tool_collisions_agree_with_full_collisions(robot, scene):
