@@ -79,6 +79,9 @@ def run(args: argparse.Namespace) -> int:
         path = Path(args.check)
         if path.suffix != ".json" or not path.is_file():
             raise InvalidValue("part file", args.check, "must be an existing .json file")
+        from iras.geometry.parts import check_model
+
+        check_model(path)  # the file, and that its mates name existing parts and holes
         entry = _part_entry(load_part(path))
         if args.json:
             emit_json({"ok": True, "part": entry})

@@ -60,5 +60,12 @@ def test_cell_check_good_and_bad_file(capsys, tmp_path):
     code, d = _json(capsys, ["cell", "--check", str(bad), "--json"])
     assert code == 2
     assert d["ok"] is False and "named twice" in d["error"] and "peg3.json" in d["error"]
+    # a mate naming a part the database does not have
+    data = json.loads(src.read_text())
+    data["name"] = "peg4"
+    data["mates"][0]["other_part"] = "anvil"
+    (tmp_path / "peg4.json").write_text(json.dumps(data))
+    code, d = _json(capsys, ["cell", "--check", str(tmp_path / "peg4.json"), "--json"])
+    assert code == 2 and "unknown other_part 'anvil'" in d["error"]
     assert main(["cell", "--check", str(tmp_path / "missing.json")]) == 2
     assert "iras: error" in capsys.readouterr().err
