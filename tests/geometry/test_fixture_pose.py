@@ -284,3 +284,30 @@ def test_all_block_face_pairs_in_a_turned_clamp():
                     assert d == pytest.approx(-(nj @ transform_points(T_wf, jf.point)), abs=1e-9)
     # bottom/top/sides on the base against the 45 mm sides: at least these solve
     assert solved >= 3 * 6
+
+
+def test_worked_example_of_the_docs():
+    """docs/geometry.md's Fig. 8 example: the block on its yneg class face turned 30 deg."""
+    from iras.geometry import placement_transform, pose_class
+    from iras.geometry.fixture_pose import _ROOTS, _align_first, _first_step, _to_z
+    from iras.geometry.transforms import rotx, roty, rotz
+
+    part, clamp = load_part("block"), load_cell().fixture("clamp")
+    R0 = placement_transform(pose_class(part, "block_yneg"), math.radians(30))[:3, :3]
+    xi1, xi2 = R0 @ part.face("bottom").normal, R0 @ part.face("yneg").normal
+    assert np.allclose(xi1, [-0.5, math.sqrt(3) / 2, 0], atol=1e-12)
+    assert np.allclose(xi2, [0, 0, -1], atol=1e-12)
+    e1, e2 = clamp.model.face("base").normal, clamp.model.face("fixed_jaw").normal
+    root = _ROOTS["brent"]
+    R_hat1 = np.array(_first_step(tuple(xi1), tuple(e1), root))
+    assert np.allclose(R_hat1, rotx(math.radians(90)), atol=1e-12)
+    R1 = np.array(_align_first(tuple(xi1), tuple(e1), root))
+    assert np.allclose(R1, roty(math.radians(-150)) @ R_hat1, atol=1e-12)
+    assert np.allclose(R1 @ xi2, [0, 1, 0], atol=1e-12)
+    assert np.allclose(np.array(_to_z(tuple(e1), root)), np.eye(3), atol=1e-12)
+    R = fixture_rotation([xi1, xi2], [e1, e2])
+    assert np.allclose(R @ R1.T, rotz(math.pi), atol=1e-12)
+    assert np.allclose(R @ R0, np.eye(3), atol=1e-12)
+    fp = solve_fixture_pose(part, clamp, GOAL_PAIRS, R0)
+    assert np.allclose(fp.T_world_fixtured[:3, 3], [0.75, 0.5725, 0.010], atol=1e-12)
+    assert np.allclose(fp.T_world_placed[:3, 3], [0.75, 0.5765, 0.010], atol=1e-12)
