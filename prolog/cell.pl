@@ -107,10 +107,10 @@ rack_slot(tool_rack, rack_s1, screwdriver).
 %
 %   Instance is a part the cell may be asked to assemble, of the geometric
 %   model Model (`iras/data/parts/Model.json`). A part named by its model
-%   (`peg`, `block`) needs no entry. The multi-peg goals use six pegs and
-%   the blocks `block_2h` and `block_kh`, whose holes are all the model
-%   `block`'s hole: the geometry has one block model so far, so the label
-%   sets of every hole are those of that hole.
+%   (`peg`, `block`, `block2`) needs no entry. The two-hole goal uses the
+%   pegs `peg_a`, `peg_b` (model `peg2`) in `block2`; the k-peg family uses
+%   six pegs and the block `block_kh`, whose holes are all the model
+%   `block`'s hole (there is no K-hole model).
 %
 %   ```
 %   ?- cell_part(peg_3, M).
@@ -122,7 +122,8 @@ cell_part(peg_3, peg).
 cell_part(peg_4, peg).
 cell_part(peg_5, peg).
 cell_part(peg_6, peg).
-cell_part(block_2h, block).
+cell_part(peg_a, peg2).
+cell_part(peg_b, peg2).
 cell_part(block_kh, block).
 
 %!  initial_fact(?Fact) is nondet.

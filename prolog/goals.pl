@@ -20,12 +20,18 @@ the cell's fixtures and areas (cell.pl).
   - `peg_in_block_stored`: the goal of Sec. VII, then the assembly is
     taken out of the clamp and put in the storage bin (needs unfixture,
     and the planner must order the unfixture after the mate).
-  - `two_pegs_two_holes`: a block with two holes and a peg for each.
-  - `kpeg_K` (K = 1..6): a block with K holes and K pegs (kpeg_goal/2).
+  - `two_pegs_two_holes`: the block with two holes (model `block2`,
+    `iras/data/parts/block2.json`) fixtured in the clamp and a peg (model
+    `peg2`: the peg, with mates `peg2_in_block2_hole_1` and `_hole_2`) in
+    each hole: pegs `peg_a` and `peg_b`.
+  - `kpeg_K` (K = 1..6): K pegs into the fixtured block `block_kh`
+    (kpeg_goal/2), the benchmark family.
 
-Part instances: the multi-peg goals name pegs `peg_1`, `peg_2`, ... and
-blocks `block_2h`, `block_kh`; the geometry knows the models `peg` and
-`block`, and actions:part_model/2 maps an instance to its model.
+Part instances (`peg_a`, `peg_1`, `block_kh`, ...) stand for their models
+(cell:cell_part/2). The k-peg family has no K-hole block model: every hole
+of `block_kh` is the model `block`'s hole (the same mate), so its label sets
+are those of that hole; the planning problem (K parts through one gripper
+into one fixtured base) is what it measures.
 */
 
 :- use_module(library(lists), [member/2, numlist/3]).
@@ -69,8 +75,9 @@ goal(peg_in_block_table,
      ]).
 goal(peg_in_block_stored, [Mate, placed(block, storage_bin, block_bottom, _)]) :-
     clamp_mate(peg_in_hole_assembly, peg, block, hole, Mate).
-goal(two_pegs_two_holes, Goals) :-
-    multi_peg_goal(2, block_2h, Goals).
+goal(two_pegs_two_holes, [G1, G2]) :-
+    two_hole_mate(peg_a, hole_1, G1),
+    two_hole_mate(peg_b, hole_2, G2).
 goal(Name, Goals) :-
     atom(Name),
     atom_concat(kpeg_, KA, Name),
@@ -92,6 +99,21 @@ kpeg_goal(K, Goals) :-
     must_be(positive_integer, K),
     (   K =< 6 -> true ; domain_error(between(1, 6), K) ),
     multi_peg_goal(K, block_kh, Goals).
+
+%  A peg (model peg2) into one of the two holes of block2 (model block2),
+%  fixtured in the clamp as in the paper's goal.
+two_hole_mate(Peg, Hole, Goal) :-
+    format(atom(Name), "~w_in_block2_~w", [Peg, Hole]),
+    format(atom(Mate), "peg2_in_block2_~w", [Hole]),
+    format(atom(Wall), "~w_wall", [Hole]),
+    Goal = assembled(Name,
+                     gripper_held_object(Peg),
+                     fixtured_object(block2),
+                     mate_faces([shaft_side-Wall, shoulder-top]),
+                     mate_transform(Mate),
+                     mate_vector([0, 0, -1]),
+                     fixture(clamp),
+                     contact_face_pairs([bottom-base, yneg-fixed_jaw])).
 
 multi_peg_goal(K, Block, Goals) :-
     numlist(1, K, Is),

@@ -32,9 +32,27 @@ def test_two_pegs_two_holes(plan_of):
     plan = plan_of("two_pegs_two_holes")
     assert len(plan.by_name("assemble")) == 2
     assert len(plan.by_name("fixture")) == 1
-    pegs = sorted(a.args[0] for a in plan.by_name("assemble"))
-    assert pegs == ["peg_1", "peg_2"]
+    pegs = sorted((a.args[0], a.args[2]) for a in plan.by_name("assemble"))
+    assert pegs == [("peg_a", "peg2_in_block2_hole_1"), ("peg_b", "peg2_in_block2_hole_2")]
+    assert one(plan, "fixture").args[0] == "block2"
     assert validate(plan) == []
+
+
+def test_two_hole_label_sets_come_from_each_hole(plan_of):
+    from iras.geometry import load_part, pickup_grasps, stable_pose_classes
+    from iras.geometry.grasp_sets import fixture_grasps, mate_grasps
+
+    plan = plan_of("two_pegs_two_holes")
+    pairs = [("bottom", "base"), ("yneg", "fixed_jaw")]
+    peg = load_part("peg2")
+    table = {g.id for c in stable_pose_classes(peg) for g in pickup_grasps(peg, c)}
+    for a in plan.by_name("assemble"):
+        grasp = one(plan, "pickup", a.args[0]).args[1]
+        mate = {g.id for g in mate_grasps("peg2", a.args[2], "clamp", pairs)}
+        assert set(plan.variables[grasp]) == mate & table
+    block_grasp = one(plan, "pickup", "block2").args[1]
+    assert set(plan.variables[block_grasp]) <= {g.id for g in
+                                                fixture_grasps("block2", "clamp", pairs)}
 
 
 @pytest.mark.parametrize("k", [1, 2, 3, 4, 5, 6])
