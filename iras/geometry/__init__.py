@@ -28,7 +28,7 @@ from iras.geometry.grasps import (
     world_tcp,
 )
 from iras.geometry.gripper import GripperModel, gripper_collision_boxes, named_gripper_boxes
-from iras.geometry.mates import MatedPose, mated_pose
+from iras.geometry.mates import MatedPose, mated_pose, mated_world_pose
 from iras.geometry.parts import PartModel, load_part, load_parts
 from iras.geometry.poses import pose_matrix, register_pose, resolve_pose
 from iras.geometry.stable_poses import (
@@ -75,6 +75,7 @@ __all__ = [
     "load_parts",
     "mate_grasps",
     "mated_pose",
+    "mated_world_pose",
     "named_gripper_boxes",
     "part_symmetries",
     "pickup_grasps",

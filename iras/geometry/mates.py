@@ -91,3 +91,15 @@ def mated_pose(mate_id: str) -> MatedPose:
     t = hole.point - R @ peg.point
     return MatedPose(mate=mate, peg=peg, hole=hole, T_other_part=make_transform(R, t),
                      insertion=-unit(hole.axis), clearance=hole.radius - peg.radius)
+
+
+def mated_world_pose(mate: MatedPose, T_world_other: Mat4, retreat: float = 0.0) -> Mat4:
+    """``T_world_part`` of the held part mated with the other part at ``T_world_other``,
+    backed out ``retreat`` metres against the insertion direction (the pre-insertion pose
+    when ``retreat`` > 0; the peg's tip clears the hole when ``retreat`` exceeds the shaft
+    length)."""
+    T = np.asarray(T_world_other, dtype=float) @ mate.T_other_part
+    if retreat:
+        T = T.copy()
+        T[:3, 3] -= float(retreat) * (np.asarray(T_world_other)[:3, :3] @ mate.insertion)
+    return T

@@ -99,3 +99,23 @@ def test_mate_grasps_free_of_the_block():
     # with the block fixtured the clamp removes more (or the same)
     fixtured = {g.id for g in mate_grasps("peg", "peg_in_block_hole", "clamp", GOAL_PAIRS)}
     assert fixtured <= ids
+
+
+def test_mated_world_pose_and_retreat():
+    from iras.geometry import mated_world_pose
+
+    m = mated_pose("peg_in_block_hole")
+    fp = fixture_pose_for("block", "clamp", GOAL_PAIRS)
+    T = mated_world_pose(m, fp.T_world_fixtured)
+    assert np.allclose(T, fp.T_world_fixtured @ m.T_other_part)
+    pre = mated_world_pose(m, fp.T_world_fixtured, retreat=0.05)
+    v_world = fp.T_world_fixtured[:3, :3] @ m.insertion
+    assert np.allclose(pre[:3, 3] - T[:3, 3], -0.05 * v_world)
+    assert v_world[2] == pytest.approx(-1.0)  # straight down into the fixtured block
+    # backed out farther than the shaft is long, the peg is clear of the block
+    block = load_part("block")
+    peg = load_part("peg")
+    out = mated_world_pose(m, fp.T_world_fixtured, retreat=m.peg.length + 0.002)
+    pts = transform_points(out, peg.mesh.vertices)
+    in_block = transform_points(np.linalg.inv(fp.T_world_fixtured), pts)
+    assert not block.contains(in_block).any()
