@@ -94,4 +94,49 @@ test(geometry_failure_is_remembered) :-
 test(clamp_is_not_a_part, [fail]) :-
     known_part(clamp).
 
+%  With the geometry layer's predicates (iras/geometry/predicates.py).
+
+test(known_parts) :-
+    known_part(peg),
+    known_part(block),
+    known_part(peg_3),            % an instance of the model peg
+    \+ known_part(gizmo).
+
+test(locate_posts_the_stable_pose_classes, [Cs == Classes]) :-
+    apply_rule(located(peg, P), template(_, locate(peg, P), [], _, [located(peg, P)], []),
+               Posted),
+    memberchk(in_pose_class(P, Cs), Posted),
+    geo(pose_classes(peg), Classes),
+    Classes = [_|_].
+
+test(fixture_rule_computes_ptm_ftm_okgrasps) :-
+    Pairs = [bottom-base, yneg-fixed_jaw],
+    apply_rule(fixtured(block, clamp, Pairs, P, FP), T, Posted),
+    T = template(_, fixture(block, clamp, Pairs, P, FP), Pre, Unc, _, _),
+    geo(fixture_poses(block, clamp, Pairs), [PTm, FTm, Wo]),
+    memberchk(same_pose(P, PTm), Posted),
+    memberchk(same_pose(FP, FTm), Posted),
+    PTm \== FTm,
+    Unc = uncertainty_check(fixture, [clamp, _, PTm, Wo]),
+    memberchk(goal(_, _, [holding(block, G, _)], [member(G, Ok)], [reachable(G, P, _)]), Pre),
+    geo(fixture_grasps(block, clamp, Pairs), Ok),
+    Ok = [_|_].
+
+test(pickup_grasps_cover_every_class) :-
+    apply_rule(holding(peg, G, _), template(_, pickup(peg, G, _), _, _, _, _), Posted),
+    memberchk(member(G, Grasps), Posted),
+    forall(( geo(pose_classes(peg), Cs), member(C, Cs), geo(pickup_grasps(peg, C), Gs),
+             member(X, Gs) ),
+           memberchk(X, Grasps)).
+
+test(impossible_contact_pairs_fail_with_reason) :-
+    \+ apply_rule(fixtured(block, clamp, [bottom-base, top-base], _, _), _, _),
+    why_not(fixtured(block, clamp, [bottom-base, top-base], _, _), R),
+    R = geometry(_, Msg),
+    atom(Msg).
+
+test(initial_state_has_loose_parts_only_of_the_goal, [Loose == [loose(peg)]]) :-
+    initial_state([holding(peg, _, _)], F),
+    findall(loose(X), member(loose(X), F), Loose).
+
 :- end_tests(actions).

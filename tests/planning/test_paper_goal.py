@@ -105,3 +105,14 @@ def test_plan_round_trips_through_json(paper):
     plan, _ = paper
     again = Plan.from_dict(json.loads(json.dumps(plan.to_dict())))
     assert again == plan
+
+
+def test_rationale_records_the_promotion(paper):
+    """The peg's pickup deletes gripper(open), which the start step gives the block's pickup:
+    the planner promotes the peg's pickup after the block's pickup (Sec. IV declobbering)."""
+    plan, _ = paper
+    pp = one(plan, "pickup", "peg").id
+    assert (pp, "promotion") in plan.declobbered
+    assert plan.before(one(plan, "pickup", "block").id, pp)
+    links = {(e, c, s) for e, c, s in plan.links}
+    assert (one(plan, "fixture").id, ("gripper", "open"), pp) in links
