@@ -37,6 +37,7 @@ from iras.execution.tolerances import (
     FINAL_ANGLE_TOL,
     FINAL_POSITION_TOL,
     MATE_APPROACH,
+    MATE_STOP_SHORT,
     MAX_RECOVERIES,
     SETDOWN_CLEARANCE,
 )
@@ -178,9 +179,14 @@ class _Episode:
     def _obstacle(self, part: str, why: str) -> None:
         """The cell refused a motion because of ``part``: locate it (it was never sensed, or
         it moved) so the next plan of the motion avoids it."""
-        self.recover("relocate_obstacle", part=part, why=why)
         if self.belief[part].state in ("held", "fixtured", "mated"):
-            raise IrasError(f"motion refused by {part}, which is {self.belief[part].state}")
+            # it cannot be sensed where it is: keep further away from it from now on
+            if self.monitor.lift_transfers:
+                raise IrasError(f"motion refused by {part}, which is {self.belief[part].state}")
+            self.recover("lift_transfers", part=part, why=why)
+            self.monitor.lift_transfers = True
+            return
+        self.recover("relocate_obstacle", part=part, why=why)
         self.sense(part)
 
     # -- bookkeeping ------------------------------------------------------------------------
@@ -376,19 +382,22 @@ class _Episode:
         axis_out = -(T_fixed[:3, :3] @ mate.insertion)
         T_mated = T_fixed @ mate.T_other_part
         T_tcp_mated = T_mated @ grasp.T_part_tcp
+        # the insertion stops short of the seat by MATE_STOP_SHORT: the part's place in the
+        # hand is known only to the sensing error; released there, it slides onto its seat
+        T_tcp_stop = T_tcp_mated.copy()
+        T_tcp_stop[:3, 3] += axis_out * MATE_STOP_SHORT
         m = self.monitor
         m.transfer(rr.q_approach[0], acting_on=held)
         note = "seated"
         try:
-            m.approach(rr.q_approach[0], rr.q_target[0], held_ignore=(f"part/{fixed}",),
-                       acting_on=held)
+            m._move(m.line(T_tcp_stop, held_ignore=(f"part/{fixed}",)), held)
         except MatingJammed as jam:
             self.res.faults["injected"]["jam_seen"] = self.res.faults["injected"].get(
                 "jam_seen", 0) + 1
             self.recover("mate_jammed", depth_mm=round(jam.depth * 1000, 2),
                          force_n=round(jam.force, 1))
             try:
-                search = insert_with_search(m, held, fixed, T_tcp_mated, axis_out, jam)
+                search = insert_with_search(m, held, fixed, T_tcp_stop, axis_out, jam)
             except IrasError as e:
                 raise ActionFailed(a.text, f"mating error not recovered: {e}") from None
             self.res.recoveries[-1].update(tries=len(search.tried), jams=search.jams,

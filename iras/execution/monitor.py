@@ -33,6 +33,7 @@ from iras.errors import IrasError
 from iras.execution.belief import Belief
 from iras.execution.tolerances import (
     DISTURB_DISTANCE,
+    SAFE_TRANSFER_Z,
     JAW_WIDTH_TOL,
     LIFT_HEIGHT,
     MATE_MAX_AXIAL_FORCE,
@@ -49,6 +50,7 @@ from iras.kinematics.tolerances import (
     CARTESIAN_MAX_JOINT_STEP,
     CARTESIAN_ROT_STEP,
     CARTESIAN_STEP,
+    LIFT_Z,
 )
 from iras.sim.errors import PathRefused
 from iras.sim.interface import CellInterface
@@ -108,6 +110,14 @@ class Monitor:
         self.opening = float(cell.gripper_opening())
         #: called with (part, why) when the cell refuses a motion because of that part
         self.on_obstacle = None
+        #: transfers go through the lifted vias (set after a refusal by a part whose pose
+        #: cannot be sensed again, e.g. one clamped in a fixture)
+        self.lift_transfers = False
+
+    def cautious(self) -> bool:
+        """True while some part has not been located: transfers then rise above the table
+        first and come down on a vertical line, away from where an unseen part may lie."""
+        return any(b.state == "unknown" for b in self.belief.parts.values())
 
     # -- motion primitives ------------------------------------------------------------------
     def q(self) -> np.ndarray:
@@ -147,7 +157,7 @@ class Monitor:
         the action can be planned again from the start.
         """
         Q = self._timed_check(_direct_or_planned, self.scene, self.q(), q_goal, self.opening,
-                              ignore, held_ignore)
+                              ignore, held_ignore, self.lift_transfers or self.cautious())
         try:
             self._move(Q, acting_on)
         except PathRefused as e:
@@ -288,16 +298,47 @@ class Monitor:
         return abs(axial) < MATE_MAX_AXIAL_FORCE, wr
 
 
-def _direct_or_planned(scene, q_start, q_goal, opening, ignore, held_ignore) -> np.ndarray:
+def _direct_or_planned(scene, q_start, q_goal, opening, ignore, held_ignore,
+                       lifted: bool = False) -> np.ndarray:
     """The straight joint interpolation when it is free (one batch check), else the
-    kinematics layer's :func:`~iras.kinematics.motion.joint_path` (lifted / upright vias)."""
+    kinematics layer's :func:`~iras.kinematics.motion.joint_path` (lifted / upright vias).
+    With ``lifted`` the TCP first rises to LIFT_Z, moves there and comes down vertically."""
     q_start, q_goal = np.asarray(q_start, dtype=float), np.asarray(q_goal, dtype=float)
+    if lifted:
+        try:
+            return _lifted(scene, q_start, q_goal, opening, ignore, held_ignore)
+        except (CollisionError, DiscontinuousPath):
+            pass
     Q = interpolate_joint_path(np.array([q_start, q_goal]))
     if scene.robot.within_limits(Q).all():
         hits = scene.collisions(Q, opening, ignore, held_ignore)
         if not any(hits):
             return Q
     return joint_path(scene, q_start, q_goal, opening, ignore, held_ignore).q
+
+
+def _lifted(scene, q_start, q_goal, opening, ignore, held_ignore) -> np.ndarray:
+    robot = scene.robot
+    T_s, T_g = robot.fk(q_start, "tcp"), robot.fk(q_goal, "tcp")
+    up_s, up_g = T_s.copy(), T_g.copy()
+    up_s[2, 3] = max(T_s[2, 3], LIFT_Z)
+    up_g[2, 3] = max(T_g[2, 3], LIFT_Z)
+    A = _fast_line(scene, q_start, up_s, opening, ignore, held_ignore)
+    B = _fast_line(scene, q_goal, up_g, opening, ignore, held_ignore)[::-1]
+    mid = interpolate_joint_path(np.array([A[-1], B[0]]))
+    if robot.fk_batch(mid[::5], "tcp")[:, 2, 3].min() < SAFE_TRANSFER_Z:
+        # the joint interpolation dips towards the table: go through the arm upright
+        from iras.kinematics.motion import upright_configuration
+
+        mid = interpolate_joint_path(np.array([A[-1], upright_configuration(A[-1]),
+                                               upright_configuration(B[0]), B[0]]))
+    if not robot.within_limits(mid).all():
+        raise DiscontinuousPath(0.5, "the lifted transfer leaves the joint limits")
+    hits = scene.collisions(mid, opening, ignore, held_ignore)
+    for i, h in enumerate(hits):
+        if h:
+            raise CollisionError(h[0][0], h[0][1], mid[i])
+    return np.concatenate([A, mid[1:], B[1:]])
 
 
 def _fast_line(scene, q_start, T_goal, opening, ignore, held_ignore) -> np.ndarray:

@@ -16,11 +16,16 @@ SETDOWN_CLEARANCE = 0.001
 #: After a grasp the part is lifted straight up by this much before any transfer (m).
 LIFT_HEIGHT = 0.08
 
-#: Transfers between distant poses go through TCP poses at least this high (m, world z).
-TRANSFER_HEIGHT = 0.30
+#: A lifted transfer (used while some part is unseen) keeps the TCP at least this high between
+#: its vertical rise and descent, above anything lying on the table (m, world z).
+SAFE_TRANSFER_Z = 0.22
 
 #: The mate starts with the held part this far from its mated pose, against the mate vector (m).
 MATE_APPROACH = 0.04
+
+#: The insertion stops this far short of the seat and lets go there: the peg slides onto its
+#: seat, and a held part sitting lower in the hand than sensed is not pushed into the floor (m).
+MATE_STOP_SHORT = 0.0025
 
 #: After releasing a mated part the gripper retreats this far along its approach axis (m).
 RETREAT_DISTANCE = 0.08
