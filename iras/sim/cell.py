@@ -809,7 +809,7 @@ class KinematicCell(CellInterface):
                     turn=dth,
                 )
                 return
-        self._log("bump_blocked", part=name, fault="bump")
+        self._log("bump_blocked", part=name)
 
     # -- gripper ------------------------------------------------------------------------------
     def gripper_opening(self) -> float:
@@ -854,14 +854,39 @@ class KinematicCell(CellInterface):
         if releasing:
             sc.release()
         changed = abs(target - w.gripper_opening) > 1e-12
-        hits = sc.collisions(w.q, target, ignore=ignore)[0] if changed else []
+        hits = sc.collisions(w.q, target, ignore=ignore, first_only=False)[0] if changed else []
         hits = [h for h in hits if h[0].startswith("gripper/")]
         if releasing:
             sc.hold(w.held, self._held_mesh(), w.T_tcp_held)
-        if hits:
-            self._log("gripper_refused", opening=target, link=hits[0][0], obstacle=hits[0][1])
-            raise GripperBlocked(target, hits[0][0], hits[0][1])
+        # opening fingers push loose parts lying on the table aside; anything else blocks them
+        opening_up = target > w.gripper_opening
+        pushed: dict[str, Mat4] = {}
+        blocked = None
+        for link, obstacle in hits:
+            name = obstacle[len("part/") :] if obstacle.startswith("part/") else None
+            if name in pushed:
+                continue
+            if not (opening_up and name is not None and w.resting_class.get(name)):
+                blocked = (link, obstacle)
+                break
+            before = w.gripper_opening
+            w.gripper_opening = target
+            others = {n: T for n, T in self._obstacle_parts().items() if n != name and n != w.held}
+            others.update(pushed)
+            T_new = self._free_spot(name, w.T_world_part[name], others)
+            w.gripper_opening = before
+            if T_new is None:
+                blocked = (link, obstacle)
+                break
+            pushed[name] = T_new
+        if blocked is not None:
+            self._log("gripper_refused", opening=target, link=blocked[0], obstacle=blocked[1])
+            raise GripperBlocked(target, blocked[0], blocked[1])
         self._t += GRIPPER_TIME
+        for name, T_new in pushed.items():
+            shift = float(np.linalg.norm(T_new[:3, 3] - w.T_world_part[name][:3, 3]))
+            w.T_world_part[name] = T_new
+            self._log("pushed", part=name, by="opening jaws", shift=shift)
         w.gripper_opening = target
         self._log("open", opening=target)
         if releasing:
@@ -1063,11 +1088,15 @@ class KinematicCell(CellInterface):
         width = ymax - ymin
         if self.faults.slip > 0 and self._rng_fault.random() < self.faults.slip:
             if self._rng_fault.random() < 0.5:
-                # the part squirts out of the closing jaws onto the nearest free spot
-                w.gripper_opening = JAW_CLOSED
+                # the part squirts out of the closing jaws onto the nearest spot free of the
+                # fingers, open or closed
                 T0 = w.T_world_part[name]
                 others = {n: T for n, T in self._obstacle_parts().items() if n != name}
+                w.gripper_opening = self._max_opening
                 T1 = self._free_spot(name, T0, others)
+                w.gripper_opening = JAW_CLOSED
+                if T1 is not None and self._arm_hits_part(name, T1) is not None:
+                    T1 = self._free_spot(name, T1, others)
                 if T1 is not None:
                     w.T_world_part[name] = T1
                 self._log(

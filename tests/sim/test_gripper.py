@@ -131,3 +131,43 @@ def test_released_off_the_table_the_part_is_lost():
     assert w.resting_class["peg"] is None and w.held is None
     assert [e.kind for e in c.events][-1] == "lost"
     assert "peg" not in {o.name for o in c.scene_objects()}
+
+
+def test_opening_jaws_push_a_loose_part_aside_but_not_the_table():
+    from iras.sim.cell import KinematicCell
+    from iras.sim.errors import GripperBlocked
+
+    c = KinematicCell(seed=0)
+    c.place("block", "block_bottom", 0.90, -0.25, 0.0)
+    c.close_gripper()
+    T = np.eye(4)
+    T[:3, :3] = np.diag([1.0, -1.0, -1.0])  # approach down, jaws along world y
+    T[:3, 3] = [0.70, 0.0, 0.03]
+    joint_move(c, ik_near(c, T)[0])
+    c.place("peg", "peg_bottom", 0.70, 0.037, 0.0)  # beside the closed fingers
+    before = c.world.T_world_part["peg"]
+    c.open_gripper()
+    w = c.world
+    assert w.gripper_opening == pytest.approx(c.cell.gripper.max_opening)
+    pushed = [e for e in c.events if e.kind == "pushed"]
+    assert pushed and pushed[-1].data["part"] == "peg"
+    assert not np.allclose(w.T_world_part["peg"], before)
+    assert w.resting_class["peg"] == "peg_bottom"
+    assert c._arm_hits_part("peg", w.T_world_part["peg"]) is None
+    assert c.violations() == []
+    # fingers that would open into the clamp are blocked
+    c2 = KinematicCell(seed=0)
+    c2.close_gripper()
+    fx = c2.cell.fixture("clamp")
+    jaw_top = fx.T_world_fixture[:3, 3] + np.array([0.0, -0.01, 0.035])
+    T2 = np.eye(4)
+    T2[:3, :3] = np.array([[0.0, 1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, -1.0]])
+    T2[:3, 3] = jaw_top + np.array([0.0, 0.0, 0.015 + 0.02])  # fingertips 2 cm above the jaw
+    T2[0, 3] += 0.07 + 0.02  # beside the jaw's end, jaws opening along world x
+    joint_move(c2, ik_near(c2, T2)[0])
+    T3 = tcp(c2)
+    T3[2, 3] -= 0.03  # lower the closed fingers beside the jaw
+    line_to(c2, T3)
+    with pytest.raises(GripperBlocked) as e:
+        c2.open_gripper()
+    assert e.value.obstacle.startswith("clamp/")
