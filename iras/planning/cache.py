@@ -46,6 +46,7 @@ def plan_key(goal: str, cell_signature: str, rule_files: Sequence[str], options:
     h.update(json.dumps({"format": FORMAT, "goal": goal, "cell": cell_signature,
                          "options": sorted(options.items())}).encode())
     data = sorted((_ROOT / "iras" / "data").rglob("*.json"))
+    data += sorted((_ROOT / "iras" / "geometry").glob("*.py"))
     _digest_files(h, [_ROOT / s for s in _SOURCES] + data)
     _digest_files(h, [Path(r) for r in rule_files])
     return h.hexdigest()[:32]
