@@ -3,8 +3,8 @@
 A plan is stored as JSON under ``~/.cache/iras/plans/<key>.json`` (``$IRAS_PLAN_CACHE``
 overrides the directory). The key is a SHA-256 of everything the plan depends on: the goal
 text, the planner options, the planner's Prolog sources (the cell database ``prolog/cell.pl``
-among them), the model data (``iras/data/**``), the Python predicate modules and the
-contents of the user rule files. Changing any of them gives another key (a miss).
+among them), the model data (``iras/data/**``), the geometry code that computes the label
+sets (``iras/geometry/*.py``) and the contents of the user rule files. Changing any of them gives another key (a miss).
 """
 
 from __future__ import annotations
