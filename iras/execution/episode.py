@@ -122,9 +122,12 @@ class EpisodeRunner:
 
             return TruthSensor(cell, self.scenario.noise_xy_m, self.scenario.noise_theta_rad,
                                seed=seed)
-        from iras.sensing import make_vision_sensor  # the vision helper's entry point
+        from iras.sensing import VisionSensor
+        from iras.sim.cameras import gripper_camera, overhead_camera
 
-        return make_vision_sensor(cell)
+        cell.attach_camera("overhead", overhead_camera())
+        cell.attach_camera("gripper", gripper_camera())
+        return VisionSensor(cell)
 
     # -- the episode -----------------------------------------------------------------------
     def run(self, seed: int = 0, faults: FaultRates | None = None) -> EpisodeResult:
