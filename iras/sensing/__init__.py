@@ -16,10 +16,11 @@ from iras.sensing.calibration import TwoPlaneCalibration
 from iras.sensing.exemplars import Exemplar, ExemplarSet, PoseEstimate, classify, estimate_pose
 from iras.sensing.gripper import GripperObservation, analyse_gripper_image
 from iras.sensing.overhead import Blob, analyse_overhead_image
-from iras.sensing.sensor import GripperLook, LocateTrace, VisionSensor
+from iras.sensing.sensor import ComponentResult, GripperLook, LocateTrace, VisionSensor
 
 __all__ = [
     "Blob",
+    "ComponentResult",
     "Exemplar",
     "ExemplarSet",
     "GripperLook",

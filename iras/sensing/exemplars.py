@@ -16,9 +16,9 @@ from above, starting at the fiducial corner, with each corner's height above the
 their heights; the fiducial corner fixes the correspondence with each template; the rotation
 about world Z is that of the two edges adjacent to the fiducial (Sec. IX), the position the
 least-squares fit of the convex corners; the template with the smallest residual wins.
-Theta is therefore unique modulo 2π for every class of our parts: none has a silhouette
-and fiducial that a rotation maps onto themselves (a class whose template is symmetric
-would report theta modulo its symmetry; see docs/sensing.md).
+Theta is unique modulo 2π unless two face variants of a class look alike after a half turn
+(:func:`theta_period`): then the fits tie, the tie goes to the class's representative face
+(the first template) and theta is known modulo π only (``Exemplar.theta_period``).
 """
 
 from __future__ import annotations
@@ -72,6 +72,9 @@ class Exemplar:
         templates: the face variants.
         overhead_area: (min, mean, max) area of the class's blob in the overhead image (px).
         n_views: training views averaged.
+        theta_period: 2π, or π when two face variants look alike from above after a half
+            turn (their outlines and fiducials coincide within :data:`AMBIGUITY_TOL`):
+            theta is then known modulo π only (see :func:`theta_period`).
     """
 
     pose_class: str
@@ -82,6 +85,7 @@ class Exemplar:
     templates: tuple[Template, ...]
     overhead_area: tuple[float, float, float] = (0.0, 0.0, 0.0)
     n_views: int = 0
+    theta_period: float = 2 * math.pi
 
 
 @dataclass(frozen=True)
@@ -135,7 +139,8 @@ class ExemplarSet:
             )
             ex.append(Exemplar(e["pose_class"], e["part"], np.array(e["mean"], dtype=float),
                                np.array(e["spread"], dtype=float), float(e["height"]), ts,
-                               tuple(e.get("overhead_area", (0.0, 0.0, 0.0))), int(e.get("n_views", 0))))
+                               tuple(e.get("overhead_area", (0.0, 0.0, 0.0))), int(e.get("n_views", 0)),
+                               theta_period(ts)))
         return cls(tuple(ex), float(d["camera_height"]), dict(d.get("meta", {})))
 
     def save(self, path: str | Path = EXEMPLAR_FILE) -> Path:
@@ -149,6 +154,39 @@ class ExemplarSet:
     def load(cls, path: str | Path = EXEMPLAR_FILE) -> ExemplarSet:
         """Read what :meth:`save` wrote."""
         return cls.from_dict(json.loads(Path(path).read_text(encoding="utf-8")))
+
+
+#: Two templates closer than this (m, every corner and the fiducial) look alike.
+AMBIGUITY_TOL = 0.002
+#: Templates whose corner residuals are within this of the best are a tie (m); the tie goes
+#: to the first template, the class's representative face.
+TIE_TOL = 0.0003
+
+
+def _rot(a: float) -> np.ndarray:
+    return np.array([[math.cos(a), -math.sin(a)], [math.sin(a), math.cos(a)]])
+
+
+def theta_period(templates: tuple[Template, ...]) -> float:
+    """π when some template, turned by a half turn, coincides with another (outline up to a
+    cyclic shift, and fiducial) within :data:`AMBIGUITY_TOL`; else 2π.
+
+    Such a class cannot be told from its half-turned self from above: the fiducial marks of
+    its two faces sit where the half turn puts them. (With the part files of this session,
+    ``block_yneg`` and ``block_xneg`` are such classes; docs/sensing.md.)
+    """
+    R = _rot(math.pi)
+    for i, a in enumerate(templates):
+        for b in templates[i:]:
+            if len(a.corners) != len(b.corners):
+                continue
+            bc, bf = b.corners @ R.T, b.fiducial_xy @ R.T
+            if np.linalg.norm(bf - a.fiducial_xy) > AMBIGUITY_TOL:
+                continue
+            for sh in range(len(a.corners)):
+                if np.abs(np.roll(bc, sh, axis=0) - a.corners).max() <= AMBIGUITY_TOL:
+                    return math.pi
+    return 2 * math.pi
 
 
 def spread_of(values: np.ndarray, mean: np.ndarray) -> np.ndarray:
@@ -250,7 +288,7 @@ def estimate_pose(obs: GripperObservation, camera, exemplar: Exemplar) -> PoseEs
     if obs.polygon is None or obs.fiducial_corner is None:
         return None
     n = len(obs.polygon.corners)
-    best: PoseEstimate | None = None
+    fits: list[PoseEstimate] = []
     for t in exemplar.templates:
         if len(t.corners) != n:
             continue
@@ -275,6 +313,8 @@ def estimate_pose(obs: GripperObservation, camera, exemplar: Exemplar) -> PoseEs
         xy = ((Cw - model) * w[:, None]).sum(axis=0) / w.sum()
         res = Cw - model - xy
         rms = float(np.sqrt((np.sum(res**2, axis=1) * w).sum() / w.sum()))
-        if best is None or rms < best.rms:
-            best = PoseEstimate(xy, _wrap(th), _wrap(th_all), rms, t.face, Cw)
-    return best
+        fits.append(PoseEstimate(xy, _wrap(th), _wrap(th_all), rms, t.face, Cw))
+    if not fits:
+        return None
+    best = min(f.rms for f in fits)
+    return next(f for f in fits if f.rms <= best + TIE_TOL)

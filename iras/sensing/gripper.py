@@ -25,7 +25,7 @@ from iras.sensing.contour import (
     polyline_length,
     split_segments,
 )
-from iras.sensing.image import FOUR, Component, label_components, otsu_threshold
+from iras.sensing.image import EIGHT, FOUR, Component, label_components, otsu_threshold
 from iras.sensing.tolerances import (
     FIDUCIAL_SEARCH_FRACTION,
     HOLE_SEARCH_FRACTION,
@@ -52,6 +52,8 @@ class GripperObservation:
             (the paper's "location of the fiducial mark"), None when none does.
         fiducial_uv: centroid of the fiducial mark (px).
         n_fiducials: dark marks met along the corner bisectors (1 for one part).
+        n_marks: dark regions inside the component (fiducials, holes and anything else; one
+            part in a stable pose shows its fiducial and its holes, nothing more).
         centroid: centroid of the filled component (u, v).
         axes: principal axes ``(2, 2)`` (rows: unit vectors, major first) and their half
             lengths ``(2,)`` (px).
@@ -71,6 +73,7 @@ class GripperObservation:
     fiducial_corner: int | None = None
     fiducial_uv: tuple[float, float] | None = None
     n_fiducials: int = 0
+    n_marks: int = 0
     centroid: tuple[float, float] = (0.0, 0.0)
     axes: tuple[np.ndarray, np.ndarray] | None = field(default=None, repr=False)
     bisector_hits: tuple = field(default=(), repr=False)
@@ -82,26 +85,60 @@ class GripperObservation:
         return np.array([self.area, self.perimeter, float(self.n_corners), float(self.n_holes)])
 
 
+#: The gripper image is segmented at every SEGMENT_STEP-th pixel, each component then
+#: analysed at full resolution in its box.
+SEGMENT_STEP = 2
+
+
 def _pick_component(comps: list[Component], labels: np.ndarray, centre: tuple[int, int]) -> Component:
-    lab = labels[centre[1], centre[0]]
+    lab = labels[centre[1] // SEGMENT_STEP, centre[0] // SEGMENT_STEP]
     for c in comps:
         if c.label == lab:
             return c
     return comps[0]
 
 
-def analyse_gripper_image(pixels: np.ndarray) -> GripperObservation:
-    """Run the gripper-camera pipeline on a grey image ``(H, W)`` uint8."""
+@dataclass(frozen=True)
+class Segmentation:
+    """The thresholded, labelled gripper image."""
+
+    threshold: int
+    labels: np.ndarray = field(repr=False)
+    components: list[Component] = field(default_factory=list)
+
+
+def segment(pixels: np.ndarray) -> Segmentation:
+    """Otsu threshold and 8-connected components of at least ``MIN_BLOB_PX_GRIPPER``, on
+    the image subsampled by :data:`SEGMENT_STEP` (the components are big; each is analysed
+    at full resolution afterwards)."""
+    coarse = pixels[::SEGMENT_STEP, ::SEGMENT_STEP]
+    t = otsu_threshold(coarse)
+    labels, comps = label_components(coarse > t, MIN_BLOB_PX_GRIPPER, SEGMENT_STEP)
+    return Segmentation(t, labels, comps)
+
+
+def analyse_gripper_image(pixels: np.ndarray, seg: Segmentation | None = None,
+                          component: Component | None = None) -> GripperObservation:
+    """Run the gripper-camera pipeline on a grey image ``(H, W)`` uint8.
+
+    Args:
+        pixels: the image.
+        seg: its segmentation (computed when None).
+        component: the component to analyse; None: the one under the image centre, else
+            the largest (the paper's choice: the camera is put above the part).
+    """
     H, W = pixels.shape
-    t = otsu_threshold(pixels)
-    labels, comps = label_components(pixels > t, MIN_BLOB_PX_GRIPPER)
+    seg = seg or segment(pixels)
+    t, labels, comps = seg.threshold, seg.labels, seg.components
     if not comps:
         return GripperObservation(t, None)
-    comp = _pick_component(comps, labels, (W // 2, H // 2))
+    comp = component or _pick_component(comps, labels, (W // 2, H // 2))
     r0, r1, c0, c1 = comp.bbox
-    # Work in the component's box, padded by 2 px.
-    pr0, pr1, pc0, pc1 = max(r0 - 2, 0), min(r1 + 2, H), max(c0 - 2, 0), min(c1 + 2, W)
-    sub = labels[pr0:pr1, pc0:pc1] == comp.label
+    # Work at full resolution in the component's box, padded by 2 px beyond the subsampling.
+    pad = SEGMENT_STEP + 2
+    pr0, pr1, pc0, pc1 = max(r0 - pad, 0), min(r1 + pad, H), max(c0 - pad, 0), min(c1 + pad, W)
+    lab_box, _ = ndimage.label(pixels[pr0:pr1, pc0:pc1] > t, structure=EIGHT)
+    sub = lab_box == lab_box[comp.seed[0] - pr0, comp.seed[1] - pc0]
     # Background inside the component (4-connected regions of the box's background that do
     # not reach the box border): its holes and fiducial marks. Filling them gives the
     # filled component.
@@ -191,6 +228,7 @@ def analyse_gripper_image(pixels: np.ndarray) -> GripperObservation:
         fiducial_corner=fid_corner,
         fiducial_uv=fid_uv,
         n_fiducials=len(fid_labels),
+        n_marks=int(n_dark),
         centroid=(float(centroid[0]), float(centroid[1])),
         axes=(axes_dirs, half),
         bisector_hits=tuple(hits),

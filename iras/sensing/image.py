@@ -43,6 +43,7 @@ class Component:
         centroid: (u, v) mean pixel position.
         bbox: (row0, row1, col0, col1), half-open.
         touches_border: whether it reaches the image border.
+        seed: (row, col) of one of its pixels.
     """
 
     label: int
@@ -50,11 +51,16 @@ class Component:
     centroid: tuple[float, float]
     bbox: tuple[int, int, int, int]
     touches_border: bool
+    seed: tuple[int, int] = (0, 0)
 
 
-def label_components(mask: np.ndarray, min_area: int = 1) -> tuple[np.ndarray, list[Component]]:
+def label_components(mask: np.ndarray, min_area: int = 1, step: int = 1) -> tuple[np.ndarray, list[Component]]:
     """Label the 8-connected components of ``mask``; return the label image and the
-    components of at least ``min_area`` pixels, largest first."""
+    components of at least ``min_area`` pixels, largest first.
+
+    ``step`` > 1: ``mask`` is the image subsampled by ``step`` (``image[::step, ::step]``);
+    areas, centroids, boxes and seeds are given in full-resolution pixels.
+    """
     labels, n = ndimage.label(mask, structure=EIGHT)
     if n == 0:
         return labels, []
@@ -69,9 +75,11 @@ def label_components(mask: np.ndarray, min_area: int = 1) -> tuple[np.ndarray, l
         if area < min_area:
             continue
         rr, cc = np.nonzero(sub)
+        k = step
         out.append(
-            Component(i, area, (float(cc.mean()) + c0, float(rr.mean()) + r0), (r0, r1, c0, c1),
-                      r0 == 0 or c0 == 0 or r1 == H or c1 == W)
+            Component(i, area * k * k, (k * (float(cc.mean()) + c0), k * (float(rr.mean()) + r0)),
+                      (k * r0, k * r1, k * c0, k * c1), r0 == 0 or c0 == 0 or r1 == H or c1 == W,
+                      (k * (int(rr[0]) + r0), k * (int(cc[0]) + c0)))
         )
     out.sort(key=lambda c: -c.area)
     return labels, out

@@ -9,8 +9,10 @@ asked-for part gives its pose (x, y of the centre of mass, theta, as
 :func:`iras.geometry.placement_transform` takes them). It never reads the world state.
 
 When the part is not found it raises :class:`~iras.errors.SensingFailure` with the reason,
-most telling first: ``"overlap"`` (a blob too large for one part, or a gripper view whose
-component fits no exemplar and is as large as a part), ``"out_of_view"`` (a blob cut by the
+most telling first: ``"overlap"`` (a gripper view whose component fits no exemplar and is as
+large as a part, or shows two fiducial marks; the overhead image only hints at it: a blob too
+large for one part is still looked at, since the gripper camera resolves gaps the overhead
+camera merges), ``"out_of_view"`` (a blob cut by the
 image border, or a gripper view that stays cut after re-centring), ``"no_match"`` (a
 component that matches no exemplar, or whose corners do not fit its class's outline),
 ``"unreachable_view"`` (the arm cannot put the camera above a blob), ``"not_found"``.
@@ -37,9 +39,9 @@ from iras.sensing.exemplars import (
     classify,
     estimate_pose,
 )
-from iras.sensing.gripper import GripperObservation, analyse_gripper_image
+from iras.sensing.gripper import GripperObservation, analyse_gripper_image, segment
 from iras.sensing.overhead import Blob, analyse_overhead_image
-from iras.sensing.tolerances import MAX_CORNER_RMS, OVERLAP_AREA_FRACTION, RECENTRE_PX
+from iras.sensing.tolerances import MAX_CORNER_RMS, OVERLAP_AREA_FRACTION
 
 CELL_FILE = Path(__file__).resolve().parents[1] / "data" / "cell.json"
 #: Overhead blobs within this distance of a fixture's origin are the fixture (m).
@@ -48,28 +50,41 @@ _REASON_RANK = ("overlap", "out_of_view", "no_match", "unreachable_view", "not_f
 
 
 @dataclass(frozen=True)
-class GripperLook:
-    """One gripper-camera look at a blob: what it showed and what it was taken for.
+class ComponentResult:
+    """What one component of a gripper image was taken for.
 
     Attributes:
-        at_xy: where the camera was put (m).
-        image: the image (pixels + camera model).
-        obs: the pipeline's observation.
+        obs: the pipeline's observation of the component.
         pose_class: the matched class (None: no match).
         part: the matched part.
         d2: squared scaled distance to the nearest exemplar.
         pose: the pose estimate (None: not computed or refused).
-        failure: (reason, detail) when the look gave no usable detection.
-        ms: processing time (ms), without the cell's time to take the image.
+        failure: (reason, detail) when the component gave no usable detection.
     """
 
-    at_xy: tuple[float, float]
-    image: object
     obs: GripperObservation
     pose_class: str | None = None
     part: str | None = None
     d2: float = math.inf
     pose: PoseEstimate | None = None
+    failure: tuple[str, str] | None = None
+
+
+@dataclass(frozen=True)
+class GripperLook:
+    """One gripper-camera image and what its components were taken for.
+
+    Attributes:
+        at_xy: where the camera was put (m).
+        image: the image (pixels + camera model); None when the arm could not get there.
+        results: per component analysed, nearest the image centre first.
+        failure: (reason, detail) when there was no image at all.
+        ms: processing time (ms), without the cell's time to take the image.
+    """
+
+    at_xy: tuple[float, float]
+    image: object
+    results: tuple[ComponentResult, ...] = ()
     failure: tuple[str, str] | None = None
     ms: float = 0.0
 
@@ -140,33 +155,18 @@ class VisionSensor:
                 reasons.append(("overlap", f"overhead blob of {b.area} px at ({b.xy[0]:.3f}, {b.xy[1]:.3f}) is larger than one part"))
             elif b.touches_border:
                 reasons.append(("out_of_view", f"overhead blob at ({b.xy[0]:.3f}, {b.xy[1]:.3f}) is cut by the image border"))
-        candidates = [b for b in blobs if not b.overlap and not b.touches_border]
-        candidates = self._order(candidates, part, hint_xy)
+        # Merged (overlap-flagged) blobs are looked at too: the gripper camera resolves
+        # parts that the overhead camera cannot tell apart; it decides about overlap.
+        candidates = self._order([b for b in blobs if not b.touches_border], part, hint_xy)
         for b in candidates[: self.max_looks]:
-            look = self.look(b.xy, trace)
-            if look.failure is not None:
-                reasons.append(look.failure)
-                continue
-            if look.part != part:
-                continue
-            pose = look.pose
-            ms = trace.overhead_ms + sum(lk.ms for lk in trace.looks)
-            return PartDetection(
-                part, look.pose_class, float(pose.xy[0]), float(pose.xy[1]), float(pose.theta),
-                source=self.source, ms=ms,
-                info={
-                    "overhead_ms": trace.overhead_ms,
-                    "gripper_ms": sum(lk.ms for lk in trace.looks),
-                    "looks": len(trace.looks),
-                    "face": pose.face,
-                    "corner_rms_m": pose.rms,
-                    "theta_all_edges": pose.theta_all_edges,
-                    "d2": look.d2,
-                    "features": look.obs.features.tolist(),
-                    "blob_xy": list(b.xy),
-                    "wall_ms": (time.perf_counter() - t_start) * 1e3,
-                },
-            )
+            for look in self.look(b.xy, part, trace):
+                if look.failure is not None:
+                    reasons.append(look.failure)
+                for r in look.results:
+                    if r.failure is not None:
+                        reasons.append(r.failure)
+                    elif r.part == part:
+                        return self._detection(part, r, b, trace, t_start)
         if not blobs:
             raise SensingFailure(part, "not_found", "the overhead image shows no object on the table")
         if reasons:
@@ -187,55 +187,97 @@ class VisionSensor:
             trace.overhead_image, trace.overhead_threshold, trace.blobs, trace.overhead_ms = img, thr, blobs, ms
         return blobs
 
-    def look(self, xy: tuple[float, float], trace: LocateTrace | None = None) -> GripperLook:
-        """Put the gripper camera above ``xy``, analyse its image, classify and (when it
-        matches) estimate the pose; re-centres once on a component cut by the border."""
-        look = self._look_once(xy)
-        if trace is not None:
-            trace.looks.append(look)
-        if look.failure is not None and look.failure[0] == "out_of_view" and look.obs.component is not None:
-            u, v = look.obs.centroid
-            cam = look.image.camera
-            if math.hypot(u - cam.width / 2, v - cam.height / 2) > RECENTRE_PX:
-                new_xy = tuple(cam.backproject_to_plane(np.array([[u, v]]), 0.03)[0, :2])
-                look = self._look_once(new_xy)
-                if trace is not None:
-                    trace.looks.append(look)
-        return look
+    def look(self, xy: tuple[float, float], want: str | None = None,
+             trace: LocateTrace | None = None, recentre: bool = True) -> list[GripperLook]:
+        """Put the gripper camera above ``xy`` and analyse its image: the components fully
+        in view, nearest the image centre first, until one is ``want`` (all when None).
+        When ``want`` was not found and a component is cut by the border, the camera is
+        put above that component once more.
 
-    def _look_once(self, xy: tuple[float, float]) -> GripperLook:
+        Returns:
+            the looks taken (one, or two after re-centring).
+        """
         try:
             img = self.cell.take_image("gripper", at_xy=(float(xy[0]), float(xy[1])))
-        except SensingFailure:
-            raise
         except IrasError as exc:
-            empty = GripperObservation(0, None)
-            return GripperLook(tuple(xy), None, empty, failure=("unreachable_view", str(exc)))
+            look = GripperLook(tuple(xy), None, failure=("unreachable_view", str(exc)))
+            if trace is not None:
+                trace.looks.append(look)
+            return [look]
         t0 = time.perf_counter()
-        obs = analyse_gripper_image(np.asarray(img.pixels))
-        look = self._judge(tuple(xy), img, obs)
-        return _with_ms(look, (time.perf_counter() - t0) * 1e3)
+        pixels = np.asarray(img.pixels)
+        seg = segment(pixels)
+        H, W = pixels.shape
+        comps = sorted(seg.components, key=lambda c: math.hypot(c.centroid[0] - W / 2, c.centroid[1] - H / 2))
+        results, cut = [], []
+        for comp in comps:
+            if comp.touches_border:
+                cut.append(comp)
+                results.append(ComponentResult(GripperObservation(seg.threshold, comp), failure=(
+                    "out_of_view", f"an object in the gripper camera's view at ({xy[0]:.3f}, {xy[1]:.3f}) is cut by the image border")))
+                continue
+            obs = analyse_gripper_image(pixels, seg, comp)
+            r = self._judge(tuple(xy), img, obs)
+            results.append(r)
+            if want is not None and r.failure is None and r.part == want:
+                break
+        if not comps:
+            results.append(ComponentResult(GripperObservation(seg.threshold, None), failure=(
+                "not_found", f"nothing in the gripper camera's view at ({xy[0]:.3f}, {xy[1]:.3f})")))
+        look = GripperLook(tuple(xy), img, tuple(results), ms=(time.perf_counter() - t0) * 1e3)
+        if trace is not None:
+            trace.looks.append(look)
+        found = any(r.failure is None and r.part == want for r in results)
+        if want is not None and not found and cut and recentre:
+            u, v = cut[0].centroid
+            new_xy = tuple(img.camera.backproject_to_plane(np.array([[u, v]]), 0.03)[0, :2])
+            return [look, *self.look(new_xy, want, trace, recentre=False)]
+        return [look]
 
-    def _judge(self, xy, img, obs: GripperObservation) -> GripperLook:
-        if obs.component is None:
-            return GripperLook(xy, img, obs, failure=("not_found", f"nothing in the gripper camera's view at ({xy[0]:.3f}, {xy[1]:.3f})"))
-        if obs.component.touches_border:
-            return GripperLook(xy, img, obs, failure=("out_of_view", f"the object under the gripper camera at ({xy[0]:.3f}, {xy[1]:.3f}) is cut by the image border"))
+    def _judge(self, xy, img, obs: GripperObservation) -> ComponentResult:
         ex, d2, ranking = classify(obs.features, self.exemplars)
         if ex is None or obs.n_fiducials > 1:
             big = obs.area >= OVERLAP_AREA_FRACTION * self.min_gripper_area
             reason = "overlap" if (big or obs.n_fiducials > 1) else "no_match"
             why = (f"{obs.n_fiducials} fiducial marks in one component" if obs.n_fiducials > 1
                    else f"features {np.round(obs.features, 1).tolist()} match no exemplar (nearest {ranking[0][0]}, d2 = {d2:.1f})")
-            return GripperLook(xy, img, obs, d2=d2, failure=(reason, why))
+            return ComponentResult(obs, d2=d2, failure=(reason, f"at ({xy[0]:.3f}, {xy[1]:.3f}): {why}"))
+        if obs.fiducial_corner is None:
+            # Every stable pose shows a fiducial from above: something covers it.
+            return ComponentResult(obs, ex.pose_class, ex.part, d2, None, (
+                "overlap", f"at ({xy[0]:.3f}, {xy[1]:.3f}): looks like {ex.pose_class} but shows no fiducial mark near a corner (covered by another part?)"))
+        if obs.n_marks > obs.n_holes + 1:
+            return ComponentResult(obs, ex.pose_class, ex.part, d2, None, (
+                "overlap", f"at ({xy[0]:.3f}, {xy[1]:.3f}): looks like {ex.pose_class} but shows {obs.n_marks} dark marks where one part shows {obs.n_holes + 1} (another part on it?)"))
         pose = estimate_pose(obs, img.camera, ex)
         if pose is None:
-            return GripperLook(xy, img, obs, ex.pose_class, ex.part, d2, None,
-                               ("no_match", f"{ex.pose_class}: no fiducial mark found along the corner bisectors"))
+            return ComponentResult(obs, ex.pose_class, ex.part, d2, None,
+                                   ("no_match", f"{ex.pose_class}: no outline template with {obs.n_corners} corners"))
         if pose.rms > MAX_CORNER_RMS:
-            return GripperLook(xy, img, obs, ex.pose_class, ex.part, d2, pose,
-                               ("no_match", f"{ex.pose_class}: corners off its outline by {pose.rms * 1000:.2f} mm RMS"))
-        return GripperLook(xy, img, obs, ex.pose_class, ex.part, d2, pose)
+            return ComponentResult(obs, ex.pose_class, ex.part, d2, pose,
+                                   ("no_match", f"{ex.pose_class}: corners off its outline by {pose.rms * 1000:.2f} mm RMS"))
+        return ComponentResult(obs, ex.pose_class, ex.part, d2, pose)
+
+    def _detection(self, part: str, r: ComponentResult, b: Blob, trace: LocateTrace, t_start: float) -> PartDetection:
+        pose = r.pose
+        gripper_ms = sum(lk.ms for lk in trace.looks)
+        return PartDetection(
+            part, r.pose_class, float(pose.xy[0]), float(pose.xy[1]), float(pose.theta),
+            source=self.source, ms=trace.overhead_ms + gripper_ms,
+            info={
+                "overhead_ms": trace.overhead_ms,
+                "gripper_ms": gripper_ms,
+                "looks": len(trace.looks),
+                "face": pose.face,
+                "theta_period": self.exemplars.by_class(r.pose_class).theta_period,
+                "corner_rms_m": pose.rms,
+                "theta_all_edges": pose.theta_all_edges,
+                "d2": r.d2,
+                "features": r.obs.features.tolist(),
+                "blob_xy": list(b.xy),
+                "wall_ms": (time.perf_counter() - t_start) * 1e3,
+            },
+        )
 
     def _order(self, blobs: list[Blob], part: str, hint_xy) -> list[Blob]:
         if hint_xy is not None:
@@ -246,9 +288,3 @@ class VisionSensor:
             return min(abs(math.log(b.area / a)) for a in areas)
 
         return sorted(blobs, key=misfit)
-
-
-def _with_ms(look: GripperLook, ms: float) -> GripperLook:
-    from dataclasses import replace
-
-    return replace(look, ms=ms)

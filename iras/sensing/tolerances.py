@@ -39,6 +39,3 @@ MAX_CORNER_RMS = 0.0015
 OVERHEAD_OVERLAP_FACTOR = 1.18
 #: Height of the plane the overhead centroid rays are intersected with (m).
 OVERHEAD_PLANE_Z = 0.03
-#: The gripper camera is re-centred on the component when its centroid is farther than
-#: this from the image centre (px) and the component touches the border.
-RECENTRE_PX = 40.0

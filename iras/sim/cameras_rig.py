@@ -1,0 +1,62 @@
+"""A fixed scene in front of the two cameras: the part of a cell that taking images needs.
+
+:class:`CameraRig` renders a given list of scene objects with the overhead and gripper
+renderers and answers ``take_image("overhead")`` and ``take_image("gripper", at_xy=...)``
+as :class:`iras.sim.cell.KinematicCell` does, without an arm: the gripper camera is put
+straight above ``at_xy`` at the cell's camera height, its image x axis at one of the four
+yaws the cell's arm uses. It is for what the cell refuses to set up (parts that overlap,
+for the vision benchmark and tests) and for training pictures; it never moves anything.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from collections.abc import Sequence
+
+import numpy as np
+
+from iras.errors import InvalidValue
+from iras.sim.cameras import CELL_PATH, CameraImage, CameraRenderer, gripper_camera_pose
+from iras.sim.errors import CameraUnavailable
+from iras.sim.scene import SceneObject
+
+
+class CameraRig:
+    """Scene objects seen by the overhead and gripper cameras.
+
+    Args:
+        objects: what is on the table.
+        seed: seed of the image noise and of the gripper camera's yaw.
+        overhead, gripper: the renderers (``cameras.json`` defaults when None).
+        camera_height: gripper camera height above the table (m; cell.json's when None).
+    """
+
+    def __init__(self, objects: Sequence[SceneObject], seed: int = 0,
+                 overhead: CameraRenderer | None = None, gripper: CameraRenderer | None = None,
+                 camera_height: float | None = None):
+        self.objects = list(objects)
+        self.rng = np.random.default_rng(seed)
+        self.renderers = {"overhead": overhead or CameraRenderer("overhead"),
+                          "gripper": gripper or CameraRenderer("gripper")}
+        if camera_height is None:
+            with open(CELL_PATH, encoding="utf-8") as fh:
+                camera_height = float(json.load(fh)["cameras"].get("gripper_camera_height", 0.45))
+        self.camera_height = float(camera_height)
+        self.images_taken = 0
+
+    def take_image(self, camera: str, at_xy: Sequence[float] | None = None) -> CameraImage:
+        """Render ``camera``'s image (see the module docstring)."""
+        if camera not in self.renderers:
+            raise CameraUnavailable(camera, list(self.renderers))
+        T = None
+        if camera == "gripper":
+            if at_xy is None:
+                raise InvalidValue("at_xy", at_xy, "the gripper camera needs a table point (x, y)")
+            x, y = (float(v) for v in at_xy)
+            if not (math.isfinite(x) and math.isfinite(y)):
+                raise InvalidValue("at_xy", [x, y], "must be two finite numbers (m)")
+            yaw = float(self.rng.choice([0.0, math.pi / 2, -math.pi / 2, math.pi]))
+            T = gripper_camera_pose(x, y, self.camera_height, yaw)
+        self.images_taken += 1
+        return self.renderers[camera].render(self.objects, T, self.rng)
