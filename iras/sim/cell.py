@@ -469,11 +469,6 @@ class KinematicCell(CellInterface):
         )
         raise err
 
-    def _mating(self) -> _Mating | None:
-        """The mate the held part could be inserted into now (the nearest hole of a partner
-        in the cell)."""
-        return None if self._w.held is None else self._mating_of(self._w.held)
-
     def move(self, path: JointBatch) -> None:
         """Move the arm from its configuration through the waypoints ``path`` (N, 6), rad,
         linearly interpolated in joint space (see :class:`CellInterface`).
@@ -528,7 +523,10 @@ class KinematicCell(CellInterface):
                         1, f"the held part {w.held} is clamped in the {fx}", Q[1], "clamped"
                     )
                 )
-        mating = self._mating()
+        mating = None
+        if w.held is not None:
+            T_end = self.robot.fk(Q[-1], "tcp") @ w.T_tcp_held
+            mating = self._mating_of(w.held, T_end)
         held_ignore = (f"part/{mating.partner}",) if mating is not None else ()
         hits = self._scene.collisions(Q, w.gripper_opening, held_ignore=held_ignore)
         for i, h in enumerate(hits):
@@ -936,10 +934,11 @@ class KinematicCell(CellInterface):
                 return
         self._let_fall(part, T)
 
-    def _mating_of(self, part: str) -> _Mating | None:
-        """The mate of ``part`` whose hole is nearest its peg now, or None."""
+    def _mating_of(self, part: str, T: Mat4 | None = None) -> _Mating | None:
+        """The mate of ``part`` whose hole is nearest its peg tip with the part at ``T``
+        (where it is when None), or None."""
         best, best_d = None, math.inf
-        T = self._w.T_world_part[part]
+        T = self._w.T_world_part[part] if T is None else T
         for other in self.parts:
             if other == part:
                 continue
