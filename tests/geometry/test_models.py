@@ -258,7 +258,7 @@ def test_cell_file(tmp_path):
     assert clamp.model.max_opening == pytest.approx(0.08)
     assert cell.area("regrasp_area").contains(cell.area("regrasp_area").center)
     for a in cell.areas.values():
-        cx, cy, _ = a.center
+        cx, _, _ = a.center
         assert cell.table.x_min <= cx <= cell.table.x_max
     data = json.loads(cell.path.read_text())
     data["robot"]["T_world_base"]["xyz"] = [0, 0]
