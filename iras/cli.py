@@ -17,7 +17,7 @@ from iras import __version__
 from iras.errors import IrasError
 
 #: Sub-command modules under ``iras.commands``, in the order ``--help`` lists them.
-COMMANDS: tuple[str, ...] = ("doctor", "plan", "console", "cell", "run", "batch")
+COMMANDS: tuple[str, ...] = ("doctor", "plan", "console", "cell", "run", "batch", "vision")
 
 
 def build_parser() -> argparse.ArgumentParser:
