@@ -35,8 +35,13 @@ plan variable). The template has preconditions in the SPAR form
 an `uncertainty_check(Kind, Args)` term (evaluated at execution time,
 Sec. VI), an add list and a delete list.
 
-Kinematic constraints (`reachable/3`, `mate_reachable/4`) are only posted:
-the task planner never evaluates them (Sec. VII).
+Kinematic constraints are only posted: the task planner never evaluates them
+(Sec. VII). They are in the form of prolog/kinematics.pl, so the execution
+planner can call them as they are: `reachable(Grasp, Pos, Approach)` with
+Approach a distance back along the grasp's approach axis (pickup, putdown)
+or the fixture's approach point `[X, Y, Z]` (fixture, unfixture), and
+`mate_reachable(Grasp, FixPos, MateTm, Approach)` with Approach a distance
+back against the mate's insertion direction (cell:approach_distance/2).
 
 The fluents: `gripper(open|closed)`, `holding(Object, Grasp, Location)`,
 `located(Object, Pose)` (the pose of Object is known), `fixtured(Object,
@@ -61,7 +66,7 @@ check_rule_file/2 says which of them are ill-formed, with file and line.
 :- use_module(library(error), [must_be/2, domain_error/2, type_error/2]).
 :- use_module(bridge, [iras_call/3]).
 :- use_module(cell, [cell_fixture/2, cell_area/3, area_slot/2, initial_fact/1,
-                     cell_part/2]).
+                     cell_part/2, approach_distance/2]).
 
 :- dynamic rule/3.
 :- multifile rule/3.
@@ -100,7 +105,7 @@ rule(holding(Object, Grasp, Pos),
               [ goal(_G1, Id, [gripper(open)], [], []),
                 goal(_G2, Id, [loose(Object), located(Object, Pos)],
                      [in_pose_class(Pos, Classes)],
-                     [reachable(Grasp, Pos, above(Pos))])
+                     [reachable(Grasp, Pos, Approach)])
               ],
               uncertainty_check(pickup, [Object, Grasp, Pos]),
               [holding(Object, Grasp, Pos), gripper(closed)],
@@ -108,6 +113,7 @@ rule(holding(Object, Grasp, Pos),
      [plan_var(Grasp, grasp), plan_var(Pos, pos), member(Grasp, Grasps)]) :-
     atom(Object),
     part(Object),
+    approach_distance(table, Approach),
     geo(pose_classes(Object), Classes),
     table_grasps(Object, Classes, Grasps).
 
@@ -116,7 +122,7 @@ rule(placed(Object, Area, Class, Pos),
      template(Id, putdown(Object, Area, Slot, Pos),
               [ goal(_G1, Id, [slot_free(Area, Slot)], [member(Slot, Slots)], []),
                 goal(_G2, Id, [holding(Object, Grasp, From)], [member(Grasp, Grasps)],
-                     [reachable(Grasp, Pos, above(Area))])
+                     [reachable(Grasp, Pos, Approach)])
               ],
               uncertainty_check(none, []),
               [placed(Object, Area, Class, Pos), loose(Object), located(Object, Pos),
@@ -130,6 +136,7 @@ rule(placed(Object, Area, Class, Pos),
     cell_area(Area, _, _),
     findall(S, area_slot(Area, S), Slots),
     Slots \== [],
+    approach_distance(table, Approach),
     geo(pose_classes(Object), Classes),
     member(Class, Classes),
     geo(pickup_grasps(Object, Class), Grasps).
@@ -190,7 +197,7 @@ rule(assembled(Name, gripper_held_object(Held), fixtured_object(Base),
               [ goal(_G1, Id, [fixtured(Base, Fixture, FacePairs, Pos, FPos)], [], []),
                 goal(_G2, Id, [holding(Held, Grasp, Location)],
                      [member(Grasp, MateGrasps)],
-                     [mate_reachable(Grasp, FPos, MateTm, MateVector)])
+                     [mate_reachable(Grasp, FPos, MateTm, Approach)])
               ],
               uncertainty_check(assemble, [Held, Base, Grasp, MateTm]),
               [assembled(Name, gripper_held_object(Held), fixtured_object(Base),
@@ -203,6 +210,7 @@ rule(assembled(Name, gripper_held_object(Held), fixtured_object(Base),
       plan_var(Location, pos)]) :-
     atom(Held), atom(Base), atom(Fixture),
     part(Held), part(Base),
+    approach_distance(mate, Approach),
     geo(mate_grasps(Held, MateTm, Fixture, FacePairs), MateGrasps).
 
 %  assemble with the base part standing on the table in a given pose class:
@@ -213,7 +221,7 @@ rule(assembled(Name, gripper_held_object(Held), placed_object(Base, Area, Class)
               [ goal(_G1, Id, [placed(Base, Area, Class, Pos)], [], []),
                 goal(_G2, Id, [holding(Held, Grasp, Location)],
                      [member(Grasp, MateGrasps)],
-                     [mate_reachable(Grasp, Pos, MateTm, MateVector)])
+                     [mate_reachable(Grasp, Pos, MateTm, Approach)])
               ],
               uncertainty_check(assemble, [Held, Base, Grasp, MateTm]),
               [assembled(Name, gripper_held_object(Held), placed_object(Base, Area, Class),
@@ -225,6 +233,7 @@ rule(assembled(Name, gripper_held_object(Held), placed_object(Base, Area, Class)
     atom(Held), atom(Base), atom(Area), atom(Class),
     part(Held), part(Base),
     cell_area(Area, _, _),
+    approach_distance(mate, Approach),
     geo(mate_grasps(Held, MateTm, none, []), MateGrasps).
 
 %  Fig. 14 names the two poses of the fixtured part fpos_0 and fpos_1.

@@ -6,6 +6,7 @@
             rack_slot/3,               % ?Rack, ?Slot, ?Tool
             cell_part/2,               % ?Instance, ?Model
             initial_fact/1,            % ?Fact
+            approach_distance/2,       % ?Motion, ?Metres
             cell_signature/1           % -Signature
           ]).
 
@@ -126,6 +127,21 @@ cell_part(peg_a, peg2).
 cell_part(peg_b, peg2).
 cell_part(block_kh, block).
 
+%!  approach_distance(?Motion:atom, ?Metres:number) is nondet.
+%
+%   How far (m) the gripper backs off before a motion: `table` for pickup
+%   and putdown (along the grasp's approach axis; the geometry's
+%   APPROACH_SWEEP, the sweep its grasps are checked for), `mate` for the
+%   insertion (against the mate's insertion direction). The task planner
+%   posts them in its kinematic constraints.
+%
+%   ```
+%   ?- approach_distance(table, D).
+%   D = 0.1.
+%   ```
+approach_distance(table, 0.10).
+approach_distance(mate, 0.05).
+
 %!  initial_fact(?Fact) is nondet.
 %
 %   Fact is known to hold before the robot does anything: the effects of
@@ -156,6 +172,7 @@ cell_signature(Signature) :-
     findall(area(A, P, C), cell_area(A, P, C), As),
     findall(rack(R, S, T), rack_slot(R, S, T), Rs),
     findall(part(I, M), cell_part(I, M), Ps),
+    findall(approach(K, D), approach_distance(K, D), Ds),
     findall(F, initial_fact(F), Is),
-    maplist(sort, [Ts, Fs, As, Rs, Ps, Is], Sorted),
+    maplist(sort, [Ts, Fs, As, Rs, Ps, Ds, Is], Sorted),
     append(Sorted, Signature).

@@ -29,7 +29,7 @@ rule(mounted(Tool),
 rule(fastened(Part, Fixture),
      template(Id, fasten(Part, Fixture),
               [ goal(_, Id, [fixtured(Part, Fixture, Pairs, Pos, FPos)], [], []),
-                goal(_, Id, [mounted(screwdriver)], [], [reachable(screwdriver, FPos, above(FPos))])
+                goal(_, Id, [mounted(screwdriver)], [], [reachable(screwdriver, FPos, 0.1)])
               ],
               uncertainty_check(none, []),
               [fastened(Part, Fixture)],
