@@ -32,7 +32,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--faults", default="", metavar="SPEC",
                         help="fault rates, e.g. slip=0.1,bump=0.1,jam=0.1")
     parser.add_argument("--scenario", default="peg_in_block_clamp", help="scenario name")
-    parser.add_argument("--sensor", choices=("truth", "vision"), default="truth")
+    parser.add_argument("--sensor", choices=("truth", "vision"), default="truth",
+                        help="truth (default: the simulator's truth with the scenario's "
+                        "noise, fast) or vision (the 2-D vision module)")
 
 
 def _init(scenario: str, sensor: str, plan_dict: dict) -> None:

@@ -18,13 +18,14 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--faults", default="", metavar="SPEC",
                         help="fault rates, e.g. slip=0.1,bump=0.1,jam=0.1")
     parser.add_argument("--sensor", choices=("truth", "vision"), default=None,
-                        help="truth: the simulator's truth with the scenario's noise; vision: "
-                        "the 2-D vision module (default: truth)")
+                        help="vision: the 2-D vision module (cameras only; the default, it "
+                        "runs episodes end to end); truth: the simulator's truth with the "
+                        "scenario's noise")
 
 
 def default_sensor() -> str:
-    """The sensor used when none is asked for (truth until vision runs episodes end to end)."""
-    return "truth"
+    """The sensor used when none is asked for: vision (it runs whole episodes)."""
+    return "vision"
 
 
 def episode_json(res) -> dict:

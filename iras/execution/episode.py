@@ -146,6 +146,12 @@ class EpisodeRunner:
             ep.loop()
         except (IrasError, KinematicsError) as e:
             res.reason = res.reason or f"{type(e).__name__}: {e}"
+        except Exception as e:  # a bug must end the episode as a failure, not the batch
+            import traceback
+
+            tb = traceback.extract_tb(e.__traceback__)[-1]
+            res.reason = (f"internal error {type(e).__name__}: {e} "
+                          f"({tb.filename.rsplit('/', 1)[-1]}:{tb.lineno})")
         # the plan is computed once per runner: the first episode carries its time
         plan_ms, self.task_planning_ms = self.task_planning_ms, 0.0
         res.timings_ms.update(

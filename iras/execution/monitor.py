@@ -33,11 +33,11 @@ from iras.errors import IrasError
 from iras.execution.belief import Belief
 from iras.execution.tolerances import (
     DISTURB_DISTANCE,
-    SAFE_TRANSFER_Z,
     JAW_WIDTH_TOL,
     LIFT_HEIGHT,
     MATE_MAX_AXIAL_FORCE,
     RETREAT_DISTANCE,
+    SAFE_TRANSFER_Z,
 )
 from iras.geometry.collision import box_corners
 from iras.geometry.gripper import named_gripper_boxes
