@@ -116,3 +116,23 @@ def test_rationale_records_the_promotion(paper):
     assert plan.before(one(plan, "pickup", "block").id, pp)
     links = {(e, c, s) for e, c, s in plan.links}
     assert (one(plan, "fixture").id, ("gripper", "open"), pp) in links
+
+
+def test_posted_kinematic_constraints_are_callable_by_execution(paper):
+    """The fixture's posted reachable/3 is in the form of prolog/kinematics.pl: with its pose
+    variable at its label (PTm) it enumerates feasible grasps, and some are in grasp_2's set."""
+    from iras.logic.engine import PROLOG_DIR, get_engine
+    from iras.planning.terms import to_json
+
+    plan, _ = paper
+    fx = one(plan, "fixture")
+    (con,) = [c for a, c in plan.kinematic_constraints if a == fx.id]
+    name, grasp, pos, approach = con
+    assert name == "reachable"
+    (ptm,) = plan.variables[pos]
+    eng = get_engine()
+    eng.consult(PROLOG_DIR / "kinematics.pl")
+    res = eng.query_once("atom_string(_P, P), findall(_G, kinematics:reachable(_G, _P, A), Gs)",
+                         P=ptm, A=to_json(approach))
+    feasible = set(res["Gs"]) & set(plan.variables[grasp])
+    assert feasible, (ptm, approach)
