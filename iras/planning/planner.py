@@ -9,6 +9,7 @@ rule files, runs ``planner:plan_result/3`` through the embedded engine and retur
 from __future__ import annotations
 
 import dataclasses
+import re
 import time
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -87,7 +88,10 @@ def load_rules(paths: Sequence[str | Path]) -> tuple[str, ...]:
             raise RuleFileError(path, None, "no such rule file")
         mtime = path.stat().st_mtime
         if _loaded_rules.get(path) != mtime:
-            eng.load_rules(path, module="actions")
+            try:
+                eng.load_rules(path, module="actions")
+            except RuleFileError as exc:
+                raise _tidy(exc, path) from None
             _loaded_rules[path] = mtime
         problems = eng.query_once(
             "atom_string(_A, F), actions:check_rule_file(_A, _Ps0), "
@@ -99,6 +103,17 @@ def load_rules(paths: Sequence[str | Path]) -> tuple[str, ...]:
             raise RuleFileError(path, line or None, f"{message}{more}")
         done.append(str(path))
     return tuple(done)
+
+
+def _tidy(exc: RuleFileError, path: Path) -> RuleFileError:
+    """The same error without Prolog's own ``FILE:LINE:COL:`` prefix in the message (the
+    error names file and line already)."""
+    text = str(exc)
+    m = re.search(re.escape(str(exc.file or path)) + r":(\d+):(\d+): (.*)$", text, re.S)
+    if not m:
+        return exc
+    return RuleFileError(exc.file or path, int(m.group(1)), f"column {m.group(2)}: {m.group(3)}",
+                         term=exc.term)
 
 
 def unload_rules(paths: Sequence[str | Path]) -> None:
