@@ -11,6 +11,7 @@
 :- use_module(library(time), [call_with_time_limit/2]).
 :- use_module(planner).
 :- use_module(actions).
+:- use_module(goals).
 
 toy_rule(rule(t_p(X),
               template(_, t_make(X), [], uncertainty_check(none, []), [t_p(X)], [t_q]),
@@ -164,5 +165,16 @@ test(node_inspection, [nondet]) :-
     N = node([], _, _, _, _, _, _, _),
     with_output_to(string(S), print_node(N)),
     sub_string(S, _, _, _, "Rationale").
+
+%  The paper's goal in the real domain (geometry through the bridge): the six
+%  actions of Fig. 14(a) and five prior_to pairs.
+test(paper_goal, [nondet, Names == [assemble, fixture, locate, locate, pickup, pickup], N == 5]) :-
+    goals:goal(peg_in_block_clamp, G),
+    plan(G, plan(As, PriorTo, Vars, _, _)),
+    findall(Nm, member(action(_, Nm, _, _, _, _, _, _), As), Ns),
+    msort(Ns, Names),
+    length(PriorTo, N),
+    memberchk(fpos_0-[_], Vars),
+    memberchk(fpos_1-[_], Vars).
 
 :- end_tests(planner).
