@@ -9,6 +9,8 @@ from dataclasses import dataclass
 import numpy as np
 from scipy import ndimage
 
+from iras.sensing.tolerances import MIN_CONTRAST
+
 #: 8-connectivity for objects, 4-connectivity for the background inside them.
 EIGHT = np.ones((3, 3), dtype=bool)
 FOUR = ndimage.generate_binary_structure(2, 1)
@@ -19,7 +21,8 @@ def otsu_threshold(pixels: np.ndarray) -> int:
     between-class variance of {<= t} and {> t}) over the levels at and above the
     histogram's mode, the table, which fills most of either camera's view. Restricting to
     that part keeps the dark floor beyond the table (overhead camera), the fiducials and
-    the holes out of the decision: the threshold separates table from parts."""
+    the holes out of the decision: the threshold separates table from parts. It is at least
+    :data:`~iras.sensing.tolerances.MIN_CONTRAST` above the mode."""
     hist = np.bincount(np.asarray(pixels, dtype=np.uint8).ravel(), minlength=256).astype(float)
     mode = int(np.argmax(hist))
     hist[:mode] = 0.0
@@ -30,7 +33,8 @@ def otsu_threshold(pixels: np.ndarray) -> int:
     with np.errstate(divide="ignore", invalid="ignore"):
         sigma_b = (mu_t * omega - mu) ** 2 / (omega * (1.0 - omega))
     sigma_b[~np.isfinite(sigma_b)] = -1.0
-    return int(np.argmax(sigma_b))
+    # An image of the bare table has nothing to separate: never threshold inside its noise.
+    return max(int(np.argmax(sigma_b)), mode + MIN_CONTRAST)
 
 
 @dataclass(frozen=True)

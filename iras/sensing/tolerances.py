@@ -1,5 +1,8 @@
 """Named thresholds of the vision pipelines (pixels unless stated), set once here."""
 
+#: The threshold is at least this many grey levels above the table (the histogram's mode).
+MIN_CONTRAST = 25
+
 #: Components smaller than this (pixels) are noise, not objects (overhead and gripper images).
 MIN_BLOB_PX_OVERHEAD = 25
 MIN_BLOB_PX_GRIPPER = 400
