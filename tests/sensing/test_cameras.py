@@ -58,9 +58,9 @@ def test_part_is_bright_hole_and_fiducial_dark(gripper_renderer):
     ((u, v),), _ = cam.project(np.array([[0.7, 0.0, 0.01]]))  # the hole's floor
     assert px[int(v), int(u)] < table + 10
     fid = load_part("block").fiducials[0]  # on the top face
-    c = fid.vertices.mean(axis=0) + [0.7, 0.0, 0.0]
+    c = fid.vertices.mean(axis=0) + np.array([0.7, 0.0, 0.0])
     ((u, v),), _ = cam.project(c[None])
-    assert px[int(round(v)), int(round(u))] < table
+    assert px[round(v), round(u)] < table
     # The depth map measures the top face: camera 0.45 above the table, face at 0.04.
     ((u, v),), _ = cam.project(np.array([[0.7 + 0.03, 0.01, 0.04]]))
     assert depth[int(v), int(u)] == pytest.approx(0.41, abs=1e-4)
