@@ -517,24 +517,35 @@ check_rule_file(File0, Problems) :-
 
 static_problem(G, _, _, Msg) :-
     \+ compound(G), \+ atom(G),
-    format(string(Msg), "the goal of a rule must be a fluent term, not ~q", [G]).
+    term_text(G, GT),
+    format(string(Msg), "the goal of a rule must be a fluent term, not ~s", [GT]).
 static_problem(_, T, _, Msg) :-
     nonvar(T),
     \+ T = template(_, _, _, _, _, _),
-    format(string(Msg), "ill-formed action: the template must be template(Id, Name, Preconditions, UncertaintyCheck, AddList, DeleteList), not ~q", [T]).
+    term_text(T, TT),
+    format(string(Msg), "ill-formed action: the template must be template(Id, Name, Preconditions, UncertaintyCheck, AddList, DeleteList), not ~s", [TT]).
 static_problem(_, T, _, Msg) :-
     nonvar(T),
     T = template(_, _, Pre, _, _, _),
     nonvar(Pre),
     (   \+ is_list(Pre)
-    ->  format(string(Msg), "ill-formed action: preconditions must be a list, not ~q", [Pre])
+    ->  term_text(Pre, PT),
+        format(string(Msg), "ill-formed action: preconditions must be a list, not ~s", [PT])
     ;   member(P, Pre), nonvar(P),
         \+ P = goal(_, _, _, _, _),
-        format(string(Msg), "ill-formed action: precondition ~q is not goal(Id, ActionId, Goals, GeometricConstraints, KinematicConstraints)", [P])
+        term_text(P, PT),
+        format(string(Msg), "ill-formed action: precondition ~s is not goal(Id, ActionId, Goals, GeometricConstraints, KinematicConstraints)", [PT])
     ).
 static_problem(_, T, _, Msg) :-
     nonvar(T),
     T = template(_, _, _, _, Add, Del),
     member(Which-L, [add-Add, delete-Del]),
     nonvar(L), \+ is_list(L),
-    format(string(Msg), "ill-formed action: the ~w list must be a list, not ~q", [Which, L]).
+    term_text(L, LT),
+    format(string(Msg), "ill-formed action: the ~w list must be a list, not ~s", [Which, LT]).
+
+%  term_text(+Term, -Text): Term as source text, variables as A, B, ...
+term_text(T, Text) :-
+    copy_term(T, T1),
+    numbervars(T1, 0, _),
+    format(string(Text), "~W", [T1, [quoted(true), numbervars(true)]]).
