@@ -544,6 +544,31 @@ static_problem(_, T, _, Msg) :-
     term_text(L, LT),
     format(string(Msg), "ill-formed action: the ~w list must be a list, not ~s", [Which, LT]).
 
+static_problem(_, T, _, Msg) :-
+    nonvar(T),
+    T = template(_, _, Pre, _, _, _),
+    is_list(Pre),
+    member(P, Pre), nonvar(P),
+    P = goal(_, _, Gs, Geo, Kin),
+    (   \+ (is_list(Gs), Gs \== [])
+    ->  What = "its goals must be a non-empty list of fluents"
+    ;   \+ is_list(Geo)
+    ->  What = "its geometric constraints must be a list"
+    ;   \+ is_list(Kin)
+    ->  What = "its kinematic constraints must be a list"
+    ),
+    term_text(P, PT),
+    format(string(Msg), "ill-formed action: precondition ~s: ~s", [PT, What]).
+static_problem(_, T, _, Msg) :-
+    nonvar(T),
+    T = template(Id, _, _, _, _, _),
+    nonvar(Id),
+    format(string(Msg), "ill-formed action: the action id must be left unbound (the planner numbers actions), not ~q", [Id]).
+static_problem(_, _, Posted, Msg) :-
+    nonvar(Posted), \+ is_list(Posted),
+    term_text(Posted, PT),
+    format(string(Msg), "ill-formed action: the posted constraints must be a list, not ~s", [PT]).
+
 %  term_text(+Term, -Text): Term as source text, variables as A, B, ...
 term_text(T, Text) :-
     copy_term(T, T1),

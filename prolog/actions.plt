@@ -77,6 +77,20 @@ test(rule_file_checked, Msgs = [problem(_, 3, _)]) :-
         check_rule_file(File, Msgs),
         ( unload_file(File), delete_file(File) )).
 
+test(rule_file_problems_of_every_kind, Lines == [1, 2, 3, 4]) :-
+    tmp_file_stream(text, File, S),
+    format(S, "rule(x_a, template(a1, x_a, [], none, [x_a], []), []).~n", []),
+    format(S, "rule(x_b, template(_, x_b, [goal(_, _, [], [], [])], none, [x_b], []), []).~n", []),
+    format(S, "rule(x_c, template(_, x_c, [], none, x_c, []), []).~n", []),
+    format(S, "rule(x_d, template(_, x_d, [], none, [x_d], []), not_a_list).~n", []),
+    close(S),
+    setup_call_cleanup(
+        load_files(actions:File, []),
+        ( check_rule_file(File, Ps),
+          findall(L, member(problem(_, L, _), Ps), Lines0),
+          sort(Lines0, Lines) ),
+        ( unload_file(File), delete_file(File) )).
+
 test(rule_file_without_rules, [Msgs = [problem(_, 0, _)]]) :-
     tmp_file_stream(text, File, S),
     format(S, "helper(1).~n", []),
