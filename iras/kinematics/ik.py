@@ -81,7 +81,8 @@ class IKSolutions:
     """All closed-form solutions of a batch of poses.
 
     Attributes:
-        q: joint angles (K, 8, 6), rad; zeros where not ``valid``.
+        q: joint angles (K, 8, 6), rad; zeros where not ``valid`` (a transposed view of a
+            joint-major array: copy it with ``np.ascontiguousarray`` if layout matters).
         valid: (K, 8) the solution reaches the pose and is within the joint limits.
         reached: (K, 8) the pose is within reach for this arm/elbow branch (limits ignored).
     """
@@ -219,9 +220,12 @@ def solve_batch(
     sign4 = np.array([-1.0, 1.0, 1.0, -1.0])[:, None]
     t3 = np.arctan2(S, Dc)
     t2 = np.arctan2(L3 * S, a2 + L3 * Dc)
-    atX = np.arctan2(pz, X)  # (2, K)
+    # atan2(pz, -Xa) = atan2(pz, Xa) -+ pi: the left arm's angle from the right arm's (the
+    # branch of pi is immaterial: joint 2 is wrapped into its limits, which span < a turn)
+    atR = np.arctan2(pz, Xa)
+    atL = np.where(atR >= 0.0, np.pi - atR, -np.pi - atR)
     q3r = sign4 * t3 - gamma
-    q2r = atX[[0, 0, 1, 1]] - sign4 * t2
+    q2r = np.stack([atR, atR, atL, atL]) - sign4 * t2
     q23 = q2r + q3r
     c23, s23 = np.cos(q23), np.sin(q23)
     q2, ok2 = _wrap_joint(q2r, 1, _ref_rows(ref, 1, K, 4), lower, upper)
@@ -295,15 +299,15 @@ def solve_batch(
     reached4 = (arm_ok & elbow_ok)[None, :]
     ok_arm4 = ok1[[0, 0, 1, 1]] & ok2 & ok3 & reached4
     valid8 = np.repeat(ok_arm4, 2, axis=0) & ok4 & ok5 & ok6
-    # assembled joint-major (6, 8, K), contiguous writes, then one transposing copy
+    # assembled joint-major (6, 8, K) with contiguous writes; q is its transposed view
     Qj = np.empty((6, 8, K))
     Qj[0] = np.repeat(q1, 4, axis=0)
     Qj[1] = np.repeat(q2, 2, axis=0)
     Qj[2] = np.repeat(q3, 2, axis=0)
     Qj[3], Qj[4], Qj[5] = q4, q5, q6
     Qj *= valid8  # zeros where not valid
-    Q = np.ascontiguousarray(Qj.transpose(2, 1, 0))
-    valid = np.ascontiguousarray(valid8.T)
+    Q = Qj.transpose(2, 1, 0)  # (K, 8, 6) view: no copy
+    valid = valid8.T
     reached = np.broadcast_to((arm_ok & elbow_ok)[:, None], (K, 8)).copy()
     return IKSolutions(q=Q, valid=valid, reached=reached)
 
