@@ -1386,7 +1386,12 @@ class KinematicCell(CellInterface):
                 m = _mating_for(self.parts, rec.held, rec.partner)
                 T_peg = self.robot.fk_batch(Q, "tcp") @ rec.T_tcp_held
                 T_hole = rec.parts[rec.partner]
+                hmesh, pmesh = self.parts[rec.held].mesh, self.parts[rec.partner].mesh
+                lo_p, hi_p = self._aabb(pmesh, T_hole)
                 for i, T in enumerate(T_peg):
+                    lo, hi = self._aabb(hmesh, T)
+                    if np.any(lo > hi_p) or np.any(hi < lo_p):
+                        continue
                     st = peg_hole_state(T, m.peg, T_hole, m.hole)
                     if (
                         st.inserted
@@ -1402,9 +1407,7 @@ class KinematicCell(CellInterface):
                             f"depth {st.depth * 1000:.2f} mm)"
                         )
                         break
-                    if not st.in_corridor and _meshes_collide(
-                        self.parts[rec.held].mesh, T, self.parts[rec.partner].mesh, T_hole
-                    ):
+                    if not st.in_corridor and _meshes_collide(hmesh, T, pmesh, T_hole):
                         out.append(
                             f"motion {k}: {rec.held} collides with {rec.partner} "
                             f"at q = {np.round(Q[i], 4).tolist()}"
