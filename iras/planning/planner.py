@@ -166,9 +166,11 @@ def plan_goal(goal: str = "paper", rules: Sequence[str | Path] | None = None,
         hit = plan_cache.load(key, cache_dir)
         if hit is not None:
             plan = Plan.from_dict(hit["plan"])
-            ms = (time.perf_counter() - t0) * 1000
-            return plan, PlanInfo(text, "hit", ms, float(hit.get("search_ms", 0.0)), key,
-                                  rule_paths)
+            if _restore_poses(plan, hit.get("pose_sources", [])):
+                ms = (time.perf_counter() - t0) * 1000
+                return plan, PlanInfo(text, "hit", ms, float(hit.get("search_ms", 0.0)), key,
+                                      rule_paths)
+            # the pose ids cannot be made the same in this process: plan afresh (a miss)
     # exactly the given rule files: forget those an earlier call loaded
     unload_rules([p for p in _loaded_rules if str(p) not in rule_paths])
     load_rules(rule_paths)
@@ -188,14 +190,64 @@ def plan_goal(goal: str = "paper", rules: Sequence[str | Path] | None = None,
     plan = Plan.from_dict(d)
     plan = _with_poses(plan)
     if use_cache:
-        plan_cache.store(key, {"goal": text, "search_ms": search_ms, "plan": plan.to_dict()},
-                         cache_dir)
+        plan_cache.store(key, {"goal": text, "search_ms": search_ms, "plan": plan.to_dict(),
+                               "pose_sources": _pose_sources(plan)}, cache_dir)
     ms = (time.perf_counter() - t0) * 1000
     return plan, PlanInfo(text, "miss" if use_cache else "off", ms, search_ms, key, rule_paths)
 
 
 def _false(v: Any) -> bool:
     return v is False or v == "false"
+
+
+def _pose_sources(plan: Plan) -> list[list[Any]]:
+    """How the plan's pose ids were made: ``[model, fixture, [[face, face], ...]]`` for each
+    fixture action, in action order (the geometry's pose table numbers ids per process)."""
+    from iras.geometry.poses import pose_entry
+
+    out = []
+    for a in plan.by_name("fixture"):
+        labels = plan.variables.get(str(a.args[3])) or ()
+        model = None
+        for lab in labels:
+            try:
+                model = pose_entry(lab).part
+            except IrasError:
+                continue
+        pairs = [[str(p[1]), str(p[2])] for p in (a.args[2][1:] if isinstance(a.args[2], tuple)
+                                                 else ())]
+        if model:
+            out.append([model, str(a.args[1]), pairs])
+    return out
+
+
+def _restore_poses(plan: Plan, sources: list[list[Any]]) -> bool:
+    """Make the plan's pose ids known to this process's pose table (a cached plan read in a
+    new process): recompute the fixture poses as the planner did, then check every id names
+    the stored matrix. False when they do not agree."""
+    if not plan.poses:
+        return True
+    import numpy as np
+
+    from iras.geometry.poses import pose_entry
+
+    def agree() -> bool:
+        try:
+            return all(np.allclose(pose_entry(k).T_world_part, np.array(v), atol=1e-9)
+                       for k, v in plan.poses.items())
+        except IrasError:
+            return False
+
+    if agree():
+        return True
+    from iras.geometry.predicates import fixture_poses
+
+    for model, fixture, pairs in sources:
+        try:
+            fixture_poses(model, fixture, [tuple(p) for p in pairs])
+        except IrasError:
+            return False
+    return agree()
 
 
 def _with_poses(plan: Plan) -> Plan:

@@ -142,3 +142,26 @@ def test_console_loads_everything_in_one_process(capsys):
     # the toplevel's module sees the planner, the goals and the user's action
     assert eng.holds("user:goal(peg_in_block_clamp, _G), user:plan(_G, _P)")
     assert eng.holds("user:plan([fastened(block, clamp)], _P)")
+
+
+def test_cache_hit_in_a_new_process_restores_the_pose_ids(cache):
+    """Pose ids (PTm, FTm) live in each process's pose table: a plan read from the cache in a
+    fresh process must name the same poses there."""
+    import os
+    import subprocess
+    import sys
+
+    script = (
+        "import json, numpy as np\n"
+        "from iras.planning import plan_goal\n"
+        "from iras.geometry.poses import pose_entry\n"
+        "p, i = plan_goal('paper')\n"
+        "ok = all(np.allclose(pose_entry(k).T_world_part, v) for k, v in p.poses.items())\n"
+        "print(json.dumps({'cache': i.cache, 'ok': ok, 'n': len(p.poses)}))\n"
+    )
+    env = {**os.environ, "IRAS_PLAN_CACHE": str(cache)}
+    runs = [json.loads(subprocess.run([sys.executable, "-c", script], env=env, cwd=REPO,
+                                      capture_output=True, text=True, check=True
+                                      ).stdout.strip().splitlines()[-1]) for _ in range(2)]
+    assert [r["cache"] for r in runs] == ["miss", "hit"]
+    assert all(r["ok"] and r["n"] == 2 for r in runs)
