@@ -226,6 +226,7 @@ class CollisionScene:
         self._box_idx = np.flatnonzero(~self._is_cyl)
         self._cyl_r = self._cyl[self._cyl_idx, 0]
         self._cyl_h = self._cyl[self._cyl_idx, 1]
+        self._bounds_cache: dict[bytes, tuple] = {}
         self._obs_cache = None
 
     def _add_box(self, name: str, size, T_world: Mat4) -> None:
@@ -331,12 +332,42 @@ class CollisionScene:
         """World poses (K, F, 4, 4) of the frames that carry shapes, by Pinocchio."""
         model, data = self.robot.model, self.robot.data
         out = np.empty((len(Q), len(self._fids), 4, 4))
-        for k, q in enumerate(Q):
-            pin.framesForwardKinematics(model, data, q)
-            oMf = data.oMf
-            for i, fid in enumerate(self._fids):
-                out[k, i] = oMf[fid].homogeneous
+        plan = self._frame_plan()
+        if plan is None:
+            for k, q in enumerate(Q):
+                pin.framesForwardKinematics(model, data, q)
+                oMf = data.oMf
+                for i, fid in enumerate(self._fids):
+                    out[k, i] = oMf[fid].homogeneous
+        else:
+            # link frames are joint frames (oMi) and the TCP is fixed on link6: joint
+            # placements only, no frame update; the TCP by one batched product afterwards
+            joints, i_tcp, i_link6 = plan
+            fk = pin.forwardKinematics
+            for k, q in enumerate(Q):
+                fk(model, data, q)
+                oMi = data.oMi
+                for i, j in joints:
+                    out[k, i] = oMi[j].homogeneous
+            if i_tcp is not None:
+                out[:, i_tcp] = out[:, i_link6] @ self.robot.T_link6_tcp
         return self.robot.T_world_base @ out
+
+    def _frame_plan(self):
+        """``(joints [(i, joint id)], i_tcp, i_link6)`` when every shape frame is a link frame
+        ``link1``..``link6`` or ``tcp`` (the shipped URDF), else None."""
+        if getattr(self, "_plan_frames", None) is self._frames:
+            return self._plan
+        links = {f"link{j}": j for j in range(1, 7)}
+        plan = None
+        if all(f in links or f == "tcp" for f in self._frames) and self.robot.model.njoints == 7:
+            joints = [(i, links[f]) for i, f in enumerate(self._frames) if f in links]
+            i_tcp = self._frames.index("tcp") if "tcp" in self._frames else None
+            i_link6 = self._frames.index("link6") if "link6" in self._frames else None
+            if i_tcp is None or i_link6 is not None:
+                plan = (joints, i_tcp, i_link6)
+        self._plan_frames, self._plan = self._frames, plan
+        return plan
 
     def _shape_poses(
         self,
@@ -439,6 +470,46 @@ class CollisionScene:
             T, self._is_tool, False, ignore, held_ignore, first_only, held_ignore_rows
         )
 
+    def _bounds(
+        self, T: FloatArray, mask: FloatArray | None
+    ) -> tuple[FloatArray, FloatArray]:
+        """Exact world AABBs ``(lo, hi)`` (K, S, 3) of the shapes at poses ``T`` (K, S, 4, 4)
+        (conservative for the held mesh); with ``mask`` only those shapes are bounded, the
+        others get an empty box (+inf, -inf) that overlaps nothing."""
+        if mask is None:
+            sel, ci, bi = None, self._cyl_idx, self._box_idx
+            cyl_h, cyl_r, half = self._cyl_h, self._cyl_r, self._half[self._box_idx]
+        else:
+            key = mask.tobytes()
+            meta = self._bounds_cache.get(key)
+            if meta is None:
+                sel = np.flatnonzero(mask)
+                c = self._is_cyl[sel]
+                meta = (sel, np.flatnonzero(c), np.flatnonzero(~c), self._cyl[sel][c, 1],
+                        self._cyl[sel][c, 0], self._half[sel][~c])
+                self._bounds_cache[key] = meta
+            sel, ci, bi, cyl_h, cyl_r, half = meta
+        Ts = T if sel is None else T[:, sel]
+        R = Ts[..., :3, :3]
+        centres = Ts[..., :3, 3]
+        if self._held is not None and (sel is None or sel[-1] == len(self._shapes) - 1):
+            centres = centres.copy()
+            centres[:, -1] += R[:, -1] @ self._held_box_center
+        ext = np.empty_like(centres)
+        a = R[:, ci][..., 2]
+        ext[:, ci] = cyl_h[:, None] * np.abs(a) + cyl_r[:, None] * np.sqrt(
+            np.clip(1.0 - a * a, 0.0, 1.0)
+        )
+        ext[:, bi] = np.einsum("ksij,sj->ksi", np.abs(R[:, bi]), half)
+        if sel is None:
+            return centres - ext, centres + ext
+        K, S = len(T), len(self._shapes)
+        lo = np.full((K, S, 3), np.inf)
+        hi = np.full((K, S, 3), -np.inf)
+        lo[:, sel] = centres - ext
+        hi[:, sel] = centres + ext
+        return lo, hi
+
     def _query(
         self,
         T: FloatArray,
@@ -450,19 +521,7 @@ class CollisionScene:
         held_ignore_rows: FloatArray | None = None,
     ) -> list[list[tuple[str, str]]]:
         K = len(T)
-        R = T[..., :3, :3]
-        centres = T[..., :3, 3]
-        if self._held is not None:
-            centres = centres.copy()
-            centres[:, -1] += R[:, -1] @ self._held_box_center
-        ext = np.empty_like(centres)
-        ci, bi = self._cyl_idx, self._box_idx
-        a = R[:, ci][..., 2]
-        ext[:, ci] = self._cyl_h[:, None] * np.abs(a) + self._cyl_r[:, None] * np.sqrt(
-            np.clip(1.0 - a * a, 0.0, 1.0)
-        )
-        ext[:, bi] = np.einsum("ksij,sj->ksi", np.abs(R[:, bi]), self._half[bi])
-        lo, hi = centres - ext, centres + ext  # (K, S, 3)
+        lo, hi = self._bounds(T, None if with_self or world_mask is None else world_mask)
 
         names, olo, ohi, oobjs, allowed, exact = self._obstacle_arrays()
         held_obs: list[int] = []
@@ -478,10 +537,11 @@ class CollisionScene:
             held_obs = []
         if world_mask is not None:
             allowed = allowed & world_mask[:, None]
-        lo4, hi4 = lo[:, :, None], hi[:, :, None]  # (K, S, 1, 3) against (O, 3)
-        cand_world = (
-            np.all((lo4 <= ohi) & (hi4 >= olo), axis=-1) & allowed
-        )  # (K, S, O): bounding boxes overlap
+        # per axis (numpy reduces a short last axis slowly): (K, S, 1) against (O,)
+        ov = [
+            (lo[:, :, None, d] <= ohi[:, d]) & (hi[:, :, None, d] >= olo[:, d]) for d in range(3)
+        ]
+        cand_world = ov[0] & ov[1] & ov[2] & allowed  # (K, S, O): bounding boxes overlap
         if held_obs:  # the held part may touch these only in the rows flagged
             rows = np.flatnonzero(np.asarray(held_ignore_rows, dtype=bool))
             cand_world[rows[:, None], -1, np.asarray(held_obs)[None, :]] = False
@@ -491,11 +551,18 @@ class CollisionScene:
         # axis lie inside the obstacle's footprint). Most arm/table pairs are decided here.
         sure = np.zeros_like(cand_world)
         if exact.any() and cand_world.any():
-            inside = ((lo4 >= olo) & (hi4 <= ohi)).sum(axis=-1) >= 2
+            ins = [
+                (lo[:, :, None, d] >= olo[:, d]) & (hi[:, :, None, d] <= ohi[:, d])
+                for d in range(3)
+            ]
+            inside = (ins[0] & (ins[1] | ins[2])) | (ins[1] & ins[2])  # two axes of three
             sure = cand_world & inside & exact & self._tight[:, None]
         sp = self._self_pairs if with_self else self._self_pairs[:0]
-        cand_self = np.all(
-            (lo[:, sp[:, 0]] <= hi[:, sp[:, 1]]) & (hi[:, sp[:, 0]] >= lo[:, sp[:, 1]]), axis=-1
+        la, ha, lb, hb = lo[:, sp[:, 0]], hi[:, sp[:, 0]], lo[:, sp[:, 1]], hi[:, sp[:, 1]]
+        cand_self = (
+            (la[..., 0] <= hb[..., 0]) & (ha[..., 0] >= lb[..., 0])
+            & (la[..., 1] <= hb[..., 1]) & (ha[..., 1] >= lb[..., 1])
+            & (la[..., 2] <= hb[..., 2]) & (ha[..., 2] >= lb[..., 2])
         )  # (K, P)
         results: list[list[tuple[str, str]]] = [[] for _ in range(K)]
         req = self._request
@@ -507,11 +574,14 @@ class CollisionScene:
         ks_, ps_ = np.nonzero(cand_self)
         # per configuration: world pairs (shape, obstacle) in shape-major order, then self
         # pairs, as index ranges into the flat arrays above
-        w_start = np.searchsorted(kw, np.arange(K + 1))
-        s_start = np.searchsorted(ks_, np.arange(K + 1))
+        w_start_a = np.searchsorted(kw, np.arange(K + 1))
+        s_start_a = np.searchsorted(ks_, np.arange(K + 1))
+        todo = np.flatnonzero(
+            (w_start_a[1:] > w_start_a[:-1]) | (s_start_a[1:] > s_start_a[:-1])
+        ).tolist()
+        w_start, s_start = w_start_a.tolist(), s_start_a.tolist()
         sw_l, ow_l, ps_l = sw.tolist(), ow.tolist(), ps_.tolist()
-        todo = np.flatnonzero((w_start[1:] > w_start[:-1]) | (s_start[1:] > s_start[:-1]))
-        for k in todo.tolist():
+        for k in todo:
             placed: set[int] = set()
             Tk = T[k]
             hits = results[k]

@@ -255,3 +255,13 @@ def test_cartesian_line_is_straight_and_stays_in_family(robot):
     T2[:3, 3] = [2.5, 0.0, 0.25]
     with pytest.raises(DiscontinuousPath):
         cartesian_line(robot, q0, T2)
+
+
+def test_shapes_ride_on_pinocchio_link_frames(robot, scene, random_q):
+    """The scene's frame placement (joint placements + fixed TCP) equals Pinocchio's frame
+    placements of the same links."""
+    Q = random_q[:50]
+    F = scene._frames_batch(Q)
+    for k, q in enumerate(Q):
+        want = robot.fk_frames(q, tuple(scene._frames))
+        np.testing.assert_allclose(F[k], np.array(want), atol=1e-12)
