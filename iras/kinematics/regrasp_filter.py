@@ -19,7 +19,7 @@ obstacles only; other parts that may lie in the regrasp area are the execution p
 business at run time.
 
 All (vertex, grasp) pairs are solved in one closed-form IK batch and collision-checked in
-batches, so a filter call for a part of ~300 grasps at 48 vertices takes about a second.
+batches, so a filter call for a part of ~300 grasps at 48 vertices takes under a second.
 """
 
 from __future__ import annotations
