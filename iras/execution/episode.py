@@ -49,7 +49,7 @@ from iras.kinematics.errors import KinematicsError
 from iras.kinematics.model import load_puma762
 from iras.kinematics.reach import mate_reachable, reachable
 from iras.planning.terms import to_text
-from iras.sim.errors import MatingJammed
+from iras.sim.errors import MatingJammed, PathRefused
 from iras.sim.faults import FaultRates
 
 
@@ -340,15 +340,27 @@ class _Episode:
 
         T = pose_entry(pose_id).T_world_part
         cls = self.net.variables[pvar][0]
-        T_release = np.array(T)
-        T_release[2, 3] += SETDOWN_CLEARANCE
-        t0 = time.perf_counter()
-        rr = reachable(self.r.robot, self.scene, [grasp], T_release, q_ref=self.monitor.q(),
-                       check_line=True)
-        self.t_exec_planning += (time.perf_counter() - t0) * 1e3
-        if not rr.feasible[0]:
-            raise IrasError(f"putdown of {part} at {pose_id} is not reachable: {rr.reason[0]}")
-        self.monitor.putdown(part, grasp, T, str(cls), rr.q_approach[0], rr.q_target[0])
+        for k in range(3):
+            # released a little above its resting pose; higher again when the cell finds the
+            # part (held a little lower in the hand than sensed) would touch the table
+            T_release = np.array(T)
+            T_release[2, 3] += SETDOWN_CLEARANCE * (1 + k)
+            t0 = time.perf_counter()
+            rr = reachable(self.r.robot, self.scene, [grasp], T_release,
+                           q_ref=self.monitor.q(), check_line=True)
+            self.t_exec_planning += (time.perf_counter() - t0) * 1e3
+            if not rr.feasible[0]:
+                raise IrasError(f"putdown of {part} at {pose_id} is not reachable: "
+                                f"{rr.reason[0]}")
+            try:
+                self.monitor.putdown(part, grasp, T, str(cls), rr.q_approach[0],
+                                     rr.q_target[0])
+                break
+            except PathRefused as e:
+                if not (str(e.link or "").startswith("held/") and e.obstacle == "table") or k == 2:
+                    raise
+                self.recover("higher_release", part=part, clearance_mm=round(
+                    SETDOWN_CLEARANCE * (2 + k) * 1000, 2))
         self.net.bindings[pvar] = self.belief[part].pose_id
         self.res.regrasps[part] = self.res.regrasps.get(part, 0) + 1
         return f"{cls} in {slot}"
@@ -396,7 +408,9 @@ class _Episode:
         T_tcp_stop = T_tcp_mated.copy()
         T_tcp_stop[:3, 3] += axis_out * MATE_STOP_SHORT
         m = self.monitor
-        m.transfer(rr.q_approach[0], acting_on=held)
+        # the last stretch to the mate's approach pose is a vertical descent, so the peg
+        # cannot swing into the hole's corridor on the way
+        m.transfer(rr.q_approach[0], acting_on=held, lifted=True)
         note = "seated"
         try:
             m._move(m.line(T_tcp_stop, held_ignore=(f"part/{fixed}",)), held)
@@ -406,7 +420,8 @@ class _Episode:
             self.recover("mate_jammed", depth_mm=round(jam.depth * 1000, 2),
                          force_n=round(jam.force, 1))
             try:
-                search = insert_with_search(m, held, fixed, T_tcp_stop, axis_out, jam)
+                search = insert_with_search(m, held, fixed, T_tcp_stop, axis_out, jam,
+                                            mate.peg.length - MATE_STOP_SHORT)
             except IrasError as e:
                 raise ActionFailed(a.text, f"mating error not recovered: {e}") from None
             self.res.recoveries[-1].update(tries=len(search.tried), jams=search.jams,

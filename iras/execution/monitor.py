@@ -148,7 +148,8 @@ class Monitor:
         return self._timed_check(_fast_line, self.scene, self.q(), T_goal, self.opening,
                                  ignore, held_ignore)
 
-    def transfer(self, q_goal, ignore=(), held_ignore=(), acting_on: str | None = None) -> None:
+    def transfer(self, q_goal, ignore=(), held_ignore=(), acting_on: str | None = None,
+                 lifted: bool = False) -> None:
         """A collision-checked joint path from where the arm is to ``q_goal``.
 
         When the cell refuses the path because of a part the execution layer has not located
@@ -157,7 +158,14 @@ class Monitor:
         the action can be planned again from the start.
         """
         Q = self._timed_check(_direct_or_planned, self.scene, self.q(), q_goal, self.opening,
-                              ignore, held_ignore, self.lift_transfers or self.cautious())
+                              ignore, held_ignore,
+                              lifted or self.lift_transfers or self.cautious())
+        self._move_or_replan(Q, acting_on, "transfer")
+
+    def _move_or_replan(self, Q, acting_on, what: str) -> None:
+        """Move; when the cell refuses because of a part, have it located and raise
+        :class:`Replan` (only for the first motions of an action: transfer and approach,
+        before anything irreversible is done)."""
         try:
             self._move(Q, acting_on)
         except PathRefused as e:
@@ -166,7 +174,7 @@ class Monitor:
             if part is None or part not in self.belief.parts or self.on_obstacle is None:
                 raise
             self.on_obstacle(part, str(e))
-            raise Replan(f"the cell refused the transfer because of {part}") from None
+            raise Replan(f"the cell refused the {what} because of {part}") from None
 
     def approach(self, q_approach, q_target, ignore=(), held_ignore=(),
                  acting_on: str | None = None) -> None:
@@ -176,7 +184,7 @@ class Monitor:
             Q = self._timed_check(approach_path, self.scene, q_approach, q_target, self.opening,
                                   ignore, held_ignore)
         Q[-1] = q_target
-        self._move(Q, acting_on)
+        self._move_or_replan(Q, acting_on, "approach")
 
     def retreat(self, distance: float, direction=None, ignore=(), held_ignore=(),
                 acting_on: str | None = None) -> None:

@@ -67,10 +67,15 @@ def _basis(axis: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
 
 def insert_with_search(monitor, part: str, partner: str, T_tcp_mated: np.ndarray,
-                       axis_out: np.ndarray, first_jam: MatingJammed,
+                       axis_out: np.ndarray, first_jam: MatingJammed, depth_at_goal: float,
                        max_tries: int = 40) -> MateSearch:
     """After ``first_jam``, search lateral offsets until the peg goes in (see the module
     docstring). The arm ends at the mated pose (shifted by the offset found).
+
+    Args:
+        T_tcp_mated: the TCP pose the insertion ends at.
+        depth_at_goal: how deep the peg's tip is in the hole there (m); every retry starts
+            with the tip SPIRAL_BACKOFF above the hole's entry.
 
     Raises:
         IrasError: the search ran out (the caller reports it as a failed mate).
@@ -107,7 +112,7 @@ def insert_with_search(monitor, part: str, partner: str, T_tcp_mated: np.ndarray
         T_goal = np.array(T_tcp_mated, dtype=float)
         T_goal[:3, 3] += offset
         T_above = T_goal.copy()
-        T_above[:3, 3] += axis_out * back
+        T_above[:3, 3] += axis_out * (depth_at_goal + SPIRAL_BACKOFF)
         try:
             Q1 = monitor._timed_check(linear_path, monitor.scene, monitor.q(), T_above,
                                       monitor.opening, (), held_ignore)

@@ -11,7 +11,7 @@ JAW_WIDTH_TOL = 0.003
 
 #: A part is set down (on the table, into a fixture) this far above its resting pose and let
 #: go there, so that sensing errors never press the held part into the support (m).
-SETDOWN_CLEARANCE = 0.001
+SETDOWN_CLEARANCE = 0.0015
 
 #: After a grasp the part is lifted straight up by this much before any transfer (m).
 LIFT_HEIGHT = 0.08
