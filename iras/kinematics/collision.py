@@ -52,7 +52,7 @@ from iras.geometry.cell import CellModel, load_cell
 from iras.geometry.gripper import named_gripper_boxes
 from iras.geometry.transforms import rpy_to_matrix
 from iras.kinematics.errors import CollisionError, DiscontinuousPath
-from iras.kinematics.ik import solve_batch
+from iras.kinematics.ik import TWO_PI, solve_batch
 from iras.kinematics.model import JOINT_NAMES, Puma762, urdf_text
 from iras.kinematics.tolerances import (
     CARTESIAN_MAX_JOINT_STEP,
@@ -704,15 +704,24 @@ def interpolate_joint_path(
 
 
 def _slerp_poses(T0: Mat4, T1: Mat4, n: int) -> FloatArray:
-    """n + 1 poses from T0 to T1: straight line for the position, geodesic for the rotation."""
+    """n + 1 poses from T0 to T1: straight line for the position, geodesic for the rotation
+    (Rodrigues' formula, batched)."""
     R0, R1 = T0[:3, :3], T1[:3, :3]
     w = pin.log3(R0.T @ R1)
     t = np.linspace(0.0, 1.0, n + 1)
-    out = np.empty((n + 1, 4, 4))
-    for i, ti in enumerate(t):
-        out[i] = np.eye(4)
-        out[i, :3, :3] = R0 @ pin.exp3(ti * w)
-        out[i, :3, 3] = (1 - ti) * T0[:3, 3] + ti * T1[:3, 3]
+    theta = np.linalg.norm(w)
+    out = np.zeros((n + 1, 4, 4))
+    out[:, 3, 3] = 1.0
+    if theta < 1e-12:
+        out[:, :3, :3] = R0
+    else:
+        k = w / theta
+        Kx = np.array([[0.0, -k[2], k[1]], [k[2], 0.0, -k[0]], [-k[1], k[0], 0.0]])
+        a = (t * theta)[:, None, None]
+        Rt = np.eye(3) + np.sin(a) * Kx + (1.0 - np.cos(a)) * (Kx @ Kx)
+        out[:, :3, :3] = R0 @ Rt
+    out[:, :3, 3] = (1 - t)[:, None] * T0[:3, 3] + t[:, None] * T1[:3, 3]
+    out[-1, :3, :3] = R1  # exactly the goal
     return out
 
 
@@ -745,21 +754,29 @@ def cartesian_line(
     ang = float(np.linalg.norm(pin.log3(T0[:3, :3].T @ T1[:3, :3])))
     n = max(1, int(np.ceil(max(dist / step, ang / rot_step) - 1e-12)))
     poses = robot.tcp_to_link6(_slerp_poses(T0, T1, n))
+    # all poses in one batch; joints 4 and 6 (ranges over a turn) are then moved by whole
+    # turns towards the previous configuration, as a solve with it as reference would
+    sol = solve_batch(poses[1:], q_ref=q_start)
+    Qs, valid, reached = sol.q, sol.valid, sol.reached
+    lo46, hi46 = robot.lower[[3, 5]] - 1e-9, robot.upper[[3, 5]] + 1e-9
     path = [q_start]
     q = q_start
-    for i in range(1, n + 1):
-        sol = solve_batch(poses[i], q_ref=q)
-        if not sol.valid[0].any():
-            why = "out of reach" if not sol.reached[0].any() else "outside the joint limits"
-            raise DiscontinuousPath(i / n, why)
-        d = np.abs(sol.q[0] - q).max(axis=1)
-        d[~sol.valid[0]] = np.inf
+    for i in range(n):
+        if not valid[i].any():
+            why = "out of reach" if not reached[i].any() else "outside the joint limits"
+            raise DiscontinuousPath((i + 1) / n, why)
+        cand = np.array(Qs[i])
+        w = cand[:, [3, 5]]
+        shifted = w + TWO_PI * np.rint((q[[3, 5]] - w) / TWO_PI)
+        cand[:, [3, 5]] = np.where((shifted >= lo46) & (shifted <= hi46), shifted, w)
+        d = np.abs(cand - q).max(axis=1)
+        d[~valid[i]] = np.inf
         k = int(np.argmin(d))
         if d[k] > max_joint_step:
-            j = int(np.argmax(np.abs(sol.q[0, k] - q)))
+            j = int(np.argmax(np.abs(cand[k] - q)))
             raise DiscontinuousPath(
-                i / n, f"{JOINT_NAMES[j]} would jump {d[k]:.3f} rad (singularity or limit)"
+                (i + 1) / n, f"{JOINT_NAMES[j]} would jump {d[k]:.3f} rad (singularity or limit)"
             )
-        q = sol.q[0, k]
+        q = cand[k]
         path.append(q)
     return np.array(path)

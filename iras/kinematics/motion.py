@@ -153,27 +153,42 @@ def joint_path(
         if hit is not None:
             raise CollisionError(hit[1][0], hit[1][1], q)
     attempts: list[tuple[str, str]] = []
-    # each candidate: name and its pieces, each either ("joint", waypoints) or ("line", Q)
-    candidates: list[tuple[str, list[tuple[str, FloatArray]]]] = [
-        ("direct", [("joint", np.array([qs, qg]))])
-    ]
-    up_s, up_g = _vertical(scene, qs, lift_z), _vertical(scene, qg, lift_z)
-    ls = None if up_s is None else up_s[-1]
-    lg = None if up_g is None else up_g[-1]
-    if up_s is not None and up_g is not None:
-        candidates.append(
-            ("lifted", [("line", up_s), ("joint", np.array([ls, lg])), ("line", up_g[::-1])])
+
+    def direct():
+        return [("joint", np.array([qs, qg]))]
+
+    lines: dict[str, FloatArray | None] = {}
+
+    def ups() -> tuple[FloatArray | None, FloatArray | None]:
+        if not lines:  # the vertical lines are solved only when a via is needed
+            lines["s"], lines["g"] = _vertical(scene, qs, lift_z), _vertical(scene, qg, lift_z)
+        return lines["s"], lines["g"]
+
+    def lifted():
+        up_s, up_g = ups()
+        if up_s is None or up_g is None:
+            return None
+        return [("line", up_s), ("joint", np.array([up_s[-1], up_g[-1]])), ("line", up_g[::-1])]
+
+    def upright():
+        up_s, up_g = ups()
+        a = qs if up_s is None else up_s[-1]
+        b = qg if up_g is None else up_g[-1]
+        pieces: list[tuple[str, FloatArray]] = []
+        if up_s is not None:
+            pieces.append(("line", up_s))
+        pieces.append(
+            ("joint", np.array([a, upright_configuration(a), upright_configuration(b), b]))
         )
-    pieces: list[tuple[str, FloatArray]] = []
-    a = qs if up_s is None else ls
-    b = qg if up_g is None else lg
-    if up_s is not None:
-        pieces.append(("line", up_s))
-    pieces.append(("joint", np.array([a, upright_configuration(a), upright_configuration(b), b])))
-    if up_g is not None:
-        pieces.append(("line", up_g[::-1]))
-    candidates.append(("upright", pieces))
-    for name, parts in candidates:
+        if up_g is not None:
+            pieces.append(("line", up_g[::-1]))
+        return pieces
+
+    # each candidate: name and its pieces, each either ("joint", waypoints) or ("line", Q)
+    for name, make in (("direct", direct), ("lifted", lifted), ("upright", upright)):
+        parts = make()
+        if parts is None:
+            continue
         joint_w = np.concatenate([w for kind, w in parts if kind == "joint"])
         if not robot.within_limits(joint_w).all():
             attempts.append((name, "a via configuration is outside the joint limits"))
