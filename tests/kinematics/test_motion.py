@@ -166,3 +166,18 @@ def test_linear_path_into_an_obstacle_is_refused(robot, scene):
     goal[2, 3] = 0.05
     Q = linear_path(scene, q, goal)
     np.testing.assert_allclose(robot.fk(Q[-1]), goal, atol=1e-9)
+
+
+def test_every_grasp_reachable_with_its_line_has_a_free_approach_path(robot, scene):
+    """reachable(check_line=True) and approach_path agree: the monitor can execute every
+    grasp the planner was told is reachable."""
+    block = load_part("block")
+    T_part = placement_transform(stable_pose_classes(block)[1], 1.0, (0.7, 0.1))
+    scene.set_part("block", block.mesh, T_part)
+    res = reachable(robot, scene, grasps(block), T_part, approach=0.08, q_ref=Q_READY,
+                    check_line=True)
+    f = np.flatnonzero(res.feasible)
+    assert len(f) >= 5
+    for i in f:
+        Q = approach_path(scene, res.q_approach[i], res.q_target[i], opening=res.opening[i])
+        np.testing.assert_allclose(Q[-1], res.q_target[i])
