@@ -14,6 +14,7 @@ Coordinates are (u, v) pixels: u along columns, v along rows, pixel centres at i
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -178,16 +179,20 @@ class Line:
 
 
 def fit_line(pts: np.ndarray) -> Line:
-    """Total-least-squares line through points ``(N, 2)``, directed from the first point
-    towards the last."""
+    """Total-least-squares line through points ``(N, 2)`` (the principal direction of their
+    scatter, in closed form for 2-D), directed from the first point towards the last."""
     c = pts.mean(axis=0)
-    X = pts - c
-    w, V = np.linalg.eigh(X.T @ X)
-    d = V[:, 1]
-    if np.dot(pts[-1] - pts[0], d) < 0:
+    dx, dy = pts[:, 0] - c[0], pts[:, 1] - c[1]
+    sxx, syy, sxy = float(dx @ dx), float(dy @ dy), float(dx @ dy)
+    phi = 0.5 * math.atan2(2.0 * sxy, sxx - syy)
+    d = np.array([math.cos(phi), math.sin(phi)])
+    if (pts[-1, 0] - pts[0, 0]) * d[0] + (pts[-1, 1] - pts[0, 1]) * d[1] < 0:
         d = -d
-    rms = float(np.sqrt(max(w[0], 0.0) / len(pts)))
-    return Line(c, d, len(pts), float(np.linalg.norm(pts[-1] - pts[0])), rms)
+    # Smallest eigenvalue of the scatter matrix: the residual sum of squares.
+    tr, det = sxx + syy, sxx * syy - sxy * sxy
+    lam_min = 0.5 * tr - math.sqrt(max(0.25 * tr * tr - det, 0.0))
+    rms = math.sqrt(max(lam_min, 0.0) / len(pts))
+    return Line(c, d, len(pts), float(math.hypot(*(pts[-1] - pts[0]))), rms)
 
 
 def intersect(a: Line, b: Line) -> np.ndarray | None:

@@ -45,7 +45,9 @@ class GripperObservation:
         contour: outer contour ``(N, 2)`` (u, v).
         polygon: straight edges and corners (None when the outline has no straight edges).
         area: area inside the contour (px²).
-        perimeter: contour length (px).
+        perimeter: length of the fitted polygon (px); of the contour when there is no
+            polygon. (The paper counts border pixels; the polygon's length does not grow
+            with the raggedness that noise gives the contour.)
         n_corners: corners of the polygon.
         n_holes: holes found along the principal axes.
         fiducial_corner: index of the polygon corner whose bisector meets the fiducial
@@ -222,7 +224,7 @@ def analyse_gripper_image(pixels: np.ndarray, seg: Segmentation | None = None,
         contour=contour,
         polygon=poly,
         area=area,
-        perimeter=perimeter,
+        perimeter=perimeter if poly is None else float(np.linalg.norm(np.roll(poly.corners, -1, axis=0) - poly.corners, axis=1).sum()),
         n_corners=0 if poly is None else len(poly.corners),
         n_holes=len(holes),
         fiducial_corner=fid_corner,

@@ -60,7 +60,7 @@ class Component:
 
 def label_components(mask: np.ndarray, min_area: int = 1, step: int = 1) -> tuple[np.ndarray, list[Component]]:
     """Label the 8-connected components of ``mask``; return the label image and the
-    components of at least ``min_area`` pixels, largest first.
+    components of at least ``min_area`` (full-resolution) pixels, largest first.
 
     ``step`` > 1: ``mask`` is the image subsampled by ``step`` (``image[::step, ::step]``);
     areas, centroids, boxes and seeds are given in full-resolution pixels.
@@ -76,7 +76,7 @@ def label_components(mask: np.ndarray, min_area: int = 1, step: int = 1) -> tupl
         r0, r1, c0, c1 = sl[0].start, sl[0].stop, sl[1].start, sl[1].stop
         sub = labels[sl] == i
         area = int(np.count_nonzero(sub))
-        if area < min_area:
+        if area * step * step < min_area:
             continue
         rr, cc = np.nonzero(sub)
         k = step

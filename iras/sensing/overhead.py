@@ -1,7 +1,8 @@
 """The overhead-camera pipeline (Sec. IX): threshold, connected components, centroids, and
 their world x, y by the inverse perspective transform of the two-plane calibration.
 
-The overhead image is too coarse to tell the parts apart; it says where there are objects.
+The overhead image is too coarse to tell the parts apart; it says where there are objects
+(to a few millimetres, which is what putting the gripper camera above them needs).
 A blob touching the image border is partly out of view; a blob larger than any single part
 can make (trained overhead areas, :data:`~iras.sensing.tolerances.OVERHEAD_OVERLAP_FACTOR`)
 is flagged as overlapping parts.
@@ -16,6 +17,10 @@ import numpy as np
 from iras.sensing.calibration import TwoPlaneCalibration
 from iras.sensing.image import label_components, otsu_threshold
 from iras.sensing.tolerances import MIN_BLOB_PX_OVERHEAD, OVERHEAD_OVERLAP_FACTOR, OVERHEAD_PLANE_Z
+
+#: The overhead image is analysed at every OVERHEAD_STEP-th pixel: a coarse location is all
+#: it gives (the gripper camera does the rest), a part still covers some 60 samples.
+OVERHEAD_STEP = 2
 
 
 @dataclass(frozen=True)
@@ -51,8 +56,9 @@ def analyse_overhead_image(pixels: np.ndarray, calibration: TwoPlaneCalibration,
             ``OVERHEAD_OVERLAP_FACTOR`` times it are flagged ``overlap`` (no flag when None).
         plane_z: height for the inverse perspective transform (m).
     """
-    t = otsu_threshold(pixels)
-    _, comps = label_components(pixels > t, MIN_BLOB_PX_OVERHEAD)
+    coarse = pixels[::OVERHEAD_STEP, ::OVERHEAD_STEP]
+    t = otsu_threshold(coarse)
+    _, comps = label_components(coarse > t, MIN_BLOB_PX_OVERHEAD, OVERHEAD_STEP)
     if not comps:
         return t, []
     uv = np.array([c.centroid for c in comps])

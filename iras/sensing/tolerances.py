@@ -4,7 +4,7 @@
 MIN_CONTRAST = 25
 
 #: Components smaller than this (pixels) are noise, not objects (overhead and gripper images).
-MIN_BLOB_PX_OVERHEAD = 25
+MIN_BLOB_PX_OVERHEAD = 40
 MIN_BLOB_PX_GRIPPER = 400
 
 #: The differential chain code (turning angle) is taken over this arc length each way (px).

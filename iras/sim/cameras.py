@@ -368,6 +368,10 @@ class CameraRenderer:
         self.supersample = spec.supersample
         self.settings = settings or render_settings()
         self.T_world_camera = spec.T_world_camera if T_world_camera is None else np.asarray(T_world_camera, dtype=float)
+        self._bg_cache: dict[bytes, np.ndarray] = {}
+        yy, xx = np.mgrid[0 : self.height, 0 : self.width]
+        self._xn = (xx - self.width / 2) / (self.width / 2)
+        self._yn = (yy - self.height / 2) / (self.height / 2)
 
     def camera(self, T_world_camera: Mat4 | None = None) -> PinholeCamera:
         """The camera model at ``T_world_camera`` (the fixed pose when None)."""
@@ -398,7 +402,14 @@ class CameraRenderer:
     def _radiance(self, objects: Sequence[SceneObject], cam: PinholeCamera) -> tuple[np.ndarray, np.ndarray]:
         st = self.settings
         H, W = self.height, self.width
-        radiance = _background(cam, st)
+        key = cam.T_world_camera.tobytes()
+        bg = self._bg_cache.get(key)
+        if bg is None:
+            bg = _background(cam, st)
+            if len(self._bg_cache) > 8:
+                self._bg_cache.clear()
+            self._bg_cache[key] = bg
+        radiance = bg.copy()
         depth = np.full((H, W), np.inf)
         tris_uv, tris_z, tris_val, decals = [], [], [], []
         cam_pos = cam.T_world_camera[:3, 3]
@@ -460,11 +471,9 @@ class CameraRenderer:
 
     def _sensor(self, radiance: np.ndarray, rng: np.random.Generator) -> np.ndarray:
         st = self.settings
-        H, W = radiance.shape
         gain = 1.0 + st.gain_jitter * rng.uniform(-1.0, 1.0)
         gx, gy = st.gradient_jitter * rng.uniform(-1.0, 1.0, size=2)
-        yy, xx = np.mgrid[0:H, 0:W]
-        xn, yn = (xx - W / 2) / (W / 2), (yy - H / 2) / (H / 2)
+        xn, yn = self._xn, self._yn
         field_ = gain * (1.0 + gx * xn + gy * yn) * (1.0 - st.vignetting * 0.5 * (xn * xn + yn * yn))
         img = radiance * field_ * 255.0
         if st.blur_sigma > 0:
