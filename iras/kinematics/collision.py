@@ -397,6 +397,13 @@ class CollisionScene:
         return frames[:, self._frame_index] @ T_fs  # (K, S, 4, 4)
 
     def _openings(self, opening: float | FloatArray, K: int) -> FloatArray:
+        if isinstance(opening, (int, float, np.floating)):
+            v = float(opening)
+            if not (-1e-12 <= v <= self.max_opening + 1e-12):
+                raise InvalidValue(
+                    "gripper opening", v, f"must be in [0, {self.max_opening}] m"
+                )
+            return np.full(K, v)
         openings = np.broadcast_to(np.asarray(opening, dtype=float), (K,))
         if openings.min() < -1e-12 or openings.max() > self.max_opening + 1e-12:
             raise InvalidValue(
