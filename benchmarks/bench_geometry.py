@@ -3,9 +3,12 @@
 Run: ``.venv/bin/python benchmarks/bench_geometry.py``. The last stdout line is one JSON
 object with
 
-- ``fixture_pose_us``: median time of one :func:`iras.geometry.fixture_pose.solve_fixture_pose`
-  (rotation of Sec. V, translation, penetration check) for the block in the clamp with the
-  pairs of ``prolog/goals.pl``, over random initial orientations R_0 (goal ≤ 100);
+- ``fixture_pose_us``: median CPU time of one full
+  :func:`iras.geometry.fixture_pose.solve_fixture_pose` (rotation of Sec. V with Brent's
+  method, translation, width, penetration and table checks; the solver memoizes nothing)
+  for the block in the clamp with the pairs of ``prolog/goals.pl``, each call from another
+  random initial orientation R_0 (goal ≤ 100). An earlier line gives the rotation alone
+  and the cached lookup the planner uses (:func:`fixture_pose_for`, an ``lru_cache``);
 - ``stable_poses_ms``: :func:`stable_pose_classes` from a loaded part with its caches cleared
   (trimesh's stable poses, symmetries, naming), the slower part;
 - ``gstar_build_ms``: G* built cold (no G* cache; stable poses and grasps recomputed), the
@@ -19,11 +22,14 @@ Earlier lines give the per-part figures and the regrasp histogram of random thro
 probability, yaw uniform) before the block can be picked with a grasp that permits the
 fixture and the peg with one that permits the mate (also drawn to
 ``out/regrasp_histogram.png`` when matplotlib is installed). The G* cache goes to a temporary
-``IRAS_CACHE_DIR`` so builds are cold.
+``IRAS_CACHE_DIR`` so builds are cold. The µs figures are CPU time (``time.process_time``;
+the machine may be shared), ``--wall`` switches them to wall-clock time.
 """
 
 from __future__ import annotations
 
+import argparse
+import functools
 import json
 import os
 import statistics
@@ -52,28 +58,42 @@ def _clear_geometry_caches() -> None:
                 obj.cache_clear()
 
 
-def bench_fixture_pose(n: int = 400) -> tuple[float, float]:
+#: Clock of the µs figures: CPU time by default (``--wall``: ``time.perf_counter``).
+CLOCK = time.process_time
+
+
+def _median_per_call(calls, batch: int = 20) -> float:
+    """Median over batches of ``batch`` calls of the time per call (µs)."""
+    per = []
+    for k in range(0, len(calls) - batch + 1, batch):
+        chunk = calls[k : k + batch]
+        t = CLOCK()
+        for f in chunk:
+            f()
+        per.append((CLOCK() - t) / batch)
+    return statistics.median(per) * 1e6
+
+
+def bench_fixture_pose(n: int = 2000) -> dict[str, float]:
+    """Full solve, rotation alone and the planner's cached lookup (µs per call)."""
     from scipy.spatial.transform import Rotation
 
-    from iras.geometry import load_cell, load_part
+    from iras.geometry import fixture_pose_for, load_cell, load_part
     from iras.geometry.fixture_pose import fixture_rotation, solve_fixture_pose
 
     part = load_part("block")
     fixture = load_cell().fixture("clamp")
     R0s = Rotation.random(n, random_state=1).as_matrix()
-    solve_fixture_pose(part, fixture, FIXTURE_PAIRS, R0s[0])
-    full, rot = [], []
     xi = [part.face(a).normal for a, _ in FIXTURE_PAIRS]
     eta = [fixture.model.face(b).normal for _, b in FIXTURE_PAIRS]
-    for R0 in R0s:
-        t = time.perf_counter()
+    for R0 in R0s[:50]:  # warm up imports and the per-model arrays (collider, bounds)
         solve_fixture_pose(part, fixture, FIXTURE_PAIRS, R0)
-        full.append(time.perf_counter() - t)
-        x = [R0 @ v for v in xi]
-        t = time.perf_counter()
-        fixture_rotation(x, eta)
-        rot.append(time.perf_counter() - t)
-    return statistics.median(full) * 1e6, statistics.median(rot) * 1e6
+    full = [functools.partial(solve_fixture_pose, part, fixture, FIXTURE_PAIRS, R0)
+            for R0 in R0s]
+    rot = [functools.partial(fixture_rotation, [R0 @ v for v in xi], eta) for R0 in R0s]
+    cached = [functools.partial(fixture_pose_for, "block", "clamp", FIXTURE_PAIRS)] * n
+    return {"full": _median_per_call(full), "rotation": _median_per_call(rot),
+            "cached": _median_per_call(cached)}
 
 
 def bench_stable_poses() -> dict[str, float]:
@@ -143,9 +163,9 @@ def bench_path(n: int = 3000) -> float:
     times = []
     for u, v in pairs:
         goal = g.placement(int(v))
-        t = time.perf_counter()
+        t = CLOCK()
         g.regrasp_path(int(u), goal)
-        times.append(time.perf_counter() - t)
+        times.append(CLOCK() - t)
     return statistics.median(times) * 1e6
 
 
@@ -198,12 +218,20 @@ def _bar(frac: float, width: int = 40) -> str:
 
 
 def main() -> None:
+    global CLOCK
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--wall", action="store_true", help="wall-clock times instead of CPU time")
+    if ap.parse_args().wall:
+        CLOCK = time.perf_counter
     with tempfile.TemporaryDirectory(prefix="iras-bench-gstar-") as tmp:
         os.environ["IRAS_CACHE_DIR"] = tmp
-        fixture_us, rotation_us = bench_fixture_pose()
+        fp = bench_fixture_pose()
+        fixture_us = fp["full"]
         print(
-            f"fixture pose: {fixture_us:.1f} us per full solve, {rotation_us:.1f} us for the "
-            "rotation R = R2 R1 alone"
+            f"fixture pose ({'wall' if CLOCK is time.perf_counter else 'CPU'} time): "
+            f"{fixture_us:.1f} us per full solve (nothing memoized), {fp['rotation']:.1f} us "
+            f"for the rotation R = R2 R1 alone, {fp['cached']:.2f} us for the cached lookup "
+            "fixture_pose_for"
         )
         stable = bench_stable_poses()
         print("stable poses ms:", json.dumps({k: round(v, 2) for k, v in stable.items()}))

@@ -18,7 +18,12 @@ from iras.geometry._io import Reader, read_json
 from iras.geometry.errors import UnknownName
 from iras.geometry.fixtures import FixtureModel, load_fixture
 from iras.geometry.gripper import GripperModel
-from iras.geometry.transforms import invert, transform_points, xyz_rpy_to_transform
+from iras.geometry.transforms import (
+    check_transform,
+    invert,
+    transform_points,
+    xyz_rpy_to_transform,
+)
 from iras.types import Mat4, Vec3
 
 #: The cell file shipped with iras.
@@ -89,6 +94,11 @@ class FixtureInstance:
     name: str
     model: FixtureModel
     T_world_fixture: Mat4
+
+    def __post_init__(self) -> None:
+        T = check_transform(self.T_world_fixture, f"T_world_fixture of fixture {self.name!r}")
+        if T is not self.T_world_fixture:
+            object.__setattr__(self, "T_world_fixture", T)
 
     @property
     def approach_point_world(self) -> Vec3:

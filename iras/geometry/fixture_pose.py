@@ -35,10 +35,12 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.optimize import brentq
 
+from iras.errors import InvalidValue
 from iras.geometry.cell import FixtureInstance
 from iras.geometry.collision import part_collider
 from iras.geometry.errors import CoplanarFacePairs, FixturePoseError, ImpossibleFacePairs
-from iras.geometry.parts import PartModel
+from iras.geometry.fixtures import FixtureFace
+from iras.geometry.parts import Face, PartModel
 from iras.geometry.tolerances import (
     BRENT_XTOL,
     CONTACT_SHRINK,
@@ -47,7 +49,7 @@ from iras.geometry.tolerances import (
     PARALLEL_NORMALS_TOL,
     TRIG_DOUBLE_ROOT_TOL,
 )
-from iras.geometry.transforms import make_transform
+from iras.geometry.transforms import check_rotation, check_vector, translation
 from iras.types import Mat3, Mat4, Vec3
 
 TWO_PI = 2.0 * math.pi
@@ -66,16 +68,22 @@ def _wrap(theta: float) -> float:
     return t + TWO_PI if t < 0 else t
 
 
-def _degenerate(a: float, b: float, c: float) -> tuple[float, float] | None:
-    """(r, phi) of F = r·cos(θ - φ) + c, or None when F ≡ c ≡ 0 (every θ is a root)."""
+def _trig_root(a: float, b: float, c: float, branch: int, brent: bool) -> float:
+    """The root of F(θ) = a·cosθ + b·sinθ + c = r·cos(θ - φ) + c on half-turn ``branch``
+    (see :func:`trig_root_brent`), by Brent's method (``brent``) or in closed form."""
     r = math.hypot(a, b)
     if r <= TRIG_DOUBLE_ROOT_TOL:
         if abs(c) <= TRIG_DOUBLE_ROOT_TOL:
-            return None
+            return 0.0  # F ≡ 0: every θ is a root
         raise NoRoot(a, b, c)
     if abs(c) > r + TRIG_DOUBLE_ROOT_TOL:
         raise NoRoot(a, b, c)
-    return r, math.atan2(b, a)
+    phi = math.atan2(b, a)
+    if brent and abs(c) < r - TRIG_DOUBLE_ROOT_TOL:
+        lo = phi + branch * math.pi
+        return _wrap(_brent(lo, lo + math.pi, (a, b, c)))
+    delta = math.acos(max(-1.0, min(1.0, -c / r)))
+    return _wrap(phi + delta if branch == 0 else phi - delta)
 
 
 def trig_root_brent(a: float, b: float, c: float, branch: int) -> float:
@@ -90,14 +98,16 @@ def trig_root_brent(a: float, b: float, c: float, branch: int) -> float:
     Raises:
         NoRoot: |c| > r.
     """
-    rp = _degenerate(a, b, c)
-    if rp is None:
-        return 0.0
-    r, phi = rp
-    if abs(c) >= r - TRIG_DOUBLE_ROOT_TOL:
-        return trig_root_closed_form(a, b, c, branch)
-    lo = phi + branch * math.pi
-    return _wrap(_brent(lo, lo + math.pi, (a, b, c)))
+    return _trig_root(a, b, c, branch, True)
+
+
+def trig_root_closed_form(a: float, b: float, c: float, branch: int) -> float:
+    """The same root as :func:`trig_root_brent`, from θ = φ ± acos(-c / r).
+
+    Raises:
+        NoRoot: |c| > r.
+    """
+    return _trig_root(a, b, c, branch, False)
 
 
 _RTOL = 4.0 * float(np.finfo(float).eps)  # brentq's default relative tolerance
@@ -108,27 +118,23 @@ except ImportError:  # pragma: no cover - a scipy without the private name
 
 
 def _brent(lo: float, hi: float, args: tuple[float, float, float]) -> float:
-    """Root of :func:`_f` in the bracket [lo, hi] by Brent's method (scipy's brentq)."""
+    """Root of :func:`_f` in the bracket [lo, hi] by Brent's method (scipy's brentq).
+
+    Calls scipy's C routine directly while its private signature is the one known; the
+    first call it refuses with a TypeError (another scipy) switches to the public
+    :func:`scipy.optimize.brentq` for good.
+    """
+    global _c_brentq
     if _c_brentq is not None:
         try:
             return float(_c_brentq(_f, lo, hi, BRENT_XTOL, _RTOL, 100, args, False, True))
-        except (TypeError, ValueError):  # signature changed: fall back to the public call
-            pass
+        except TypeError:
+            _c_brentq = None
     return float(brentq(_f, lo, hi, args=args, xtol=BRENT_XTOL))
 
 
-def trig_root_closed_form(a: float, b: float, c: float, branch: int) -> float:
-    """The same root as :func:`trig_root_brent`, from θ = φ ± acos(-c / r).
-
-    Raises:
-        NoRoot: |c| > r.
-    """
-    rp = _degenerate(a, b, c)
-    if rp is None:
-        return 0.0
-    r, phi = rp
-    delta = math.acos(max(-1.0, min(1.0, -c / r)))
-    return _wrap(phi + delta if branch == 0 else phi - delta)
+def _all_roots(root, a: float, b: float, c: float) -> list[float]:
+    return sorted({round(root(a, b, c, k), 15) for k in (0, 1)})
 
 
 def solve_trig_brent(a: float, b: float, c: float) -> list[float]:
@@ -138,8 +144,7 @@ def solve_trig_brent(a: float, b: float, c: float) -> list[float]:
     Raises:
         NoRoot: |c| > hypot(a, b).
     """
-    roots = {round(trig_root_brent(a, b, c, k), 15) for k in (0, 1)}
-    return sorted(roots)
+    return _all_roots(trig_root_brent, a, b, c)
 
 
 def solve_trig_closed_form(a: float, b: float, c: float) -> list[float]:
@@ -148,8 +153,7 @@ def solve_trig_closed_form(a: float, b: float, c: float) -> list[float]:
     Raises:
         NoRoot: |c| > hypot(a, b).
     """
-    roots = {round(trig_root_closed_form(a, b, c, k), 15) for k in (0, 1)}
-    return sorted(roots)
+    return _all_roots(trig_root_closed_form, a, b, c)
 
 
 _ROOTS = {"brent": trig_root_brent, "closed": trig_root_closed_form}
@@ -243,11 +247,34 @@ def _to_z(eta, root):
     return _mm(_ry(root(wx, wz, 0.0, 1)), Rx)
 
 
+def _root_finder(method: str):
+    try:
+        return _ROOTS[method]
+    except (KeyError, TypeError):
+        raise InvalidValue("root finder method", method, "must be 'brent' or 'closed'") from None
+
+
+def _unit_normals(vs: object, what: str) -> list[tuple[float, float, float]]:
+    """Two nonzero, finite 3-vectors as unit float triples, or :class:`InvalidValue`."""
+    try:
+        n = len(vs)  # type: ignore[arg-type]
+    except TypeError:
+        n = -1
+    if n != 2:
+        raise InvalidValue(what, vs, "two normals are needed")
+    return [_unit(tuple(check_vector(v, f"{what}[{i}]", nonzero=True).tolist()))
+            for i, v in enumerate(vs)]  # type: ignore[arg-type]
+
+
 def align_first_pair(xi1: Vec3, eta1: Vec3, method: str = "brent") -> Mat3:
-    """R1 of Sec. V: a rotation with ``R1 ξ_1 = -η_1`` (unit vectors, fixture frame)."""
-    xi = _unit(tuple(float(v) for v in xi1))
-    eta = _unit(tuple(float(v) for v in eta1))
-    return np.array(_align_first(xi, eta, _ROOTS[method]))
+    """R1 of Sec. V: a rotation with ``R1 ξ_1 = -η_1`` (nonzero vectors, fixture frame).
+
+    Raises:
+        InvalidValue: a vector that is not three finite numbers or is zero; an unknown method.
+    """
+    xi = _unit(tuple(check_vector(xi1, "object normal xi_1", nonzero=True).tolist()))
+    eta = _unit(tuple(check_vector(eta1, "fixture normal eta_1", nonzero=True).tolist()))
+    return np.array(_align_first(xi, eta, _root_finder(method)))
 
 
 def fixture_rotation(xi: Sequence[Vec3], eta: Sequence[Vec3], method: str = "brent") -> Mat3:
@@ -259,20 +286,17 @@ def fixture_rotation(xi: Sequence[Vec3], eta: Sequence[Vec3], method: str = "bre
         method: ``"brent"`` (the paper's method) or ``"closed"`` (closed-form roots).
 
     Raises:
+        InvalidValue: not two normals of each, a normal that is not three finite numbers or
+            is zero, or an unknown method.
         CoplanarFacePairs: ξ_1 ∥ ξ_2 or η_1 ∥ η_2 (the rotation about them is not fixed).
         ImpossibleFacePairs: the angle between ξ_1 and ξ_2 differs from that between η_1
             and η_2, so both pairs cannot touch at once.
     """
-    x1, x2 = (_unit(_floats(v)) for v in xi)
-    e1, e2 = (_unit(_floats(v)) for v in eta)
+    root = _root_finder(method)
+    x1, x2 = _unit_normals(xi, "object normals xi")
+    e1, e2 = _unit_normals(eta, "fixture normals eta")
     _check_pairs(x1, x2, e1, e2)
-    return np.array(_rotation(x1, x2, e1, e2, _ROOTS[method]))
-
-
-def _floats(v) -> tuple[float, float, float]:
-    if isinstance(v, np.ndarray):
-        return tuple(v.tolist())
-    return tuple(float(c) for c in v)
+    return np.array(_rotation(x1, x2, e1, e2, root))
 
 
 def _rotation(x1, x2, e1, e2, root):
@@ -338,6 +362,10 @@ def solve_fixture_pose(part: PartModel, fixture: FixtureInstance,
                        ) -> FixturePose:
     """Placement and fixtured poses of ``part`` in ``fixture`` for two contact face pairs.
 
+    Nothing is memoized: every call solves R of Sec. V, the translation and the checks
+    (callers that ask again for the same pairs cache the result, e.g.
+    :func:`iras.geometry.grasp_sets.fixture_pose_for`).
+
     Args:
         part: the part.
         fixture: the fixture in the cell (its model and ``T_world_fixture``).
@@ -347,12 +375,15 @@ def solve_fixture_pose(part: PartModel, fixture: FixtureInstance,
         method: root finder for Sec. V's angles, ``"brent"`` or ``"closed"``.
 
     Raises:
+        InvalidValue: ``R_world_part0`` is not a rotation (NaN, wrong shape, not
+            orthonormal); an unknown method.
         FixturePoseError: not two pairs; a pair on a moving face whose part face would not
             touch it; the part wider than the fixture opens; the part would penetrate the
-            fixture. Subclasses :class:`CoplanarFacePairs` and :class:`ImpossibleFacePairs`
-            for parallel or incompatible normals.
+            fixture or reach below the table. Subclasses :class:`CoplanarFacePairs` and
+            :class:`ImpossibleFacePairs` for parallel or incompatible normals.
         UnknownFace: a face id the part or fixture does not have.
     """
+    root = _root_finder(method)
     pairs = tuple((str(a), str(b)) for a, b in pairs)
     model = fixture.model
     if len(pairs) != 2:
@@ -364,112 +395,123 @@ def solve_fixture_pose(part: PartModel, fixture: FixtureInstance,
         if pf.kind != "plane":
             raise FixturePoseError(part.name, fixture.name, list(pairs),
                                    f"part face {pf.id!r} is not planar")
-    R_f = fixture.T_world_fixture[:3, :3]
-    R0 = np.eye(3) if R_world_part0 is None else np.asarray(R_world_part0, dtype=float)
-    M = R_f.T @ R0
-    x1, x2 = (_unit(_floats(M @ pf.normal)) for pf in pfaces)
-    e1, e2 = (_unit(_floats(ff.normal)) for ff in ffaces)
+    Tw = fixture.T_world_fixture
+    R0 = _EYE3 if R_world_part0 is None else check_rotation(
+        R_world_part0, f"R_world_part0 (orientation of {part.name} before {fixture.name})")
+    M = _rows(Tw[:3, :3].T @ R0)  # R_fixture_part0
+    x1, x2 = (_unit(_mv(M, pf.normal.tolist())) for pf in pfaces)
+    e1, e2 = (_unit(ff.normal.tolist()) for ff in ffaces)
     _check_pairs(x1, x2, e1, e2, part.name, fixture.name, list(pairs))
-    R = np.array(_rotation(x1, x2, e1, e2, _ROOTS[method]))
-    R_fp = R @ R_f.T @ R0  # part orientation in the fixture frame
-    T_fp, width, T_placed, T_fixtured = _placement(part, fixture, pairs, R_fp)
-    return FixturePose(part=part.name, fixture=fixture.name, pairs=pairs, R=R,
-                       T_fixture_part=T_fp, T_world_placed=T_placed,
-                       T_world_fixtured=T_fixtured, width=width,
+    R = _rotation(x1, x2, e1, e2, root)
+    R_fp = _mm(R, M)  # part orientation in the fixture frame, fixed by the pairs
+    t, width = _placement(part, fixture, pairs, pfaces, ffaces, R_fp)
+    off = tuple((FIXTURE_PLACEMENT_OFFSET * model.clamping_axis).tolist())
+    T_fp = _transform(R_fp, t)
+    T_placed_f = _transform(R_fp, (t[0] + off[0], t[1] + off[1], t[2] + off[2]))
+    poses = (np.array(R), T_fp, Tw @ T_placed_f, Tw @ T_fp)
+    for T in poses:
+        T.setflags(write=False)
+    return FixturePose(part=part.name, fixture=fixture.name, pairs=pairs, R=poses[0],
+                       T_fixture_part=poses[1], T_world_placed=poses[2],
+                       T_world_fixtured=poses[3], width=width,
                        open_opening=model.max_opening)
 
 
-#: Memo of :func:`_placement_uncached` (its result or its error) by part, fixture and
-#: pairs, valid while the orientation R_fp matches: R_fp is fixed by the two pairs whatever
-#: R_0 was, so the planes, the width and the penetration checks are computed once per
-#: contact configuration (a different R_fp, from a changed model, recomputes).
-_PLACEMENTS: dict[tuple, tuple] = {}
-_PLACEMENTS_MAX = 512
+def _transform(R, t) -> Mat4:
+    (a, b, c), (d, e, f), (g, h, i) = R
+    return np.array(((a, b, c, t[0]), (d, e, f, t[1]), (g, h, i, t[2]), (0.0, 0.0, 0.0, 1.0)))
+
+
+_EYE3 = np.eye(3)
+_EYE3.setflags(write=False)
+
+
+def _rows(A: np.ndarray):
+    return tuple(map(tuple, A.tolist()))
+
+
+def _solve3(rows, rhs):
+    """x with rows · x = rhs for three float triples (Cramer's rule); rows independent."""
+    a, b, c = rows
+    bc, ca, ab = _cross(b, c), _cross(c, a), _cross(a, b)
+    det = _dot(a, bc)
+    return tuple((rhs[0] * bc[k] + rhs[1] * ca[k] + rhs[2] * ab[k]) / det for k in range(3))
 
 
 def _placement(part: PartModel, fixture: FixtureInstance, pairs: tuple[tuple[str, str], ...],
-               R_fp: Mat3) -> tuple[Mat4, float, Mat4, Mat4]:
-    """``(T_fixture_part, Wo, PTm, FTm)``, read-only, memoized (see :data:`_PLACEMENTS`)."""
-    Tw = fixture.T_world_fixture
-    key = (id(part), id(fixture.model), fixture.name, pairs, Tw.tobytes())
-    hit = _PLACEMENTS.get(key)
-    if (hit is None or hit[0] is not part or hit[1] is not fixture.model
-            or float(np.abs(hit[2] - R_fp).max()) > 1e-9):
-        try:
-            T_fp, width = _placement_uncached(part, fixture, pairs, R_fp)
-            T_placed_f = T_fp.copy()
-            T_placed_f[:3, 3] += FIXTURE_PLACEMENT_OFFSET * fixture.model.clamping_axis
-            result: tuple | FixturePoseError = (T_fp, width, Tw @ T_placed_f, Tw @ T_fp)
-            for T in result[::2] + result[3:]:
-                T.setflags(write=False)
-        except FixturePoseError as exc:
-            result = exc
-        if len(_PLACEMENTS) >= _PLACEMENTS_MAX:
-            _PLACEMENTS.clear()
-        hit = _PLACEMENTS[key] = (part, fixture.model, R_fp.copy(), result)
-    result = hit[3]
-    if isinstance(result, FixturePoseError):
-        raise type(result)(result.part, result.fixture, result.pairs, result.reason)
-    return result
-
-
-def _placement_uncached(part: PartModel, fixture: FixtureInstance,
-                        pairs: tuple[tuple[str, str], ...], R_fp: Mat3) -> tuple[Mat4, float]:
-    """The fixtured pose T_fixture_part with orientation ``R_fp`` and the width Wo: each
-    part face in its fixture face's plane, centred on the datum along the free direction;
-    checked against the opening, the fixture boxes and the table."""
+               pfaces: list[Face], ffaces: list[FixtureFace], R_fp) -> tuple[tuple, float]:
+    """The translation t (fixture frame, m) of the fixtured pose with orientation ``R_fp``
+    (rows of floats) and the width Wo: each part face in its fixture face's plane, centred
+    on the datum along the free direction; checked against the opening, the fixture boxes
+    and the table."""
     model = fixture.model
-    pfaces = [part.face(a) for a, _ in pairs]
-    ffaces = [model.face(b) for _, b in pairs]
-    axis = model.clamping_axis
-    verts = np.asarray(part.mesh.vertices) @ R_fp.T
-    width = float(np.ptp(verts @ axis))
-    fixed_jaws = [f for f in model.faces.values()
-                  if not f.moves and float(f.normal @ axis) > 1 - 1e-9]
-    # planes the part must lie in: a pair on the moving jaw is replaced by the fixed jaw,
-    # onto which the moving jaw pushes the part
-    rows, rhs = [], []
-    for pf, ff in zip(pfaces, ffaces, strict=True):
-        if ff.moves:
-            if not fixed_jaws:
-                raise FixturePoseError(part.name, fixture.name, list(pairs),
-                                       "the fixture has no fixed jaw opposite its moving jaw")
-            far = float((verts @ (-ff.normal)).max())  # the part's face towards the jaw
-            face_level = float(-ff.normal @ (R_fp @ pf.point))
-            if abs(face_level - far) > 1e-6:
-                raise FixturePoseError(part.name, fixture.name, list(pairs),
-                                       f"part face {pf.id!r} is not the part's outermost face "
-                                       "towards the moving jaw, so the jaw cannot touch it")
-            jaw = fixed_jaws[0]
-            rows.append(jaw.normal)
-            rhs.append(float(jaw.normal @ jaw.point) - float((verts @ jaw.normal).min()))
-        else:
-            rows.append(ff.normal)
-            rhs.append(float(ff.normal @ ff.point) + pf.offset)
-    free = np.cross(rows[0], rows[1])
-    free /= np.linalg.norm(free)
-    rows.append(free)
-    rhs.append(float(free @ (model.datum - R_fp @ part.center_mass)))
-    t = np.linalg.solve(np.array(rows), np.array(rhs))
-    T_fp = make_transform(R_fp, t)
+    # the part's vertices turned into the fixture axes (t = 0), projected on x, y, z and the
+    # clamping axis in one product: their extents give the bounding box and Wo
+    dirs = np.array(R_fp).T @ model.projection_axes
+    proj = np.asarray(part.mesh.vertices) @ dirs
+    lo, hi = proj.min(axis=0).tolist(), proj.max(axis=0).tolist()
+    width = hi[3] - lo[3]
     if width > model.max_opening - FIXTURE_PLACEMENT_OFFSET + 1e-12:
         raise FixturePoseError(part.name, fixture.name, list(pairs),
                                f"the part is {width * 1000:.1f} mm wide between the jaws; the "
                                f"{fixture.name} opens to {model.max_opening * 1000:.1f} mm, "
                                f"less the {FIXTURE_PLACEMENT_OFFSET * 1000:.1f} mm set-down gap")
-    _check_no_penetration(part, fixture, T_fp, width, list(pairs))
-    return T_fp, width
+    # planes the part must lie in: a pair on the moving jaw is replaced by the fixed jaw,
+    # onto which the moving jaw pushes the part
+    rows, rhs = [], []
+    for pf, ff in zip(pfaces, ffaces, strict=True):
+        if ff.moves:
+            jaw = model.fixed_jaw
+            if jaw is None:
+                raise FixturePoseError(part.name, fixture.name, list(pairs),
+                                       "the fixture has no fixed jaw opposite its moving jaw")
+            verts = np.asarray(part.mesh.vertices) @ np.array(R_fp).T
+            far = float((verts @ (-ff.normal)).max())  # the part's face towards the jaw
+            face_level = -_dot(ff.normal.tolist(), _mv(R_fp, pf.point.tolist()))
+            if abs(face_level - far) > 1e-6:
+                raise FixturePoseError(part.name, fixture.name, list(pairs),
+                                       f"part face {pf.id!r} is not the part's outermost face "
+                                       "towards the moving jaw, so the jaw cannot touch it")
+            rows.append(tuple(jaw.normal.tolist()))
+            rhs.append(model.offsets[jaw.id] - float((verts @ jaw.normal).min()))
+        else:
+            rows.append(tuple(ff.normal.tolist()))
+            rhs.append(model.offsets[ff.id] + pf.offset)
+    free = _unit(_cross(rows[0], rows[1]))
+    com = _mv(R_fp, part.center_mass.tolist())
+    datum = model.datum.tolist()
+    rows.append(free)
+    rhs.append(_dot(free, (datum[0] - com[0], datum[1] - com[1], datum[2] - com[2])))
+    t = _solve3(rows, rhs)
+    _check_no_penetration(part, fixture, R_fp, t, lo[:3], hi[:3], width, list(pairs))
+    return t, width
 
 
-def _check_no_penetration(part: PartModel, fixture: FixtureInstance, T_fp: Mat4, width: float,
-                          pairs) -> None:
-    collider = part_collider(part)
-    boxes = [(np.maximum(s - 2 * CONTACT_SHRINK, 1e-6), T)
-             for _, s, T in fixture.model.boxes_at(width)]
-    if collider.collides_at(T_fp, boxes):
+def _check_no_penetration(part: PartModel, fixture: FixtureInstance, R_fp, t,
+                          lo: list[float], hi: list[float], width: float, pairs) -> None:
+    """Raise when the part at (``R_fp``, ``t``) in the fixture frame reaches into a fixture
+    box (each shrunk by :data:`CONTACT_SHRINK`, the jaws at ``width``) or below the table;
+    ``lo``, ``hi`` bound its turned vertices before the translation ``t``.
+
+    The boxes are axis-aligned in the fixture frame, so a box that the part's bounding box
+    does not overlap is separated from it along a fixture axis; only an overlapping box
+    goes to the exact test (python-fcl, and the part's inside test on the box centre)."""
+    lo_p = [v + d for v, d in zip(lo, t, strict=True)]
+    hi_p = [v + d for v, d in zip(hi, t, strict=True)]
+    boxes = []
+    for lo_b, hi_b in fixture.model.box_bounds(width, CONTACT_SHRINK):
+        if all(hp > lb and lp < hb for lp, hp, lb, hb in zip(lo_p, hi_p, lo_b, hi_b, strict=True)):
+            size = np.subtract(hi_b, lo_b)
+            boxes.append((size, translation(np.add(hi_b, lo_b) / 2.0)))
+    if boxes and part_collider(part).collides_at(_transform(R_fp, t), boxes):
         raise FixturePoseError(part.name, fixture.name, pairs,
                                "in that orientation the part would penetrate the fixture")
-    verts = np.asarray(part.mesh.vertices) @ T_fp[:3, :3].T + T_fp[:3, 3]
-    if verts[:, 2].min() < -CONTACT_SHRINK:
+    up = fixture.T_world_fixture[2].tolist()  # world z of a fixture point p: up[:3]·p + up[3]
+    if up[:3] == [0.0, 0.0, 1.0]:  # fixture upright on the table
+        z_min = lo_p[2] + up[3]
+    else:
+        verts = np.asarray(part.mesh.vertices) @ np.array(R_fp).T
+        z_min = float((verts @ np.array(up[:3])).min()) + _dot(up[:3], t) + up[3]
+    if z_min < -CONTACT_SHRINK:
         raise FixturePoseError(part.name, fixture.name, pairs,
                                "in that orientation the part would reach below the table")

@@ -63,7 +63,7 @@ class Face:
     length: float = 0.0
     triangles: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=np.int64), repr=False)
 
-    @property
+    @functools.cached_property
     def offset(self) -> float:
         """Plane offset ``d`` of ``normal · x = d`` (m)."""
         return float(self.normal @ self.point)
@@ -173,10 +173,12 @@ class PartModel:
     density: float = 2700.0
     shape: dict[str, Any] | None = field(default=None, repr=False)
 
-    @property
+    @functools.cached_property
     def center_mass(self) -> Vec3:
-        """Centre of mass (part frame, m), uniform density."""
-        return np.asarray(self.mesh.center_mass, dtype=float)
+        """Centre of mass (part frame, m), uniform density; read-only."""
+        c = np.array(self.mesh.center_mass, dtype=float)
+        c.setflags(write=False)
+        return c
 
     @property
     def mass(self) -> float:

@@ -99,6 +99,13 @@ def is_rotation(R: Mat3, tol: float = 1e-9) -> bool:
     )
 
 
+def _shown(value: object) -> object:
+    """An array-like value as nested lists, so that the message stays on one line."""
+    if isinstance(value, np.ndarray):
+        return value.tolist()
+    return value
+
+
 def check_transform(T: object, what: str, tol: float = 1e-6) -> Mat4:
     """Return ``T`` as a float ``(4, 4)`` array, or raise if it is not a rigid transform.
 
@@ -114,15 +121,99 @@ def check_transform(T: object, what: str, tol: float = 1e-6) -> Mat4:
     try:
         A = np.asarray(T, dtype=float)
     except (TypeError, ValueError):
-        raise InvalidValue(what, T, "not a 4x4 array of numbers") from None
+        raise InvalidValue(what, _shown(T), "not a 4x4 array of numbers") from None
     if A.shape != (4, 4):
-        raise InvalidValue(what, T, f"shape {A.shape}, expected (4, 4)")
+        raise InvalidValue(what, _shown(T), f"shape {A.shape}, expected (4, 4)")
     if not np.all(np.isfinite(A)):
-        raise InvalidValue(what, T, "contains NaN or infinity")
+        raise InvalidValue(what, _shown(T), "contains NaN or infinity")
     if not np.allclose(A[3], [0.0, 0.0, 0.0, 1.0], atol=tol):
-        raise InvalidValue(what, T, "last row is not [0, 0, 0, 1]")
+        raise InvalidValue(what, _shown(T), "last row is not [0, 0, 0, 1]")
     if not is_rotation(A[:3, :3], tol):
-        raise InvalidValue(what, T, "rotation part is not orthonormal with det +1")
+        raise InvalidValue(what, _shown(T), "rotation part is not orthonormal with det +1")
+    return A
+
+
+def check_rotation(R: object, what: str, tol: float = 1e-6) -> Mat3:
+    """Return ``R`` as a float ``(3, 3)`` array, or raise if it is not a rotation.
+
+    Cheap enough for every call of a solver (plain floats, no numpy reductions).
+
+    Args:
+        R: anything array-like.
+        what: how to name it in the error, e.g. ``"R_world_part0 of block"``.
+        tol: tolerance on orthonormality and on the determinant.
+
+    Raises:
+        InvalidValue: wrong shape, NaN/inf, or not orthonormal with determinant +1.
+    """
+    try:
+        A = np.asarray(R, dtype=float)
+    except (TypeError, ValueError):
+        raise InvalidValue(what, _shown(R), "not a 3x3 array of numbers") from None
+    if A.shape != (3, 3):
+        raise InvalidValue(what, _shown(R), f"shape {A.shape}, expected (3, 3)")
+    (a, b, c), (d, e, f), (g, h, i) = A.tolist()
+    if not all(map(math.isfinite, (a, b, c, d, e, f, g, h, i))):
+        raise InvalidValue(what, _shown(R), "contains NaN or infinity")
+    gram = (a * a + d * d + g * g - 1.0, b * b + e * e + h * h - 1.0,
+            c * c + f * f + i * i - 1.0, a * b + d * e + g * h, a * c + d * f + g * i,
+            b * c + e * f + h * i)
+    det = a * (e * i - f * h) - b * (d * i - f * g) + c * (d * h - e * g)
+    if max(map(abs, gram)) > tol or abs(det - 1.0) > tol:
+        raise InvalidValue(what, _shown(R), "not orthonormal with det +1")
+    return A
+
+
+def check_vector(v: object, what: str, n: int = 3, nonzero: bool = False) -> np.ndarray:
+    """Return ``v`` as a finite float ``(n,)`` array, or raise.
+
+    Raises:
+        InvalidValue: not ``n`` numbers, NaN/inf, or (``nonzero``) the zero vector.
+    """
+    try:
+        a = np.asarray(v, dtype=float)
+    except (TypeError, ValueError):
+        raise InvalidValue(what, _shown(v), f"not a vector of {n} numbers") from None
+    if a.shape != (n,):
+        raise InvalidValue(what, _shown(v), f"shape {a.shape}, expected ({n},)")
+    if not np.isfinite(a).all():
+        raise InvalidValue(what, _shown(v), "contains NaN or infinity")
+    if nonzero and not float(np.abs(a).max()) > 0.0:
+        raise InvalidValue(what, _shown(v), "is the zero vector; a direction is needed")
+    return a
+
+
+def check_finite(x: object, what: str, positive: bool = False) -> float:
+    """Return ``x`` as a float, or raise if it is not a finite (``positive``: > 0) number.
+
+    Raises:
+        InvalidValue: not a number, NaN/inf, or not positive when asked.
+    """
+    if isinstance(x, bool) or not isinstance(x, (int, float, np.integer, np.floating)):
+        raise InvalidValue(what, x, "must be a number")
+    v = float(x)
+    if not math.isfinite(v):
+        raise InvalidValue(what, x, "must be finite")
+    if positive and v <= 0.0:
+        raise InvalidValue(what, x, "must be positive")
+    return v
+
+
+def check_finite_transform(T: object, what: str) -> Mat4:
+    """Return ``T`` as a float ``(4, 4)`` array, or raise if it has another shape or holds
+    NaN/inf (the cheap guard of hot paths; :func:`check_transform` also checks rigidity).
+
+    Raises:
+        InvalidValue: wrong shape or NaN/inf.
+    """
+    try:
+        A = np.asarray(T, dtype=float)
+    except (TypeError, ValueError):
+        raise InvalidValue(what, _shown(T), "not a 4x4 array of numbers") from None
+    if A.shape != (4, 4):
+        raise InvalidValue(what, _shown(T), f"shape {A.shape}, expected (4, 4)")
+    if not np.isfinite(A).all():
+        raise InvalidValue(what, _shown(T), "contains NaN or infinity")
     return A
 
 

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
-from iras.errors import IrasError
+from iras.errors import InvalidValue, IrasError
 from iras.geometry import load_cell, load_part
 from iras.geometry.errors import CoplanarFacePairs, FixturePoseError, ImpossibleFacePairs
 from iras.geometry.fixture_pose import (
@@ -212,9 +212,13 @@ def test_fixture_pose_arrays_are_read_only_and_repeatable():
     part, clamp = load_part("block"), load_cell().fixture("clamp")
     a = solve_fixture_pose(part, clamp, GOAL_PAIRS)
     b = solve_fixture_pose(part, clamp, GOAL_PAIRS, Rotation.random(random_state=1).as_matrix())
-    assert np.array_equal(a.T_world_fixtured, b.T_world_fixtured)
-    with pytest.raises(ValueError):
-        a.T_world_fixtured[0, 3] = 0.0
+    # every call solves afresh (nothing memoized): the pose agrees to rounding, whatever R_0
+    assert np.allclose(a.T_world_fixtured, b.T_world_fixtured, rtol=0, atol=1e-12)
+    assert np.array_equal(a.T_world_fixtured, solve_fixture_pose(part, clamp, GOAL_PAIRS)
+                          .T_world_fixtured)
+    for T in (a.R, a.T_fixture_part, a.T_world_placed, a.T_world_fixtured):
+        with pytest.raises(ValueError):
+            T[0, 0] = 0.0
 
 
 def test_clamp_moving_jaw_pair_pushes_part_onto_fixed_jaw():
@@ -239,11 +243,9 @@ def test_clamp_errors_name_the_reason():
         solve_fixture_pose(part, clamp, [("bottom", "base"), ("top", "fixed_jaw")])
     with pytest.raises(FixturePoseError, match="exactly two"):
         solve_fixture_pose(part, clamp, [("bottom", "base")])
-    # the block's 90 mm length does not fit the 80 mm clamp (asked twice: the memo of the
-    # placement keeps the error too)
-    for _ in range(2):
-        with pytest.raises(FixturePoseError, match="wide between the jaws"):
-            solve_fixture_pose(part, clamp, [("bottom", "base"), ("xneg", "fixed_jaw")])
+    # the block's 90 mm length does not fit the 80 mm clamp
+    with pytest.raises(FixturePoseError, match="wide between the jaws"):
+        solve_fixture_pose(part, clamp, [("bottom", "base"), ("xneg", "fixed_jaw")])
     with pytest.raises(FixturePoseError, match="not planar"):
         solve_fixture_pose(part, clamp, [("hole_wall", "base"), ("yneg", "fixed_jaw")])
     with pytest.raises(IrasError, match="no face"):
@@ -311,3 +313,77 @@ def test_worked_example_of_the_docs():
     fp = solve_fixture_pose(part, clamp, GOAL_PAIRS, R0)
     assert np.allclose(fp.T_world_fixtured[:3, 3], [0.75, 0.5725, 0.010], atol=1e-12)
     assert np.allclose(fp.T_world_placed[:3, 3], [0.75, 0.5765, 0.010], atol=1e-12)
+
+
+# -- scipy's private brentq and the public fallback ---------------------------------------
+
+
+def test_public_brentq_fallback_gives_the_same_roots(monkeypatch):
+    import iras.geometry.fixture_pose as fpm
+
+    rng = np.random.default_rng(RNG_SEED + 7)
+    coeffs = [(a, b, rng.uniform(-0.9, 0.9) * math.hypot(a, b)) for a, b in rng.normal(size=(50, 2))]
+    private = np.array([solve_trig_brent(*c) for c in coeffs])
+    x1, x2, e1, e2, R_true = _random_pairs(rng, 1)[0]
+    # a scipy without the private routine
+    monkeypatch.setattr(fpm, "_c_brentq", None)
+    assert np.allclose([solve_trig_brent(*c) for c in coeffs], private, rtol=0, atol=1e-12)
+    assert np.allclose(fixture_rotation([x1, x2], [e1, e2]), R_true, atol=1e-9)
+    # a scipy whose private routine has another signature: the first TypeError switches to
+    # the public brentq for good
+    calls = []
+
+    def changed_signature(*args):
+        calls.append(args)
+        raise TypeError("_brentq() takes 7 positional arguments")
+
+    monkeypatch.setattr(fpm, "_c_brentq", changed_signature)
+    assert np.allclose([solve_trig_brent(*c) for c in coeffs], private, rtol=0, atol=1e-12)
+    assert len(calls) == 1 and fpm._c_brentq is None
+
+
+def test_private_brentq_is_used_when_present():
+    import iras.geometry.fixture_pose as fpm
+
+    # the fast path is the one measured by benchmarks/bench_geometry.py: keep it working
+    assert fpm._c_brentq is not None
+    assert fpm._brent(0.0, math.pi, (1.0, 0.0, 0.0)) == pytest.approx(math.pi / 2, abs=1e-14)
+
+
+# -- bad input: an IrasError that names what, never a raw traceback -----------------------
+
+
+NAN = float("nan")
+
+
+@pytest.mark.parametrize("xi, eta, what", [
+    ([[NAN, 0, 0], [0, 1, 0]], [[1, 0, 0], [0, 1, 0]], "object normals xi"),
+    ([[0, 0, 0], [0, 1, 0]], [[1, 0, 0], [0, 1, 0]], "zero vector"),
+    ([[1, 0], [0, 1, 0]], [[1, 0, 0], [0, 1, 0]], "expected"),
+    ([[1, 0, 0]], [[1, 0, 0]], "two normals"),
+    ([[1, 0, 0], [0, 1, 0]], [[1, 0, 0], [0, math.inf, 0]], "fixture normals eta"),
+])
+def test_fixture_rotation_bad_normals(xi, eta, what):
+    with pytest.raises(InvalidValue, match=what):
+        fixture_rotation(xi, eta)
+
+
+def test_bad_orientations_and_methods_raise_invalid_value():
+    part, clamp = load_part("block"), load_cell().fixture("clamp")
+    R_nan = np.eye(3)
+    R_nan[1, 1] = NAN
+    for R0, why in ((R_nan, "NaN"), (2 * np.eye(3), "orthonormal"), (np.eye(4), "shape"),
+                    (np.diag([1.0, 1.0, -1.0]), "det")):
+        with pytest.raises(InvalidValue, match=f"R_world_part0.*{why}") as info:
+            solve_fixture_pose(part, clamp, GOAL_PAIRS, R0)
+        assert "\n" not in str(info.value)  # one line for the CLI
+    with pytest.raises(InvalidValue, match="root finder"):
+        solve_fixture_pose(part, clamp, GOAL_PAIRS, method="newton")
+    with pytest.raises(InvalidValue, match="eta_1"):
+        align_first_pair([1.0, 0.0, 0.0], [NAN, 0.0, 0.0])
+    from iras.geometry.cell import FixtureInstance
+
+    T = np.eye(4)
+    T[0, 3] = NAN
+    with pytest.raises(InvalidValue, match="T_world_fixture of fixture 'clamp'"):
+        FixtureInstance("clamp", clamp.model, T)
