@@ -52,7 +52,13 @@ from iras.geometry.tolerances import (
     MIN_CONTACT_LENGTH,
     PAD_SAMPLES,
 )
-from iras.geometry.transforms import make_transform, perpendicular_basis, unit
+from iras.geometry.transforms import (
+    check_finite,
+    check_finite_transform,
+    make_transform,
+    perpendicular_basis,
+    unit,
+)
 from iras.types import Mat4
 
 
@@ -287,6 +293,7 @@ def _corners_part(gs: Iterable[Grasp]) -> np.ndarray:
 def table_free_mask(gs: list[Grasp], T_world_part: Mat4, table_z: float = 0.0) -> np.ndarray:
     """Mask of the grasps whose gripper stays above the table plane with the part at
     ``T_world_part`` (vectorized over grasps)."""
+    T_world_part = check_finite_transform(T_world_part, "pose T_world_part of the grasped part")
     if not gs:
         return np.zeros(0, dtype=bool)
     corners = _corners_part(gs)
@@ -304,7 +311,12 @@ def grasp_is_free(
 ) -> bool:
     """True when the gripper at ``grasp`` (part at ``T_world_part``) is free of the table
     (if ``table``), of the world-frame ``boxes`` and of other ``parts`` ``(collider,
-    T_world_other)``. The gripper is grown and swept as for enumeration."""
+    T_world_other)``. The gripper is grown and swept as for enumeration.
+
+    Raises:
+        InvalidValue: ``T_world_part`` has NaN/inf or is not 4x4.
+    """
+    T_world_part = check_finite_transform(T_world_part, f"pose T_world_part for grasp {grasp.id}")
     world_boxes = transform_boxes(T_world_part, list(grasp.boxes_part))
     if table and any(box_corners(s, T)[:, 2].min() < 0.0 for s, T in world_boxes):
         return False
@@ -334,9 +346,13 @@ def pickup_grasps(part: PartModel, cls: StablePoseClass | str) -> list[Grasp]:
 def world_tcp(grasp: Grasp, T_world_part: Mat4, retreat: float = 0.0) -> Mat4:
     """``T_world_tcp`` of ``grasp`` with the part at ``T_world_part``, backed off ``retreat``
     metres along the approach axis (``retreat = APPROACH_SWEEP`` gives the pre-grasp pose
-    whose straight approach the collision checks covered)."""
-    T = np.asarray(T_world_part, dtype=float) @ grasp.T_part_tcp
+    whose straight approach the collision checks covered).
+
+    Raises:
+        InvalidValue: ``T_world_part`` has NaN/inf or is not 4x4; ``retreat`` not finite.
+    """
+    T = check_finite_transform(T_world_part, f"pose T_world_part for grasp {grasp.id}"
+                               ) @ grasp.T_part_tcp
     if retreat:
-        T = T.copy()
-        T[:3, 3] -= float(retreat) * T[:3, 2]
+        T[:3, 3] -= check_finite(retreat, f"retreat from grasp {grasp.id}") * T[:3, 2]
     return T

@@ -17,7 +17,13 @@ import numpy as np
 
 from iras.geometry.errors import ModelFileError, UnknownName
 from iras.geometry.parts import Mate, MateFeature, PartModel, load_part, load_parts
-from iras.geometry.transforms import make_transform, rot_axis, unit
+from iras.geometry.transforms import (
+    check_finite,
+    check_finite_transform,
+    make_transform,
+    rot_axis,
+    unit,
+)
 from iras.types import Mat4, Vec3
 
 
@@ -97,9 +103,14 @@ def mated_world_pose(mate: MatedPose, T_world_other: Mat4, retreat: float = 0.0)
     """``T_world_part`` of the held part mated with the other part at ``T_world_other``,
     backed out ``retreat`` metres against the insertion direction (the pre-insertion pose
     when ``retreat`` > 0; the peg's tip clears the hole when ``retreat`` exceeds the shaft
-    length)."""
-    T = np.asarray(T_world_other, dtype=float) @ mate.T_other_part
+    length).
+
+    Raises:
+        InvalidValue: ``T_world_other`` has NaN/inf or is not 4x4; ``retreat`` not finite.
+    """
+    T_other = check_finite_transform(T_world_other, f"pose T_world_other of mate {mate.mate.id}")
+    T = T_other @ mate.T_other_part
     if retreat:
-        T = T.copy()
-        T[:3, 3] -= float(retreat) * (np.asarray(T_world_other)[:3, :3] @ mate.insertion)
+        T[:3, 3] -= check_finite(retreat, f"retreat from mate {mate.mate.id}") * (
+            T_other[:3, :3] @ mate.insertion)
     return T

@@ -40,6 +40,9 @@ PART_DIR = Path(__file__).resolve().parents[1] / "data" / "parts"
 
 FORMAT = "iras-part/1"
 
+#: Most polygon sections a parametric round feature may have (mesh size stays small).
+MAX_SECTIONS = 256
+
 
 @dataclass(frozen=True)
 class Face:
@@ -366,6 +369,8 @@ def _read_shape(r: Reader) -> tuple[trimesh.Trimesh, dict[str, Any] | None]:
         feat = s.sub("feature")
         radius, height = feat.number("radius", positive=True), feat.number("height")
         sections = s.integer("sections", 32, minimum=8)
+        if sections > MAX_SECTIONS:
+            s.fail(f"shape.sections must be <= {MAX_SECTIONS}, got {sections}")
         try:
             vertices, tris = box_with_round_feature(size, radius, height, sections)
         except ValueError as exc:
@@ -375,8 +380,8 @@ def _read_shape(r: Reader) -> tuple[trimesh.Trimesh, dict[str, Any] | None]:
         try:
             vertices = np.asarray(s.raw("vertices"), dtype=float)
             tris = np.asarray(s.raw("faces"), dtype=np.int64)
-        except (TypeError, ValueError):
-            s.fail("shape.vertices and shape.faces must be arrays of numbers")
+        except (TypeError, ValueError, OverflowError):
+            s.fail("shape.vertices and shape.faces must be arrays of numbers (faces: integers)")
         if vertices.ndim != 2 or vertices.shape[1] != 3 or tris.ndim != 2 or tris.shape[1] != 3:
             s.fail("shape.vertices must be (N, 3) and shape.faces (M, 3)")
         if not np.all(np.isfinite(vertices)):
@@ -482,8 +487,9 @@ def _read_grasp_features(r: Reader, faces: dict[str, Face]) -> dict[str, GraspFe
         kind = gr.str("kind")
         if kind == "parallel_faces":
             ids = gr.raw("faces")
-            if not isinstance(ids, list) or len(ids) != 2:
-                gr.fail(f"{gr.where}.faces must name two faces")
+            if (not isinstance(ids, list) or len(ids) != 2
+                    or not all(isinstance(i, str) for i in ids)):
+                gr.fail(f"{gr.where}.faces must name two faces (strings), got {ids!r}")
             f = [faces.get(i) for i in ids]
             if any(x is None or x.kind != "plane" for x in f):
                 gr.fail(f"{gr.where}.faces {ids} must be planar faces of the part")

@@ -26,7 +26,14 @@ from iras.geometry.errors import UnknownName
 from iras.geometry.parts import PartModel
 from iras.geometry.symmetry import symmetry_rotations
 from iras.geometry.tolerances import DIRECTION_TOL, PLACEMENT_YAW_STEP, POSE_CLASS_ANGLE_TOL
-from iras.geometry.transforms import make_transform, rotz, unit
+from iras.geometry.transforms import (
+    check_finite,
+    check_rotation,
+    check_transform,
+    make_transform,
+    rotz,
+    unit,
+)
 from iras.types import Mat3, Mat4, Vec3
 
 DOWN = np.array([0.0, 0.0, -1.0])
@@ -172,7 +179,8 @@ def classify_orientation(
         down direction ``d`` seen in the part frame, or None when the part does not rest on
         a stable face (within :data:`POSE_CLASS_ANGLE_TOL`).
     """
-    d = np.asarray(R_world_part, dtype=float).T @ DOWN
+    d = check_rotation(R_world_part, f"orientation R_world_part of {part.name}",
+                       tol=1e-4).T @ DOWN
     best = None
     for c in _classes(part):
         for S in _symmetries(part):
@@ -194,9 +202,10 @@ def canonicalize(part: PartModel, T_world_part: Mat4) -> tuple[StablePoseClass, 
         ``(cls, yaw, T_canonical)`` with ``T_canonical[:3, :3] = Rz(yaw) · R_table_part``.
 
     Raises:
+        InvalidValue: ``T_world_part`` is not a rigid transform (NaN, shape, not orthonormal).
         UnknownName: the pose rests on no stable face.
     """
-    T = np.asarray(T_world_part, dtype=float)
+    T = check_transform(T_world_part, f"pose T_world_part of {part.name}", tol=1e-4)
     found = classify_orientation(part, T[:3, :3])
     if found is None:
         raise UnknownName(
@@ -215,10 +224,21 @@ def canonicalize(part: PartModel, T_world_part: Mat4) -> tuple[StablePoseClass, 
 
 def placement_transform(cls: StablePoseClass, yaw: float, xy=(0.0, 0.0)) -> Mat4:
     """``T_world_part`` of class ``cls`` turned by ``yaw`` (rad) about world Z, centre of mass
-    above the table point ``xy`` (m)."""
+    above the table point ``xy`` (m).
+
+    Raises:
+        InvalidValue: ``yaw``, ``x`` or ``y`` is not a finite number.
+    """
+    yaw = check_finite(yaw, f"placement yaw of {cls.name}")
+    try:
+        x, y = xy
+    except (TypeError, ValueError):
+        from iras.errors import InvalidValue
+
+        raise InvalidValue(f"placement xy of {cls.name}", xy, "must be two numbers") from None
     T = make_transform(rotz(yaw)) @ cls.T_table_part
-    T[0, 3] += float(xy[0])
-    T[1, 3] += float(xy[1])
+    T[0, 3] += check_finite(x, f"placement x of {cls.name}")
+    T[1, 3] += check_finite(y, f"placement y of {cls.name}")
     return T
 
 
@@ -238,6 +258,11 @@ def placement_yaws(part: PartModel, cls: StablePoseClass, step: float = PLACEMEN
                    ) -> np.ndarray:
     """The quantized placement orientations of class ``cls`` (rad): ``0, step, 2·step, …``
     below ``2π / yaw_symmetry_order`` (the yaws a symmetry about the vertical does not
-    repeat)."""
+    repeat).
+
+    Raises:
+        InvalidValue: ``step`` is not a positive finite number (rad).
+    """
+    step = check_finite(step, f"placement yaw step of {cls.name}", positive=True)
     period = 2 * math.pi / yaw_symmetry_order(part, cls)
     return step * np.arange(max(1, round(period / step - 1e-9)))

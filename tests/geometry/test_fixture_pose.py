@@ -387,3 +387,48 @@ def test_bad_orientations_and_methods_raise_invalid_value():
     T[0, 3] = NAN
     with pytest.raises(InvalidValue, match="T_world_fixture of fixture 'clamp'"):
         FixtureInstance("clamp", clamp.model, T)
+
+
+def _unchecked_fixtured_pose(part, clamp, pairs):
+    """T_fixture_part and Wo of the pairs on the fixed faces, built independently of the
+    solver's placement code and without any collision check."""
+    pf = [part.face(x) for x, _ in pairs]
+    ff = [clamp.model.face(y) for _, y in pairs]
+    R = fixture_rotation([f.normal for f in pf], [f.normal for f in ff])  # part frame = R_0
+    verts = np.asarray(part.mesh.vertices) @ R.T
+    width = float(np.ptp(verts @ clamp.model.clamping_axis))
+    free = np.cross(ff[0].normal, ff[1].normal)
+    rhs = [float(f.normal @ f.point) + p.offset for f, p in zip(ff, pf, strict=True)]
+    rhs.append(float(free @ (clamp.model.datum - R @ part.center_mass)))
+    t = np.linalg.solve(np.array([ff[0].normal, ff[1].normal, free]), np.array(rhs))
+    T = np.eye(4)
+    T[:3, :3], T[:3, 3] = R, t
+    return T, width
+
+
+def test_penetration_verdicts_agree_with_the_exact_check_on_every_box():
+    """The solver sends only boxes the part's bounding box overlaps to python-fcl; its
+    verdict must be the one of the exact check of the part against every (shrunk) box."""
+    from iras.geometry.collision import part_collider
+    from iras.geometry.tolerances import CONTACT_SHRINK
+
+    clamp = load_cell().fixture("clamp")
+    counts = {True: 0, False: 0}
+    for name in ("block", "peg"):
+        part = load_part(name)
+        faces = [f.id for f in part.plane_faces()]
+        for a in faces:
+            for b in faces:
+                pairs = [(a, "base"), (b, "fixed_jaw")]
+                try:
+                    fp = solve_fixture_pose(part, clamp, pairs)
+                    T_fp, width, hit = fp.T_fixture_part, fp.width, False
+                except FixturePoseError as exc:
+                    if "penetrate" not in exc.reason:
+                        continue
+                    (T_fp, width), hit = _unchecked_fixtured_pose(part, clamp, pairs), True
+                boxes = [(np.maximum(s - 2 * CONTACT_SHRINK, 1e-6), T)
+                         for _, s, T in clamp.model.boxes_at(width)]
+                assert part_collider(part).collides_at(T_fp, boxes) == hit, (name, pairs)
+                counts[hit] += 1
+    assert counts[True] >= 8 and counts[False] >= 8

@@ -189,6 +189,12 @@ def _mutations():
     def dup_grasp(d):
         d["grasp_features"].append(dict(d["grasp_features"][0]))
 
+    def grasp_face_not_a_string(d):
+        d["grasp_features"][0]["faces"] = [["xpos"], "xneg"]
+
+    def too_many_sections(d):
+        d["shape"]["sections"] = 10**6
+
     return [
         (dup_face, "named twice"),
         (nan_normal, "NaN"),
@@ -205,6 +211,8 @@ def _mutations():
         (hole_too_wide, "shape"),
         (mate_radius, "differs from face"),
         (dup_grasp, "named twice"),
+        (grasp_face_not_a_string, "two faces (strings)"),
+        (too_many_sections, "sections must be <="),
     ]
 
 
@@ -218,6 +226,16 @@ def test_malformed_part_file(tmp_path, mutate, message):
     assert message in info.value.problem
     assert info.value.path == str(path.resolve())
     assert str(path.name) in str(info.value)
+
+
+@pytest.mark.parametrize("faces", [[[0, 1, 1e308]], [["a", "b", "c"]], [[0, 1]]])
+def test_malformed_explicit_mesh(tmp_path, faces):
+    data = copy.deepcopy(_part_json("block2"))
+    assert data["shape"]["kind"] == "mesh"
+    data["shape"]["faces"] = faces
+    with pytest.raises(ModelFileError, match="shape") as info:
+        load_part(_write(tmp_path, data, "block2"))
+    assert "block2.json" in str(info.value)
 
 
 def test_invalid_json_names_line(tmp_path):
