@@ -31,6 +31,8 @@ from iras.sensing.tolerances import (
     HOLE_SEARCH_FRACTION,
     MIN_BLOB_PX_GRIPPER,
     MIN_DARK_REGION_PX,
+    MIN_NEIGHBOUR_PX,
+    NEAR_PX,
 )
 
 
@@ -54,6 +56,8 @@ class GripperObservation:
             (the paper's "location of the fiducial mark"), None when none does.
         fiducial_uv: centroid of the fiducial mark (px).
         n_fiducials: dark marks met along the corner bisectors (1 for one part).
+        crowded: another object comes within :data:`~iras.sensing.tolerances.NEAR_PX` of
+            the component, too close for its boundary to be measured.
         n_marks: dark regions inside the component (fiducials, holes and anything else; one
             part in a stable pose shows its fiducial and its holes, nothing more).
         centroid: centroid of the filled component (u, v).
@@ -76,6 +80,7 @@ class GripperObservation:
     fiducial_uv: tuple[float, float] | None = None
     n_fiducials: int = 0
     n_marks: int = 0
+    crowded: bool = False
     centroid: tuple[float, float] = (0.0, 0.0)
     axes: tuple[np.ndarray, np.ndarray] | None = field(default=None, repr=False)
     bisector_hits: tuple = field(default=(), repr=False)
@@ -139,8 +144,14 @@ def analyse_gripper_image(pixels: np.ndarray, seg: Segmentation | None = None,
     # Work at full resolution in the component's box, padded by 2 px beyond the subsampling.
     pad = SEGMENT_STEP + 2
     pr0, pr1, pc0, pc1 = max(r0 - pad, 0), min(r1 + pad, H), max(c0 - pad, 0), min(c1 + pad, W)
-    lab_box, _ = ndimage.label(pixels[pr0:pr1, pc0:pc1] > t, structure=EIGHT)
-    sub = lab_box == lab_box[comp.seed[0] - pr0, comp.seed[1] - pc0]
+    lab_box, n_box = ndimage.label(pixels[pr0:pr1, pc0:pc1] > t, structure=EIGHT)
+    own = lab_box[comp.seed[0] - pr0, comp.seed[1] - pc0]
+    sub = lab_box == own
+    # Another object closer than NEAR_PX: its light spills into this one's boundary.
+    # (Specks of a few pixels along a dim edge of this object are not objects.)
+    box_sizes = np.bincount(lab_box.ravel(), minlength=n_box + 1)
+    others = (lab_box > 0) & ~sub & (box_sizes[lab_box] >= MIN_NEIGHBOUR_PX)
+    crowded = bool(others.any()) and bool((ndimage.binary_dilation(sub, iterations=NEAR_PX) & others).any())
     # Background inside the component (4-connected regions of the box's background that do
     # not reach the box border): its holes and fiducial marks. Filling them gives the
     # filled component.
@@ -231,6 +242,7 @@ def analyse_gripper_image(pixels: np.ndarray, seg: Segmentation | None = None,
         fiducial_uv=fid_uv,
         n_fiducials=len(fid_labels),
         n_marks=int(n_dark),
+        crowded=crowded,
         centroid=(float(centroid[0]), float(centroid[1])),
         axes=(axes_dirs, half),
         bisector_hits=tuple(hits),

@@ -10,7 +10,7 @@ asked-for part gives its pose (x, y of the centre of mass, theta, as
 
 When the part is not found it raises :class:`~iras.errors.SensingFailure` with the reason,
 most telling first: ``"overlap"`` (a gripper view whose component fits no exemplar and is as
-large as a part, or shows two fiducial marks; the overhead image only hints at it: a blob too
+large as a part, shows two fiducial marks, or has another object within a few pixels; the overhead image only hints at it: a blob too
 large for one part is still looked at, since the gripper camera resolves gaps the overhead
 camera merges), ``"out_of_view"`` (a blob cut by the
 image border, or a gripper view that stays cut after re-centring), ``"no_match"`` (a
@@ -236,6 +236,9 @@ class VisionSensor:
 
     def _judge(self, xy, img, obs: GripperObservation) -> ComponentResult:
         ex, d2, ranking = classify(obs.features, self.exemplars)
+        if obs.crowded:
+            return ComponentResult(obs, d2=d2, failure=(
+                "overlap", f"at ({xy[0]:.3f}, {xy[1]:.3f}): another object touches this one, too close to measure its outline"))
         if ex is None or obs.n_fiducials > 1:
             big = obs.area >= OVERLAP_AREA_FRACTION * self.min_gripper_area
             reason = "overlap" if (big or obs.n_fiducials > 1) else "no_match"

@@ -26,6 +26,13 @@ MIN_DARK_REGION_PX = 12
 #: Holes are searched along the principal axes within this fraction of the half extent.
 HOLE_SEARCH_FRACTION = 0.5
 
+#: Another object closer than this to a component's boundary makes it unmeasurable
+#: (reason "overlap": too close to other parts) (px; 1.3 mm at the gripper camera).
+NEAR_PX = 4
+#: Bright regions smaller than this in a component's box are specks of its own dim edges,
+#: not neighbours (px).
+MIN_NEIGHBOUR_PX = 20
+
 #: Floors of the per-feature spread used by the classifier (area, perimeter: relative;
 #: corners, holes: absolute).
 FEATURE_SPREAD_FLOOR = (0.006, 0.006, 0.25, 0.25)

@@ -97,3 +97,24 @@ def test_other_part_only_is_not_found():
         vs.locate("block")
     assert e.value.reason == "not_found"
     assert vs.locate("peg").pose_class == "peg_xneg"
+
+
+def test_touching_parts_are_too_close_to_measure():
+    # Block and peg side by side, 0.3 mm apart: their outlines cannot be measured apart.
+    block = part_object("block", "block_bottom", 0.0, (0.75, 0.0))
+    peg = part_object("peg", "peg_bottom", 0.0, (0.75 + 0.045 + 0.0225 + 0.0003, 0.0))
+    vs = VisionSensor(CameraRig([block, peg], seed=6))
+    for part in ("block", "peg"):
+        with pytest.raises(SensingFailure) as e:
+            vs.locate(part)
+        assert e.value.reason == "overlap"
+
+
+def test_parts_a_few_millimetres_apart_are_located():
+    # As the cell throws them (at least 3 mm apart): one overhead blob, two in the gripper view.
+    block = part_object("block", "block_bottom", 0.0, (0.75, 0.0))
+    peg = part_object("peg", "peg_bottom", 0.0, (0.75 + 0.045 + 0.0225 + 0.004, 0.0))
+    vs = VisionSensor(CameraRig([block, peg], seed=7))
+    d = vs.locate("peg")
+    assert d.pose_class == "peg_bottom"
+    assert math.hypot(d.x - (0.75 + 0.0715), d.y) < 0.001
