@@ -954,22 +954,16 @@ def regrasp_path(
     start,
     goal,
     *,
-    start_grasps: Collection[str] | None = None,
-    exclude_grasps: Collection[str] = (),
-    exclude_placements: Collection[Placement | int] = (),
     feasibility_filter: PlacementFilter | Callable | None = None,
     filter_id: str | None = None,
+    **options,
 ) -> RegraspPath:
     """The shortest regrasp sequence for ``part`` (name or model) from P0 ``start`` to a
-    pickup that permits Pf ``goal``, on the cached G* (see :meth:`GStar.regrasp_path`)."""
+    pickup that permits Pf ``goal``, on the cached G* built with ``feasibility_filter``;
+    ``options`` (``start_grasps``, ``exclude_grasps``, ``exclude_placements``) are those of
+    :meth:`GStar.regrasp_path`."""
     g = load_gstar(part, feasibility_filter=feasibility_filter, filter_id=filter_id)
-    return g.regrasp_path(
-        start,
-        goal,
-        start_grasps=start_grasps,
-        exclude_grasps=exclude_grasps,
-        exclude_placements=exclude_placements,
-    )
+    return g.regrasp_path(start, goal, **options)
 
 
 # -- analysis ---------------------------------------------------------------------------

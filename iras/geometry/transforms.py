@@ -106,6 +106,21 @@ def _shown(value: object) -> object:
     return value
 
 
+def _finite_array(value: object, what: str, shape: tuple[int, ...]) -> np.ndarray:
+    """``value`` as a float array of ``shape`` with no NaN or infinity, or InvalidValue."""
+    try:
+        A = np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        A = None
+    dims = "x".join(map(str, shape))
+    if A is None or A.shape != shape:
+        got = "" if A is None else f", got shape {A.shape}"
+        raise InvalidValue(what, _shown(value), f"expected a {dims} array of numbers{got}")
+    if not np.isfinite(A).all():
+        raise InvalidValue(what, _shown(value), "contains NaN or infinity")
+    return A
+
+
 def check_transform(T: object, what: str, tol: float = 1e-6) -> Mat4:
     """Return ``T`` as a float ``(4, 4)`` array, or raise if it is not a rigid transform.
 
@@ -118,14 +133,7 @@ def check_transform(T: object, what: str, tol: float = 1e-6) -> Mat4:
         InvalidValue: wrong shape, NaN/inf, bottom row not ``[0 0 0 1]``, or a rotation part
             that is not orthonormal with determinant +1.
     """
-    try:
-        A = np.asarray(T, dtype=float)
-    except (TypeError, ValueError):
-        raise InvalidValue(what, _shown(T), "not a 4x4 array of numbers") from None
-    if A.shape != (4, 4):
-        raise InvalidValue(what, _shown(T), f"shape {A.shape}, expected (4, 4)")
-    if not np.all(np.isfinite(A)):
-        raise InvalidValue(what, _shown(T), "contains NaN or infinity")
+    A = _finite_array(T, what, (4, 4))
     if not np.allclose(A[3], [0.0, 0.0, 0.0, 1.0], atol=tol):
         raise InvalidValue(what, _shown(T), "last row is not [0, 0, 0, 1]")
     if not is_rotation(A[:3, :3], tol):
@@ -136,7 +144,7 @@ def check_transform(T: object, what: str, tol: float = 1e-6) -> Mat4:
 def check_rotation(R: object, what: str, tol: float = 1e-6) -> Mat3:
     """Return ``R`` as a float ``(3, 3)`` array, or raise if it is not a rotation.
 
-    Cheap enough for every call of a solver (plain floats, no numpy reductions).
+    Cheap enough for every call of a solver (plain floats for the orthonormality test).
 
     Args:
         R: anything array-like.
@@ -146,15 +154,8 @@ def check_rotation(R: object, what: str, tol: float = 1e-6) -> Mat3:
     Raises:
         InvalidValue: wrong shape, NaN/inf, or not orthonormal with determinant +1.
     """
-    try:
-        A = np.asarray(R, dtype=float)
-    except (TypeError, ValueError):
-        raise InvalidValue(what, _shown(R), "not a 3x3 array of numbers") from None
-    if A.shape != (3, 3):
-        raise InvalidValue(what, _shown(R), f"shape {A.shape}, expected (3, 3)")
+    A = _finite_array(R, what, (3, 3))
     (a, b, c), (d, e, f), (g, h, i) = A.tolist()
-    if not all(map(math.isfinite, (a, b, c, d, e, f, g, h, i))):
-        raise InvalidValue(what, _shown(R), "contains NaN or infinity")
     gram = (a * a + d * d + g * g - 1.0, b * b + e * e + h * h - 1.0,
             c * c + f * f + i * i - 1.0, a * b + d * e + g * h, a * c + d * f + g * i,
             b * c + e * f + h * i)
@@ -170,14 +171,7 @@ def check_vector(v: object, what: str, n: int = 3, nonzero: bool = False) -> np.
     Raises:
         InvalidValue: not ``n`` numbers, NaN/inf, or (``nonzero``) the zero vector.
     """
-    try:
-        a = np.asarray(v, dtype=float)
-    except (TypeError, ValueError):
-        raise InvalidValue(what, _shown(v), f"not a vector of {n} numbers") from None
-    if a.shape != (n,):
-        raise InvalidValue(what, _shown(v), f"shape {a.shape}, expected ({n},)")
-    if not np.isfinite(a).all():
-        raise InvalidValue(what, _shown(v), "contains NaN or infinity")
+    a = _finite_array(v, what, (n,))
     if nonzero and not float(np.abs(a).max()) > 0.0:
         raise InvalidValue(what, _shown(v), "is the zero vector; a direction is needed")
     return a
@@ -206,15 +200,7 @@ def check_finite_transform(T: object, what: str) -> Mat4:
     Raises:
         InvalidValue: wrong shape or NaN/inf.
     """
-    try:
-        A = np.asarray(T, dtype=float)
-    except (TypeError, ValueError):
-        raise InvalidValue(what, _shown(T), "not a 4x4 array of numbers") from None
-    if A.shape != (4, 4):
-        raise InvalidValue(what, _shown(T), f"shape {A.shape}, expected (4, 4)")
-    if not np.isfinite(A).all():
-        raise InvalidValue(what, _shown(T), "contains NaN or infinity")
-    return A
+    return _finite_array(T, what, (4, 4))
 
 
 def unit(v: Vec3) -> Vec3:

@@ -28,15 +28,13 @@ from iras.geometry.tolerances import FINGER_PREGRASP_CLEARANCE
 from iras.geometry.transforms import is_rotation
 
 
-@pytest.mark.parametrize("name", ["block", "peg"])
-def test_grasp_ids_and_frames(name):
-    part = load_part(name)
+def test_grasp_ids_and_frames(part):
     gs = grasps(part)
     assert len(gs) >= 20
-    assert [g.id for g in gs] == [f"{name}_g{k}" for k in range(1, len(gs) + 1)]
+    assert [g.id for g in gs] == [f"{part.name}_g{k}" for k in range(1, len(gs) + 1)]
     gripper = load_cell().gripper
     for g in gs:
-        assert re.fullmatch(rf"{name}_g\d+", g.id)
+        assert re.fullmatch(rf"{part.name}_g\d+", g.id)
         T = g.T_part_tcp
         assert is_rotation(T[:3, :3], 1e-9) and np.allclose(T[3], [0, 0, 0, 1])
         assert abs(g.approach @ g.closing_axis) < 1e-12
@@ -86,11 +84,9 @@ def _fcl_box(size, T):
     return fcl.CollisionObject(fcl.Box(*map(float, size)), fcl.Transform(T[:3, :3], T[:3, 3]))
 
 
-@pytest.mark.parametrize("name", ["block", "peg"])
-def test_grasps_are_free_of_the_part(name):
+def test_grasps_are_free_of_the_part(part):
     """Independently of the grown boxes: the gripper at the closed width touches the part
     only with its pads, so the boxes shrunk by 1 mm do not collide with the mesh."""
-    part = load_part(name)
     collider = part_collider(part)
     for g in grasps(part):
         boxes = gripper_collision_boxes(g.pregrasp_opening)
@@ -98,9 +94,7 @@ def test_grasps_are_free_of_the_part(name):
         assert not collider.collides(transform_boxes(g.T_part_tcp, shrunk)), g.id
 
 
-@pytest.mark.parametrize("name", ["block", "peg"])
-def test_pickup_grasps_per_class_are_free_of_the_table(name):
-    part = load_part(name)
+def test_pickup_grasps_per_class_are_free_of_the_table(part):
     cell = load_cell()
     size, T_table = cell.table.box
     table = _fcl_box(size, T_table)

@@ -9,7 +9,6 @@ import pytest
 from scipy.spatial.transform import Rotation
 
 from iras.errors import InvalidValue
-from iras.geometry import load_part
 from iras.geometry.meshgen import box_with_round_feature, box_with_round_feature_contains
 from iras.geometry.parts import winding_inside
 from iras.geometry.symmetry import symmetry_rotations
@@ -26,9 +25,7 @@ from iras.geometry.transforms import (
 )
 
 
-@pytest.mark.parametrize("name", ["block", "peg"])
-def test_mesh_matches_the_exact_solid(name):
-    part = load_part(name)
+def test_mesh_matches_the_exact_solid(part):
     sh = part.shape
     lo, hi = part.mesh.bounds
     rng = np.random.default_rng(5)

@@ -25,9 +25,7 @@ from iras.geometry.tolerances import PLACEMENT_YAW_STEP
 from iras.geometry.transforms import make_transform, rotx, transform_points
 
 
-@pytest.mark.parametrize("name", ["block", "peg"])
-def test_at_least_three_classes_with_probabilities(name):
-    part = load_part(name)
+def test_at_least_three_classes_with_probabilities(part):
     classes = stable_pose_classes(part)
     assert len(classes) >= 3
     assert sum(c.probability for c in classes) == pytest.approx(1.0, abs=1e-9)
@@ -37,13 +35,11 @@ def test_at_least_three_classes_with_probabilities(name):
     names = [c.name for c in classes]
     assert len(set(names)) == len(names)
     for c in classes:
-        assert c.name == f"{name}_{c.face}"
+        assert c.name == f"{part.name}_{c.face}"
         assert c.face in part.faces and c.face in c.faces
 
 
-@pytest.mark.parametrize("name", ["block", "peg"])
-def test_canonical_pose_rests_on_the_contact_face(name):
-    part = load_part(name)
+def test_canonical_pose_rests_on_the_contact_face(part):
     for c in stable_pose_classes(part):
         T = c.T_table_part
         verts = transform_points(T, part.mesh.vertices)
@@ -96,9 +92,7 @@ def test_probabilities_bound_by_direct_hits():
             assert share <= cl.probability + 0.03, (part.name, cl.name, share, cl.probability)
 
 
-@pytest.mark.parametrize("name", ["block", "peg"])
-def test_placement_and_canonicalize_round_trip(name):
-    part = load_part(name)
+def test_placement_and_canonicalize_round_trip(part):
     rng = np.random.default_rng(11)
     for c in stable_pose_classes(part):
         for yaw in rng.uniform(-math.pi, math.pi, size=8):
@@ -150,11 +144,9 @@ def test_placement_yaws_quantized_modulo_symmetry():
     assert len(placement_yaws(block, side)) == full
 
 
-@pytest.mark.parametrize("name", ["block", "peg"])
-def test_every_class_shows_a_fiducial_from_above(name):
+def test_every_class_shows_a_fiducial_from_above(part):
     """Sec. IX: the pose in a class is measured from the fiducial mark seen from above, so
     in every class (and on every face equivalent to it) some mark faces up, unoccluded."""
-    part = load_part(name)
     for c in stable_pose_classes(part):
         for face in c.faces:
             R = Rotation.align_vectors([[0, 0, -1]], [part.face(face).normal])[0].as_matrix()
