@@ -14,7 +14,6 @@ from iras.geometry import (
     classify_orientation,
     grasp_is_free,
     grasps,
-    load_part,
     mated_pose,
     mated_world_pose,
     placement_transform,
@@ -31,11 +30,6 @@ def _T_with(i, j, value):
     T = np.eye(4)
     T[i, j] = value
     return T
-
-
-@pytest.fixture(scope="module")
-def block():
-    return load_part("block")
 
 
 def test_placement_transform_and_yaws(block):

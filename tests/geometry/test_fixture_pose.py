@@ -167,32 +167,31 @@ def _face_plane_world(part, face_id, T_world_part):
     )
 
 
-def test_clamp_example_block_faces_touch_the_clamp():
-    part, clamp = load_part("block"), load_cell().fixture("clamp")
+def test_clamp_example_block_faces_touch_the_clamp(block, clamp):
     rng = np.random.default_rng(RNG_SEED + 5)
     first = None
     for _ in range(20):
         R0 = Rotation.random(random_state=rng).as_matrix()
-        fp = solve_fixture_pose(part, clamp, GOAL_PAIRS, R_world_part0=R0)
-        # the pose does not depend on where the part started
+        fp = solve_fixture_pose(block, clamp, GOAL_PAIRS, R_world_part0=R0)
+        # the pose does not depend on where the block started
         if first is None:
             first = fp.T_world_fixtured
         assert np.allclose(fp.T_world_fixtured, first, atol=1e-9)
-        # R of Sec. V maps the part normals (fixture frame, from R0) onto minus the jaw normals
+        # R of Sec. V maps the block normals (fixture frame, from R0) onto minus the jaw normals
         Rf = clamp.T_world_fixture[:3, :3]
         for pf, ff in GOAL_PAIRS:
-            xi = Rf.T @ R0 @ part.face(pf).normal
+            xi = Rf.T @ R0 @ block.face(pf).normal
             assert np.allclose(fp.R @ xi, -clamp.model.face(ff).normal, atol=1e-9)
     T = fp.T_world_fixtured
     Tw = clamp.T_world_fixture
     # bottom lies on the base plate, normals opposed
-    n, d = _face_plane_world(part, "bottom", T)
+    n, d = _face_plane_world(block, "bottom", T)
     base = clamp.model.face("base")
     n_base = Tw[:3, :3] @ base.normal
     assert np.allclose(n, -n_base, atol=1e-9)
     assert d == pytest.approx(-(n_base @ transform_points(Tw, base.point)), abs=1e-9)
     # yneg lies on the fixed jaw
-    n, d = _face_plane_world(part, "yneg", T)
+    n, d = _face_plane_world(block, "yneg", T)
     jaw = clamp.model.face("fixed_jaw")
     n_jaw = Tw[:3, :3] @ jaw.normal
     assert np.allclose(n, -n_jaw, atol=1e-9)
@@ -204,65 +203,60 @@ def test_clamp_example_block_faces_touch_the_clamp():
     assert np.allclose(fp.T_world_placed[:3, :3], T[:3, :3], atol=1e-12)
     assert np.allclose(fp.T_world_placed[:3, 3] - T[:3, 3], FIXTURE_PLACEMENT_OFFSET * axis_w)
     # centred on the datum along the jaws (x): centre of mass above the datum line
-    com_f = transform_points(clamp.T_fixture_world, transform_points(T, part.center_mass))
+    com_f = transform_points(clamp.T_fixture_world, transform_points(T, block.center_mass))
     assert com_f[0] == pytest.approx(clamp.model.datum[0], abs=1e-9)
 
 
-def test_fixture_pose_arrays_are_read_only_and_repeatable():
-    part, clamp = load_part("block"), load_cell().fixture("clamp")
-    a = solve_fixture_pose(part, clamp, GOAL_PAIRS)
-    b = solve_fixture_pose(part, clamp, GOAL_PAIRS, Rotation.random(random_state=1).as_matrix())
+def test_fixture_pose_arrays_are_read_only_and_repeatable(block, clamp):
+    a = solve_fixture_pose(block, clamp, GOAL_PAIRS)
+    b = solve_fixture_pose(block, clamp, GOAL_PAIRS, Rotation.random(random_state=1).as_matrix())
     # every call solves afresh (nothing memoized): the pose agrees to rounding, whatever R_0
     assert np.allclose(a.T_world_fixtured, b.T_world_fixtured, rtol=0, atol=1e-12)
-    assert np.array_equal(a.T_world_fixtured, solve_fixture_pose(part, clamp, GOAL_PAIRS)
+    assert np.array_equal(a.T_world_fixtured, solve_fixture_pose(block, clamp, GOAL_PAIRS)
                           .T_world_fixtured)
     for T in (a.R, a.T_fixture_part, a.T_world_placed, a.T_world_fixtured):
         with pytest.raises(ValueError):
             T[0, 0] = 0.0
 
 
-def test_clamp_moving_jaw_pair_pushes_part_onto_fixed_jaw():
-    part, clamp = load_part("block"), load_cell().fixture("clamp")
-    fixed = solve_fixture_pose(part, clamp, GOAL_PAIRS)
-    moving = solve_fixture_pose(part, clamp, [("bottom", "base"), ("ypos", "moving_jaw")])
+def test_clamp_moving_jaw_pair_pushes_part_onto_fixed_jaw(block, clamp):
+    fixed = solve_fixture_pose(block, clamp, GOAL_PAIRS)
+    moving = solve_fixture_pose(block, clamp, [("bottom", "base"), ("ypos", "moving_jaw")])
     # ypos against the moving jaw is the same orientation as yneg against the fixed one
     assert np.allclose(moving.T_world_fixtured, fixed.T_world_fixtured, atol=1e-9)
 
 
-def test_clamp_other_orientation_standing_on_a_side():
-    part, clamp = load_part("block"), load_cell().fixture("clamp")
-    fp = solve_fixture_pose(part, clamp, [("xneg", "base"), ("yneg", "fixed_jaw")])
-    n, _ = _face_plane_world(part, "xneg", fp.T_world_fixtured)
+def test_clamp_other_orientation_standing_on_a_side(block, clamp):
+    fp = solve_fixture_pose(block, clamp, [("xneg", "base"), ("yneg", "fixed_jaw")])
+    n, _ = _face_plane_world(block, "xneg", fp.T_world_fixtured)
     assert np.allclose(n, [0, 0, -1], atol=1e-9)
     assert fp.width == pytest.approx(0.045, abs=1e-9)
 
 
-def test_clamp_errors_name_the_reason():
-    part, clamp = load_part("block"), load_cell().fixture("clamp")
+def test_clamp_errors_name_the_reason(block, clamp):
     with pytest.raises(CoplanarFacePairs):
-        solve_fixture_pose(part, clamp, [("bottom", "base"), ("top", "fixed_jaw")])
+        solve_fixture_pose(block, clamp, [("bottom", "base"), ("top", "fixed_jaw")])
     with pytest.raises(FixturePoseError, match="exactly two"):
-        solve_fixture_pose(part, clamp, [("bottom", "base")])
+        solve_fixture_pose(block, clamp, [("bottom", "base")])
     # the block's 90 mm length does not fit the 80 mm clamp
     with pytest.raises(FixturePoseError, match="wide between the jaws"):
-        solve_fixture_pose(part, clamp, [("bottom", "base"), ("xneg", "fixed_jaw")])
+        solve_fixture_pose(block, clamp, [("bottom", "base"), ("xneg", "fixed_jaw")])
     with pytest.raises(FixturePoseError, match="not planar"):
-        solve_fixture_pose(part, clamp, [("hole_wall", "base"), ("yneg", "fixed_jaw")])
+        solve_fixture_pose(block, clamp, [("hole_wall", "base"), ("yneg", "fixed_jaw")])
     with pytest.raises(IrasError, match="no face"):
-        solve_fixture_pose(part, clamp, [("nosuch", "base"), ("yneg", "fixed_jaw")])
+        solve_fixture_pose(block, clamp, [("nosuch", "base"), ("yneg", "fixed_jaw")])
     with pytest.raises(IrasError, match="no face"):
-        solve_fixture_pose(part, clamp, [("bottom", "nosuch"), ("yneg", "fixed_jaw")])
+        solve_fixture_pose(block, clamp, [("bottom", "nosuch"), ("yneg", "fixed_jaw")])
 
 
-def test_all_block_face_pairs_in_a_turned_clamp():
+def test_all_block_face_pairs_in_a_turned_clamp(block, clamp):
     """Every pair of block faces against (base, fixed jaw), with the clamp turned to random
     yaws in the cell: either an IrasError that says why, or a pose whose faces touch."""
     from iras.geometry.cell import FixtureInstance
     from iras.geometry.transforms import make_transform, rotz
 
-    part, clamp = load_part("block"), load_cell().fixture("clamp")
     rng = np.random.default_rng(RNG_SEED + 6)
-    faces = [f.id for f in part.plane_faces() if f.id != "hole_floor"]
+    faces = [f.id for f in block.plane_faces() if f.id != "hole_floor"]
     solved = 0
     for _ in range(3):
         T_wf = make_transform(rotz(rng.uniform(-math.pi, math.pi)), [0.8, 0.3, 0.0])
@@ -270,16 +264,16 @@ def test_all_block_face_pairs_in_a_turned_clamp():
         for a in faces:
             for b in faces:
                 try:
-                    fp = solve_fixture_pose(part, turned, [(a, "base"), (b, "fixed_jaw")],
+                    fp = solve_fixture_pose(block, turned, [(a, "base"), (b, "fixed_jaw")],
                                             Rotation.random(random_state=rng).as_matrix())
                 except FixturePoseError as exc:
                     assert exc.reason
-                    if a == b or part.face(a).normal @ part.face(b).normal < -0.5:
+                    if a == b or block.face(a).normal @ block.face(b).normal < -0.5:
                         assert isinstance(exc, CoplanarFacePairs)
                     continue
                 solved += 1
                 for pf, ff in ((a, "base"), (b, "fixed_jaw")):
-                    n, d = _face_plane_world(part, pf, fp.T_world_fixtured)
+                    n, d = _face_plane_world(block, pf, fp.T_world_fixtured)
                     jf = clamp.model.face(ff)
                     nj = T_wf[:3, :3] @ jf.normal
                     assert np.allclose(n, -nj, atol=1e-9)
@@ -288,15 +282,14 @@ def test_all_block_face_pairs_in_a_turned_clamp():
     assert solved >= 3 * 6
 
 
-def test_worked_example_of_the_docs():
+def test_worked_example_of_the_docs(block, clamp):
     """docs/geometry.md's Fig. 8 example: the block on its yneg class face turned 30 deg."""
     from iras.geometry import placement_transform, pose_class
     from iras.geometry.fixture_pose import _ROOTS, _align_first, _first_step, _to_z
     from iras.geometry.transforms import rotx, roty, rotz
 
-    part, clamp = load_part("block"), load_cell().fixture("clamp")
-    R0 = placement_transform(pose_class(part, "block_yneg"), math.radians(30))[:3, :3]
-    xi1, xi2 = R0 @ part.face("bottom").normal, R0 @ part.face("yneg").normal
+    R0 = placement_transform(pose_class(block, "block_yneg"), math.radians(30))[:3, :3]
+    xi1, xi2 = R0 @ block.face("bottom").normal, R0 @ block.face("yneg").normal
     assert np.allclose(xi1, [-0.5, math.sqrt(3) / 2, 0], atol=1e-12)
     assert np.allclose(xi2, [0, 0, -1], atol=1e-12)
     e1, e2 = clamp.model.face("base").normal, clamp.model.face("fixed_jaw").normal
@@ -310,7 +303,7 @@ def test_worked_example_of_the_docs():
     R = fixture_rotation([xi1, xi2], [e1, e2])
     assert np.allclose(R @ R1.T, rotz(math.pi), atol=1e-12)
     assert np.allclose(R @ R0, np.eye(3), atol=1e-12)
-    fp = solve_fixture_pose(part, clamp, GOAL_PAIRS, R0)
+    fp = solve_fixture_pose(block, clamp, GOAL_PAIRS, R0)
     assert np.allclose(fp.T_world_fixtured[:3, 3], [0.75, 0.5725, 0.010], atol=1e-12)
     assert np.allclose(fp.T_world_placed[:3, 3], [0.75, 0.5765, 0.010], atol=1e-12)
 
@@ -368,17 +361,16 @@ def test_fixture_rotation_bad_normals(xi, eta, what):
         fixture_rotation(xi, eta)
 
 
-def test_bad_orientations_and_methods_raise_invalid_value():
-    part, clamp = load_part("block"), load_cell().fixture("clamp")
+def test_bad_orientations_and_methods_raise_invalid_value(block, clamp):
     R_nan = np.eye(3)
     R_nan[1, 1] = NAN
     for R0, why in ((R_nan, "NaN"), (2 * np.eye(3), "orthonormal"), (np.eye(4), "shape"),
                     (np.diag([1.0, 1.0, -1.0]), "det")):
         with pytest.raises(InvalidValue, match=f"R_world_part0.*{why}") as info:
-            solve_fixture_pose(part, clamp, GOAL_PAIRS, R0)
+            solve_fixture_pose(block, clamp, GOAL_PAIRS, R0)
         assert "\n" not in str(info.value)  # one line for the CLI
     with pytest.raises(InvalidValue, match="root finder"):
-        solve_fixture_pose(part, clamp, GOAL_PAIRS, method="newton")
+        solve_fixture_pose(block, clamp, GOAL_PAIRS, method="newton")
     with pytest.raises(InvalidValue, match="eta_1"):
         align_first_pair([1.0, 0.0, 0.0], [NAN, 0.0, 0.0])
     from iras.geometry.cell import FixtureInstance
