@@ -3,8 +3,8 @@
 With ``--json`` one object: ``parts`` (each ``name``, ``faces``, ``stable_pose_classes``
 (``[{name, probability}]``), ``grasps`` (count), ...), ``fixtures`` (each ``name``,
 ``opening_m``), ``mate`` (the peg and hole radii of the first mate) and ``mates`` (all).
-``--check FILE`` loads one part file (a copy a user is editing) and reports it, or the
-problem with it (exit 2).
+``--check FILE`` loads one part, fixture or cell file (a copy a user is editing; the kind is
+read from its ``format``) and reports it, or the problem with it (exit 2).
 """
 
 from __future__ import annotations
@@ -14,12 +14,14 @@ from typing import Any
 
 from iras.commands._output import emit_json, say
 
-HELP = "show the part, fixture and mate models of the cell (or check one part file)"
+HELP = "show the part, fixture and mate models of the cell (or check one model file)"
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    """``--check FILE``: validate and describe one part file instead of the database."""
-    parser.add_argument("--check", metavar="FILE", help="load and describe this part file")
+    """``--check FILE``: validate and describe one part, fixture or cell file instead of the
+    database."""
+    parser.add_argument("--check", metavar="FILE",
+                        help="load and describe this part, fixture or cell file")
 
 
 def _part_entry(part) -> dict[str, Any]:
@@ -67,6 +69,27 @@ def _say_part(p: dict[str, Any]) -> None:
             f"({c['pickup_grasps']} pickup grasps)")
 
 
+def _file_kind(path) -> str:
+    """``"fixture"`` or ``"cell"`` when the file says so in its ``format``, else ``"part"``
+    (whose loader reports any problem with the file, unreadable JSON included)."""
+    import json
+
+    try:
+        fmt = json.loads(path.read_text(encoding="utf-8")).get("format", "")
+    except (OSError, ValueError, AttributeError):
+        return "part"
+    if isinstance(fmt, str) and fmt.startswith("iras-fixture/"):
+        return "fixture"
+    if isinstance(fmt, str) and fmt.startswith("iras-cell/"):
+        return "cell"
+    return "part"
+
+
+def _fixture_model_entry(model) -> dict[str, Any]:
+    return {"name": model.name, "file": str(model.path), "opening_m": float(model.max_opening),
+            "faces": list(model.faces), "boxes": [b.id for b in model.boxes]}
+
+
 def run(args: argparse.Namespace) -> int:
     """Print the database (or the checked file) as text or one JSON object."""
     from iras.geometry import load_cell, load_part, load_parts
@@ -79,6 +102,26 @@ def run(args: argparse.Namespace) -> int:
         path = Path(args.check)
         if path.suffix != ".json" or not path.is_file():
             raise InvalidValue("part file", args.check, "must be an existing .json file")
+        kind = _file_kind(path)
+        if kind == "fixture":
+            from iras.geometry import load_fixture
+
+            entry = _fixture_model_entry(load_fixture(path))
+            if args.json:
+                emit_json({"ok": True, "fixture": entry})
+            else:
+                say(f"fixture model {entry['name']}: opens to {entry['opening_m'] * 1000:.0f} mm, "
+                    f"faces {', '.join(entry['faces'])}")
+            return 0
+        if kind == "cell":
+            c = load_cell(path)
+            entry = {"file": str(c.path), "fixtures": list(c.fixtures), "areas": list(c.areas)}
+            if args.json:
+                emit_json({"ok": True, "cell": entry})
+            else:
+                say(f"cell {c.path}: fixtures {', '.join(c.fixtures)}; areas "
+                    f"{', '.join(c.areas)}")
+            return 0
         from iras.geometry.parts import check_model
 
         check_model(path)  # the file, and that its mates name existing parts and holes

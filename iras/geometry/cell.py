@@ -210,9 +210,11 @@ def _load_cell(path: Path) -> CellModel:
         name = fr.str("name")
         if name in fixtures:
             fr.fail(f"fixture {name!r} is named twice")
-        fixtures[name] = FixtureInstance(
-            name, load_fixture(fr.str("model")), _readonly(_pose(fr, "T_world_fixture"))
-        )
+        try:
+            model = load_fixture(fr.str("model"))
+        except UnknownName as exc:
+            fr.fail(f"{fr.where}.model: {exc}")
+        fixtures[name] = FixtureInstance(name, model, _readonly(_pose(fr, "T_world_fixture")))
     areas: dict[str, Area] = {}
     ar = r.sub("areas")
     for name in ar.data:

@@ -69,3 +69,28 @@ def test_cell_check_good_and_bad_file(capsys, tmp_path):
     assert code == 2 and "unknown other_part 'anvil'" in d["error"]
     assert main(["cell", "--check", str(tmp_path / "missing.json")]) == 2
     assert "iras: error" in capsys.readouterr().err
+
+
+def test_cell_check_fixture_and_cell_files(capsys, tmp_path):
+    from iras.geometry.cell import CELL_PATH
+    from iras.geometry.fixtures import FIXTURE_DIR
+
+    clamp = json.loads((FIXTURE_DIR / "clamp.json").read_text())
+    good = tmp_path / "vise.json"
+    good.write_text(json.dumps(clamp))
+    code, d = _json(capsys, ["cell", "--check", str(good), "--json"])
+    assert code == 0 and d["fixture"]["name"] == "clamp" and d["fixture"]["opening_m"] == 0.08
+    clamp["boxes"][0]["size"] = [0.16, float("nan"), 0.01]
+    bad = tmp_path / "vise2.json"
+    bad.write_text(json.dumps(clamp))
+    code, d = _json(capsys, ["cell", "--check", str(bad), "--json"])
+    assert code == 2 and "vise2.json" in d["error"] and "boxes[0].size" in d["error"]
+    cell = json.loads(CELL_PATH.read_text())
+    cell["fixtures"][0]["model"] = "anvil"
+    bad_cell = tmp_path / "cell.json"
+    bad_cell.write_text(json.dumps(cell))
+    code, d = _json(capsys, ["cell", "--check", str(bad_cell), "--json"])
+    assert code == 2 and "cell.json" in d["error"] and "fixtures[0].model" in d["error"]
+    assert "unknown fixture model 'anvil'" in d["error"]
+    code, d = _json(capsys, ["cell", "--check", str(CELL_PATH), "--json"])
+    assert code == 0 and d["cell"]["fixtures"] == ["clamp"]
