@@ -115,4 +115,34 @@ test(grasp_info) :-
 test(type_checked, [error(type_error(atom, 3))]) :-
     geometry:pose_classes(3, _).
 
+% a name the database does not have is a Python error that names it, for every kind of
+% name the predicates take
+test(unknown_part, [error(python_error('UnknownPart', _))]) :-
+    geometry:pose_classes(anvil, _).
+
+test(unknown_part_in_pickup, [error(python_error('UnknownPart', _))]) :-
+    geometry:pickup_grasps(anvil, anvil_bottom, _).
+
+test(unknown_fixture, [error(python_error('UnknownName', _))]) :-
+    goal_pairs(Pairs),
+    geometry:fixture_poses(block, vise, Pairs, _, _, _).
+
+test(unknown_part_face, [error(python_error('UnknownFace', _))]) :-
+    geometry:fixture_grasps(block, clamp, [lid-base, yneg-fixed_jaw], _).
+
+test(unknown_fixture_face, [error(python_error('UnknownFace', _))]) :-
+    geometry:fixture_poses(block, clamp, [bottom-floor, yneg-fixed_jaw], _, _, _).
+
+test(unknown_mate, [error(python_error('UnknownName', _))]) :-
+    geometry:mate_transform(peg_in_anvil, _).
+
+test(unknown_grasp, [error(python_error('UnknownName', _))]) :-
+    bridge:iras_call(grasp_info, [block, block_g99999], _).
+
+test(bad_matrix_pose, [error(python_error('InvalidValue', _))]) :-
+    geometry:same_pose([[1, 0, 0], [0, 1, 0]], [[1, 0, 0], [0, 1, 0]]).
+
+test(too_wide_for_the_clamp, [error(python_error('FixturePoseError', _))]) :-
+    geometry:fixture_poses(block, clamp, [bottom-base, xneg-fixed_jaw], _, _, _).
+
 :- end_tests(geometry).
