@@ -1,10 +1,7 @@
 """Item 6 from the Python side: the registered predicates, through the registry's dispatch
-(as Prolog calls them), and the geometry wall."""
+(as Prolog calls them); the geometry wall is tested in test_walls.py."""
 
 from __future__ import annotations
-
-import ast
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -60,19 +57,3 @@ def test_bad_arguments_raise_iras_errors():
         dispatch("pose_classes", ["anvil"])
     with pytest.raises(IrasError):
         dispatch("mate_grasps", ["peg", "no_mate", "none", []])
-
-
-def test_geometry_imports_only_errors_and_types():
-    root = Path(__file__).resolve().parents[2] / "iras" / "geometry"
-    allowed = {"iras.errors", "iras.types"}
-    for path in root.glob("*.py"):
-        tree = ast.parse(path.read_text())
-        for node in ast.walk(tree):
-            mods = []
-            if isinstance(node, ast.Import):
-                mods = [a.name for a in node.names]
-            elif isinstance(node, ast.ImportFrom) and node.module:
-                mods = [node.module]
-            for m in mods:
-                if m == "iras" or m.startswith("iras."):
-                    assert m.startswith("iras.geometry") or m in allowed, f"{path.name}: {m}"
