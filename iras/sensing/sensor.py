@@ -44,6 +44,8 @@ from iras.sensing.overhead import Blob, analyse_overhead_image
 from iras.sensing.tolerances import MAX_CORNER_RMS, OVERLAP_AREA_FRACTION
 
 CELL_FILE = Path(__file__).resolve().parents[1] / "data" / "cell.json"
+#: The gripper camera must be this close to the height the exemplars were trained at (m).
+CAMERA_HEIGHT_TOL = 0.005
 #: Overhead blobs within this distance of a fixture's origin are the fixture (m).
 FIXTURE_RADIUS = 0.12
 _REASON_RANK = ("overlap", "out_of_view", "no_match", "unreachable_view", "not_found")
@@ -205,6 +207,14 @@ class VisionSensor:
                 trace.looks.append(look)
             return [look]
         t0 = time.perf_counter()
+        cam_z = float(img.camera.T_world_camera[2, 3])
+        if abs(cam_z - self.exemplars.camera_height) > CAMERA_HEIGHT_TOL:
+            look = GripperLook(tuple(xy), img, failure=("no_match", (
+                f"the gripper camera is {cam_z:.3f} m above the table; the exemplars were trained "
+                f"at {self.exemplars.camera_height:.3f} m (run `iras vision train`)")))
+            if trace is not None:
+                trace.looks.append(look)
+            return [look]
         pixels = np.asarray(img.pixels)
         seg = segment(pixels)
         H, W = pixels.shape

@@ -94,3 +94,19 @@ def test_stored_exemplars_cover_every_class(exemplars):
     assert holes["block_bottom"] == 1 and holes["block_top"] == 0
     # Only block_xneg's two faces carry marks that a half turn maps onto each other.
     assert {e.pose_class for e in exemplars.exemplars if e.theta_period < 6} == {"block_xneg"}
+
+
+@pytest.mark.parametrize("settings", [{"noise_sigma": 5.0}, {"blur_sigma": 1.2}, {"ambient": 0.45, "gain_jitter": 0.15}])
+def test_pipeline_copes_with_other_noise_blur_and_light(settings, exemplars, rng):
+    from iras.sim.cameras import CameraRenderer, render_settings
+
+    g = CameraRenderer("gripper", render_settings(**settings))
+    for part, cls_name in (("block", "block_bottom"), ("peg", "peg_yneg"), ("peg", "peg_shaft_tip")):
+        xy = np.array([0.7, -0.05])
+        img = g.render([part_object(part, cls_name, 2.0, xy)], gripper_camera_pose(0.707, -0.046, 0.45), rng)
+        obs = analyse_gripper_image(img.pixels)
+        ex, _, _ = classify(obs.features, exemplars)
+        assert ex is not None and ex.pose_class == cls_name
+        pose = estimate_pose(obs, img.camera, ex)
+        assert np.linalg.norm(pose.xy - xy) < 0.001
+        assert angle_error(pose.theta, 2.0) < math.radians(0.5)

@@ -118,3 +118,11 @@ def test_parts_a_few_millimetres_apart_are_located():
     d = vs.locate("peg")
     assert d.pose_class == "peg_bottom"
     assert math.hypot(d.x - (0.75 + 0.0715), d.y) < 0.001
+
+
+def test_camera_at_another_height_is_refused():
+    obj = part_object("peg", "peg_bottom", 0.0, (0.7, 0.0))
+    vs = VisionSensor(CameraRig([obj], seed=8, camera_height=0.50))
+    with pytest.raises(SensingFailure) as e:
+        vs.locate("peg")
+    assert e.value.reason == "no_match" and "trained" in e.value.detail
