@@ -105,6 +105,11 @@ class FixtureInstance:
         """The approach point in the world frame (m)."""
         return transform_points(self.T_world_fixture, self.model.approach_point)
 
+    @functools.cached_property
+    def rows_world_fixture(self) -> tuple[tuple[float, ...], ...]:
+        """``T_world_fixture`` as four rows of floats (for the plain-float solvers)."""
+        return tuple(map(tuple, self.T_world_fixture.tolist()))
+
     @property
     def T_fixture_world(self) -> Mat4:
         return invert(self.T_world_fixture)

@@ -395,26 +395,36 @@ def solve_fixture_pose(part: PartModel, fixture: FixtureInstance,
         if pf.kind != "plane":
             raise FixturePoseError(part.name, fixture.name, list(pairs),
                                    f"part face {pf.id!r} is not planar")
-    Tw = fixture.T_world_fixture
-    R0 = _EYE3 if R_world_part0 is None else check_rotation(
-        R_world_part0, f"R_world_part0 (orientation of {part.name} before {fixture.name})")
-    M = _rows(Tw[:3, :3].T @ R0)  # R_fixture_part0
-    x1, x2 = (_unit(_mv(M, pf.normal.tolist())) for pf in pfaces)
-    e1, e2 = (_unit(ff.normal.tolist()) for ff in ffaces)
+    R0 = _EYE3 if R_world_part0 is None else _orientation(R_world_part0, part, fixture)
+    Tw = fixture.rows_world_fixture
+    M = _mm(_tr((Tw[0][:3], Tw[1][:3], Tw[2][:3])), _rows(R0))  # R_fixture_part0
+    x1, x2 = (_unit(_mv(M, pf.normal_xyz)) for pf in pfaces)
+    e1, e2 = (_unit(ff.normal_xyz) for ff in ffaces)
     _check_pairs(x1, x2, e1, e2, part.name, fixture.name, list(pairs))
     R = _rotation(x1, x2, e1, e2, root)
     R_fp = _mm(R, M)  # part orientation in the fixture frame, fixed by the pairs
     t, width = _placement(part, fixture, pairs, pfaces, ffaces, R_fp)
-    off = tuple((FIXTURE_PLACEMENT_OFFSET * model.clamping_axis).tolist())
-    T_fp = _transform(R_fp, t)
-    T_placed_f = _transform(R_fp, (t[0] + off[0], t[1] + off[1], t[2] + off[2]))
-    poses = (np.array(R), T_fp, Tw @ T_placed_f, Tw @ T_fp)
+    # FTm and PTm in the world: T_world_fixture · (R_fp, t), PTm off the fixed jaw
+    R_w = (Tw[0][:3], Tw[1][:3], Tw[2][:3])
+    R_wp = _mm(R_w, R_fp)
+    t_w = tuple(a + b for a, b in zip(_mv(R_w, t), (Tw[0][3], Tw[1][3], Tw[2][3]), strict=True))
+    off = _mv(R_w, model.clamping_axis_xyz)
+    t_wp = tuple(a + FIXTURE_PLACEMENT_OFFSET * b for a, b in zip(t_w, off, strict=True))
+    poses = (np.array(R), _transform(R_fp, t), _transform(R_wp, t_wp), _transform(R_wp, t_w))
     for T in poses:
         T.setflags(write=False)
     return FixturePose(part=part.name, fixture=fixture.name, pairs=pairs, R=poses[0],
                        T_fixture_part=poses[1], T_world_placed=poses[2],
                        T_world_fixtured=poses[3], width=width,
                        open_opening=model.max_opening)
+
+
+def _orientation(R: object, part: PartModel, fixture: FixtureInstance) -> Mat3:
+    try:
+        return check_rotation(R, "R_world_part0")
+    except InvalidValue as exc:  # name its owner (the message is built only on failure)
+        raise InvalidValue(f"R_world_part0 (orientation of {part.name} before "
+                           f"{fixture.name})", exc.value, exc.why) from None
 
 
 def _transform(R, t) -> Mat4:
@@ -435,7 +445,10 @@ def _solve3(rows, rhs):
     a, b, c = rows
     bc, ca, ab = _cross(b, c), _cross(c, a), _cross(a, b)
     det = _dot(a, bc)
-    return tuple((rhs[0] * bc[k] + rhs[1] * ca[k] + rhs[2] * ab[k]) / det for k in range(3))
+    r0, r1, r2 = rhs
+    return ((r0 * bc[0] + r1 * ca[0] + r2 * ab[0]) / det,
+            (r0 * bc[1] + r1 * ca[1] + r2 * ab[1]) / det,
+            (r0 * bc[2] + r1 * ca[2] + r2 * ab[2]) / det)
 
 
 def _placement(part: PartModel, fixture: FixtureInstance, pairs: tuple[tuple[str, str], ...],
@@ -446,10 +459,12 @@ def _placement(part: PartModel, fixture: FixtureInstance, pairs: tuple[tuple[str
     and the table."""
     model = fixture.model
     # the part's vertices turned into the fixture axes (t = 0), projected on x, y, z and the
-    # clamping axis in one product: their extents give the bounding box and Wo
-    dirs = np.array(R_fp).T @ model.projection_axes
-    proj = np.asarray(part.mesh.vertices) @ dirs
-    lo, hi = proj.min(axis=0).tolist(), proj.max(axis=0).tolist()
+    # clamping axis in one product (row d of R_fp projects on the fixture's axis d, and
+    # aᵀ·R_fp on a): their extents give the bounding box and Wo
+    a = model.clamping_axis_xyz
+    along = tuple(a[0] * x + a[1] * y + a[2] * z for x, y, z in zip(*R_fp, strict=True))
+    proj = np.array((*R_fp, along)) @ part.vertices_T
+    lo, hi = proj.min(axis=1).tolist(), proj.max(axis=1).tolist()
     width = hi[3] - lo[3]
     if width > model.max_opening - FIXTURE_PLACEMENT_OFFSET + 1e-12:
         raise FixturePoseError(part.name, fixture.name, list(pairs),
@@ -465,26 +480,31 @@ def _placement(part: PartModel, fixture: FixtureInstance, pairs: tuple[tuple[str
             if jaw is None:
                 raise FixturePoseError(part.name, fixture.name, list(pairs),
                                        "the fixture has no fixed jaw opposite its moving jaw")
-            verts = np.asarray(part.mesh.vertices) @ np.array(R_fp).T
-            far = float((verts @ (-ff.normal)).max())  # the part's face towards the jaw
-            face_level = -_dot(ff.normal.tolist(), _mv(R_fp, pf.point.tolist()))
-            if abs(face_level - far) > 1e-6:
+            far = float(_project(R_fp, tuple(-v for v in ff.normal_xyz), part).max())
+            face_level = -_dot(ff.normal_xyz, _mv(R_fp, pf.point.tolist()))
+            if abs(face_level - far) > 1e-6:  # the part's face towards the jaw is not pf
                 raise FixturePoseError(part.name, fixture.name, list(pairs),
                                        f"part face {pf.id!r} is not the part's outermost face "
                                        "towards the moving jaw, so the jaw cannot touch it")
-            rows.append(tuple(jaw.normal.tolist()))
-            rhs.append(model.offsets[jaw.id] - float((verts @ jaw.normal).min()))
+            rows.append(jaw.normal_xyz)
+            rhs.append(model.offsets[jaw.id]
+                       - float(_project(R_fp, jaw.normal_xyz, part).min()))
         else:
-            rows.append(tuple(ff.normal.tolist()))
+            rows.append(ff.normal_xyz)
             rhs.append(model.offsets[ff.id] + pf.offset)
     free = _unit(_cross(rows[0], rows[1]))
-    com = _mv(R_fp, part.center_mass.tolist())
-    datum = model.datum.tolist()
+    com = _mv(R_fp, part.center_mass_xyz)
+    datum = model.datum_xyz
     rows.append(free)
     rhs.append(_dot(free, (datum[0] - com[0], datum[1] - com[1], datum[2] - com[2])))
     t = _solve3(rows, rhs)
     _check_no_penetration(part, fixture, R_fp, t, lo[:3], hi[:3], width, list(pairs))
     return t, width
+
+
+def _project(R_fp, n, part: PartModel) -> np.ndarray:
+    """``n · (R_fp v)`` for every vertex v of the part (fixture frame, t = 0)."""
+    return np.array(_mv(_tr(R_fp), n)) @ part.vertices_T
 
 
 def _check_no_penetration(part: PartModel, fixture: FixtureInstance, R_fp, t,
@@ -496,22 +516,22 @@ def _check_no_penetration(part: PartModel, fixture: FixtureInstance, R_fp, t,
     The boxes are axis-aligned in the fixture frame, so a box that the part's bounding box
     does not overlap is separated from it along a fixture axis; only an overlapping box
     goes to the exact test (python-fcl, and the part's inside test on the box centre)."""
-    lo_p = [v + d for v, d in zip(lo, t, strict=True)]
-    hi_p = [v + d for v, d in zip(hi, t, strict=True)]
+    x0, y0, z0 = lo[0] + t[0], lo[1] + t[1], lo[2] + t[2]
+    x1, y1, z1 = hi[0] + t[0], hi[1] + t[1], hi[2] + t[2]
     boxes = []
     for lo_b, hi_b in fixture.model.box_bounds(width, CONTACT_SHRINK):
-        if all(hp > lb and lp < hb for lp, hp, lb, hb in zip(lo_p, hi_p, lo_b, hi_b, strict=True)):
+        if (x1 > lo_b[0] and x0 < hi_b[0] and y1 > lo_b[1] and y0 < hi_b[1]
+                and z1 > lo_b[2] and z0 < hi_b[2]):
             size = np.subtract(hi_b, lo_b)
             boxes.append((size, translation(np.add(hi_b, lo_b) / 2.0)))
     if boxes and part_collider(part).collides_at(_transform(R_fp, t), boxes):
         raise FixturePoseError(part.name, fixture.name, pairs,
                                "in that orientation the part would penetrate the fixture")
-    up = fixture.T_world_fixture[2].tolist()  # world z of a fixture point p: up[:3]·p + up[3]
-    if up[:3] == [0.0, 0.0, 1.0]:  # fixture upright on the table
-        z_min = lo_p[2] + up[3]
+    up = fixture.rows_world_fixture[2]  # world z of a fixture point p: up[:3]·p + up[3]
+    if up[:3] == (0.0, 0.0, 1.0):  # fixture upright on the table
+        z_min = z0 + up[3]
     else:
-        verts = np.asarray(part.mesh.vertices) @ np.array(R_fp).T
-        z_min = float((verts @ np.array(up[:3])).min()) + _dot(up[:3], t) + up[3]
+        z_min = float(_project(R_fp, up[:3], part).min()) + _dot(up[:3], t) + up[3]
     if z_min < -CONTACT_SHRINK:
         raise FixturePoseError(part.name, fixture.name, pairs,
                                "in that orientation the part would reach below the table")

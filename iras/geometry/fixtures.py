@@ -63,6 +63,11 @@ class FixtureFace:
     box: str
     moves: bool
 
+    @functools.cached_property
+    def normal_xyz(self) -> tuple[float, float, float]:
+        """``normal`` as three floats (for the plain-float solvers)."""
+        return tuple(self.normal.tolist())
+
 
 @dataclass(frozen=True)
 class FixtureModel:
@@ -109,12 +114,14 @@ class FixtureModel:
                      if not f.moves and float(f.normal @ self.clamping_axis) > 1 - 1e-9), None)
 
     @functools.cached_property
-    def projection_axes(self) -> np.ndarray:
-        """Columns x, y, z and the clamping axis ``(3, 4)`` (fixture frame): one product
-        with them gives a point set's bounding box and its extent between the jaws."""
-        out = np.column_stack((np.eye(3), self.clamping_axis))
-        out.setflags(write=False)
-        return out
+    def datum_xyz(self) -> tuple[float, float, float]:
+        """``datum`` as three floats."""
+        return tuple(self.datum.tolist())
+
+    @functools.cached_property
+    def clamping_axis_xyz(self) -> tuple[float, float, float]:
+        """``clamping_axis`` as three floats."""
+        return tuple(self.clamping_axis.tolist())
 
     @functools.cached_property
     def offsets(self) -> dict[str, float]:

@@ -71,6 +71,11 @@ class Face:
         """Plane offset ``d`` of ``normal · x = d`` (m)."""
         return float(self.normal @ self.point)
 
+    @functools.cached_property
+    def normal_xyz(self) -> tuple[float, float, float]:
+        """``normal`` as three floats (for the plain-float solvers)."""
+        return tuple(self.normal.tolist())
+
 
 @dataclass(frozen=True)
 class Fiducial:
@@ -182,6 +187,19 @@ class PartModel:
         c = np.array(self.mesh.center_mass, dtype=float)
         c.setflags(write=False)
         return c
+
+    @functools.cached_property
+    def center_mass_xyz(self) -> tuple[float, float, float]:
+        """``center_mass`` as three floats (for the plain-float solvers)."""
+        return tuple(self.center_mass.tolist())
+
+    @functools.cached_property
+    def vertices_T(self) -> np.ndarray:
+        """The mesh vertices as a plain, read-only ``(3, N)`` array (part frame, m): rows x,
+        y, z, so that ``A @ vertices_T`` projects every vertex on the rows of ``A``."""
+        v = np.ascontiguousarray(np.asarray(self.mesh.vertices, dtype=float).T)
+        v.setflags(write=False)
+        return v
 
     @property
     def mass(self) -> float:

@@ -154,8 +154,13 @@ def check_rotation(R: object, what: str, tol: float = 1e-6) -> Mat3:
     Raises:
         InvalidValue: wrong shape, NaN/inf, or not orthonormal with determinant +1.
     """
-    A = _finite_array(R, what, (3, 3))
+    if isinstance(R, np.ndarray) and R.dtype == np.float64 and R.shape == (3, 3):
+        A = R  # the common case, checked on plain floats below
+    else:
+        A = _finite_array(R, what, (3, 3))
     (a, b, c), (d, e, f), (g, h, i) = A.tolist()
+    if not all(map(math.isfinite, (a, b, c, d, e, f, g, h, i))):
+        raise InvalidValue(what, _shown(R), "contains NaN or infinity")
     gram = (a * a + d * d + g * g - 1.0, b * b + e * e + h * h - 1.0,
             c * c + f * f + i * i - 1.0, a * b + d * e + g * h, a * c + d * f + g * i,
             b * c + e * f + h * i)
@@ -171,8 +176,14 @@ def check_vector(v: object, what: str, n: int = 3, nonzero: bool = False) -> np.
     Raises:
         InvalidValue: not ``n`` numbers, NaN/inf, or (``nonzero``) the zero vector.
     """
-    a = _finite_array(v, what, (n,))
-    if nonzero and not float(np.abs(a).max()) > 0.0:
+    if isinstance(v, np.ndarray) and v.dtype == np.float64 and v.shape == (n,):
+        a = v  # the common case, checked on plain floats below
+    else:
+        a = _finite_array(v, what, (n,))
+    vals = a.tolist()
+    if not all(map(math.isfinite, vals)):
+        raise InvalidValue(what, _shown(v), "contains NaN or infinity")
+    if nonzero and not any(vals):
         raise InvalidValue(what, _shown(v), "is the zero vector; a direction is needed")
     return a
 
