@@ -20,8 +20,10 @@ not have, a mesh triangle on no named face, ...).
 from __future__ import annotations
 
 import functools
+import os
 from dataclasses import dataclass, field
 from pathlib import Path
+from stat import S_ISREG
 from typing import Any
 
 import numpy as np
@@ -37,6 +39,7 @@ from iras.types import Vec3
 
 #: Where the part files live.
 PART_DIR = Path(__file__).resolve().parents[1] / "data" / "parts"
+_PART_DIR_STR = str(PART_DIR)
 
 FORMAT = "iras-part/1"
 
@@ -327,19 +330,28 @@ def known_parts() -> list[str]:
 
 
 def load_part(name_or_path: str | Path) -> PartModel:
-    """Load a part by name (``"block"``) or from a file path; cached per file.
+    """Load a part by name (``"block"``) or from a file path; cached per file (a file
+    that changed on disk, by modification time or size, is read again).
 
     Raises:
         UnknownPart: no part file of that name.
         ModelFileError: the file is malformed, naming the file and the problem.
     """
-    path = Path(name_or_path)
-    if path.suffix != ".json":
-        path = part_path(str(name_or_path))
-        if not path.is_file():
-            raise UnknownPart(str(name_or_path), known_parts())
-    stat = path.stat()
-    return _load_part(path.resolve(), stat.st_mtime_ns, stat.st_size)
+    if isinstance(name_or_path, str) and not name_or_path.endswith(".json"):
+        path = os.path.join(_PART_DIR_STR, name_or_path + ".json")  # already absolute
+    else:
+        path = str(Path(name_or_path).resolve())
+        if not path.endswith(".json"):
+            path = os.path.join(_PART_DIR_STR, str(name_or_path) + ".json")
+    try:
+        stat = os.stat(path)
+    except (OSError, ValueError):
+        stat = None
+    if stat is None or not S_ISREG(stat.st_mode):
+        if str(name_or_path).endswith(".json"):
+            raise ModelFileError(path, "no such part file")
+        raise UnknownPart(str(name_or_path), known_parts())
+    return _load_part(path, stat.st_mtime_ns, stat.st_size)
 
 
 def load_parts() -> dict[str, PartModel]:
@@ -348,7 +360,8 @@ def load_parts() -> dict[str, PartModel]:
 
 
 @functools.lru_cache(maxsize=32)
-def _load_part(path: Path, _mtime: int, _size: int) -> PartModel:
+def _load_part(path_str: str, _mtime: int, _size: int) -> PartModel:
+    path = Path(path_str)
     r = Reader(path, read_json(path))
     if r.str("format") != FORMAT:
         r.fail(f"format is {r.raw('format')!r}, expected {FORMAT!r}")

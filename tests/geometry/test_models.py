@@ -95,6 +95,20 @@ def test_unknown_part_and_fixture():
         load_fixture("vice")
 
 
+def test_missing_part_file_and_reload_after_an_edit(tmp_path):
+    missing = tmp_path / "block.json"
+    with pytest.raises(ModelFileError, match="no such part file") as info:
+        load_part(missing)
+    assert str(missing) in str(info.value)
+    data = _part_json("block")
+    path = _write(tmp_path, data, "block")
+    first = load_part(path)
+    assert load_part(str(path)) is first and load_part("block") is not first  # per file
+    data["density_kg_m3"] = 1000.0
+    path.write_text(json.dumps(data, indent=1))  # another size: read again
+    assert load_part(path).density == 1000.0 and load_part("block").density == 2700.0
+
+
 def test_copy_of_a_part_file_is_a_new_part(tmp_path):
     data = _part_json("peg")
     data["name"] = "peg_copy"
