@@ -225,6 +225,8 @@ def main() -> None:
         CLOCK = time.perf_counter
     with tempfile.TemporaryDirectory(prefix="iras-bench-gstar-") as tmp:
         os.environ["IRAS_CACHE_DIR"] = tmp
+        ref = _median_per_call([functools.partial(sum, range(1000))] * 2000)
+        print(f"machine reference: sum(range(1000)) takes {ref:.1f} us (the same clock)")
         fp = bench_fixture_pose()
         fixture_us = fp["full"]
         print(
