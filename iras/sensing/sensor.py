@@ -44,6 +44,9 @@ from iras.sensing.overhead import Blob, analyse_overhead_image
 from iras.sensing.tolerances import MAX_CORNER_RMS, OVERLAP_AREA_FRACTION
 
 CELL_FILE = Path(__file__).resolve().parents[1] / "data" / "cell.json"
+#: A component whose centroid is farther than this from the image centre is looked at once
+#: more from straight above it (px; 21 mm on the table).
+RECENTRE_PX = 60.0
 #: The gripper camera must be this close to the height the exemplars were trained at (m).
 CAMERA_HEIGHT_TOL = 0.005
 #: Overhead blobs within this distance of a fixture's origin are the fixture (m).
@@ -161,14 +164,15 @@ class VisionSensor:
         # parts that the overhead camera cannot tell apart; it decides about overlap.
         candidates = self._order([b for b in blobs if not b.touches_border], part, hint_xy)
         for b in candidates[: self.max_looks]:
-            for look in self.look(b.xy, part, trace):
+            looks = self.look(b.xy, part, trace)
+            for look in reversed(looks):  # the re-centred look, when there is one, first
+                for r in look.results:
+                    if r.failure is None and r.part == part:
+                        return self._detection(part, r, b, trace, t_start)
+            for look in looks:
                 if look.failure is not None:
                     reasons.append(look.failure)
-                for r in look.results:
-                    if r.failure is not None:
-                        reasons.append(r.failure)
-                    elif r.part == part:
-                        return self._detection(part, r, b, trace, t_start)
+                reasons.extend(r.failure for r in look.results if r.failure is not None)
         if not blobs:
             raise SensingFailure(part, "not_found", "the overhead image shows no object on the table")
         if reasons:
@@ -193,8 +197,9 @@ class VisionSensor:
              trace: LocateTrace | None = None, recentre: bool = True) -> list[GripperLook]:
         """Put the gripper camera above ``xy`` and analyse its image: the components fully
         in view, nearest the image centre first, until one is ``want`` (all when None).
-        When ``want`` was not found and a component is cut by the border, the camera is
-        put above that component once more.
+        When ``want`` was found far from the image centre, or not found while a component
+        was cut by the border or refused far from the centre, the camera is put straight
+        above that component once more.
 
         Returns:
             the looks taken (one, or two after re-centring).
@@ -237,12 +242,20 @@ class VisionSensor:
         look = GripperLook(tuple(xy), img, tuple(results), ms=(time.perf_counter() - t0) * 1e3)
         if trace is not None:
             trace.looks.append(look)
-        found = any(r.failure is None and r.part == want for r in results)
-        if want is not None and not found and cut and recentre:
-            u, v = cut[0].centroid
-            new_xy = tuple(img.camera.backproject_to_plane(np.array([[u, v]]), 0.03)[0, :2])
-            return [look, *self.look(new_xy, want, trace, recentre=False)]
-        return [look]
+        if want is None or not recentre:
+            return [look]
+        # Look again from straight above a component far from the image centre: the part
+        # asked for (for a view like the training views), or else the nearest component
+        # that was cut by the border or refused (it may be the part, seen askew).
+        cx, cy = W / 2, H / 2
+        found = [r for r in results if r.failure is None and r.part == want]
+        pool = found or [r for r in results if r.failure is not None and r.obs.component is not None]
+        far = [r for r in pool if math.hypot(r.obs.component.centroid[0] - cx, r.obs.component.centroid[1] - cy) > RECENTRE_PX]
+        if not far or (found and len(far) < len(found)):
+            return [look]
+        u, v = far[0].obs.component.centroid
+        new_xy = tuple(float(c) for c in img.camera.backproject_to_plane(np.array([[u, v]]), 0.03)[0, :2])
+        return [look, *self.look(new_xy, want, trace, recentre=False)]
 
     def _judge(self, xy, img, obs: GripperObservation) -> ComponentResult:
         ex, d2, ranking = classify(obs.features, self.exemplars)
