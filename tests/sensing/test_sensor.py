@@ -126,3 +126,16 @@ def test_camera_at_another_height_is_refused():
     with pytest.raises(SensingFailure) as e:
         vs.locate("peg")
     assert e.value.reason == "no_match" and "trained" in e.value.detail
+
+
+def test_part_far_from_the_first_view_is_looked_at_again():
+    # The overhead camera merges the two (6 mm apart): the gripper camera goes to the merged
+    # centroid first, then straight above the peg, and measures it there.
+    block = part_object("block", "block_bottom", math.radians(112.0), (0.800, -0.184))
+    peg = part_object("peg", "peg_xneg", math.radians(-142.8), (0.856, -0.234))
+    vs = VisionSensor(CameraRig([block, peg], seed=3))
+    d = vs.locate("peg")
+    assert d.info["looks"] == 2
+    assert d.pose_class == "peg_xneg"
+    assert math.hypot(d.x - 0.856, d.y + 0.234) < 0.001
+    assert angle_error(d.theta, math.radians(-142.8)) < math.radians(0.5)
