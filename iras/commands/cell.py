@@ -61,12 +61,11 @@ def _mate_entry(mate_id: str) -> dict[str, Any]:
     }
 
 
-def _say_part(p: dict[str, Any]) -> None:
-    say(f"part {p['name']}: {len(p['faces'])} faces ({', '.join(p['faces'])}), "
-        f"{p['grasps']} grasps, {p['mass_kg'] * 1000:.0f} g")
-    for c in p["stable_pose_classes"]:
-        say(f"  pose class {c['name']:<18} p = {c['probability']:.3f}  "
-            f"({c['pickup_grasps']} pickup grasps)")
+def _part_lines(p: dict[str, Any]) -> list[str]:
+    return [f"part {p['name']}: {len(p['faces'])} faces ({', '.join(p['faces'])}), "
+            f"{p['grasps']} grasps, {p['mass_kg'] * 1000:.0f} g"] + [
+        f"  pose class {c['name']:<18} p = {c['probability']:.3f}  "
+        f"({c['pickup_grasps']} pickup grasps)" for c in p["stable_pose_classes"]]
 
 
 def _file_kind(path) -> str:
@@ -85,14 +84,40 @@ def _file_kind(path) -> str:
     return "part"
 
 
-def _fixture_model_entry(model) -> dict[str, Any]:
-    return {"name": model.name, "file": str(model.path), "opening_m": float(model.max_opening),
-            "faces": list(model.faces), "boxes": [b.id for b in model.boxes]}
+def _check_fixture(path) -> tuple[dict[str, Any], list[str]]:
+    from iras.geometry import load_fixture
+
+    m = load_fixture(path)
+    entry = {"name": m.name, "file": str(m.path), "opening_m": float(m.max_opening),
+             "faces": list(m.faces), "boxes": [b.id for b in m.boxes]}
+    return entry, [f"fixture model {m.name}: opens to {m.max_opening * 1000:.0f} mm, faces "
+                   f"{', '.join(m.faces)}"]
+
+
+def _check_cell(path) -> tuple[dict[str, Any], list[str]]:
+    from iras.geometry import load_cell
+
+    c = load_cell(path)
+    entry = {"file": str(c.path), "fixtures": list(c.fixtures), "areas": list(c.areas)}
+    return entry, [f"cell {c.path}: fixtures {', '.join(c.fixtures)}; areas "
+                   f"{', '.join(c.areas)}"]
+
+
+def _check_part(path) -> tuple[dict[str, Any], list[str]]:
+    from iras.geometry import load_part
+    from iras.geometry.parts import check_model
+
+    check_model(path)  # the file, and that its mates name existing parts and holes
+    entry = _part_entry(load_part(path))
+    return entry, _part_lines(entry)
+
+
+_CHECKS = {"fixture": _check_fixture, "cell": _check_cell, "part": _check_part}
 
 
 def run(args: argparse.Namespace) -> int:
     """Print the database (or the checked file) as text or one JSON object."""
-    from iras.geometry import load_cell, load_part, load_parts
+    from iras.geometry import load_cell, load_parts
 
     if args.check:
         from pathlib import Path
@@ -101,35 +126,14 @@ def run(args: argparse.Namespace) -> int:
 
         path = Path(args.check)
         if path.suffix != ".json" or not path.is_file():
-            raise InvalidValue("part file", args.check, "must be an existing .json file")
+            raise InvalidValue("model file", args.check, "must be an existing .json file")
         kind = _file_kind(path)
-        if kind == "fixture":
-            from iras.geometry import load_fixture
-
-            entry = _fixture_model_entry(load_fixture(path))
-            if args.json:
-                emit_json({"ok": True, "fixture": entry})
-            else:
-                say(f"fixture model {entry['name']}: opens to {entry['opening_m'] * 1000:.0f} mm, "
-                    f"faces {', '.join(entry['faces'])}")
-            return 0
-        if kind == "cell":
-            c = load_cell(path)
-            entry = {"file": str(c.path), "fixtures": list(c.fixtures), "areas": list(c.areas)}
-            if args.json:
-                emit_json({"ok": True, "cell": entry})
-            else:
-                say(f"cell {c.path}: fixtures {', '.join(c.fixtures)}; areas "
-                    f"{', '.join(c.areas)}")
-            return 0
-        from iras.geometry.parts import check_model
-
-        check_model(path)  # the file, and that its mates name existing parts and holes
-        entry = _part_entry(load_part(path))
+        entry, lines = _CHECKS[kind](path)
         if args.json:
-            emit_json({"ok": True, "part": entry})
+            emit_json({"ok": True, kind: entry})
         else:
-            _say_part(entry)
+            for line in lines:
+                say(line)
         return 0
 
     cell = load_cell()
@@ -158,7 +162,8 @@ def run(args: argparse.Namespace) -> int:
         return 0
     say(f"cell {cell.path}")
     for p in parts:
-        _say_part(p)
+        for line in _part_lines(p):
+            say(line)
     for f in fixtures:
         say(f"fixture {f['name']}: opens to {f['opening_m'] * 1000:.0f} mm, faces "
             f"{', '.join(f['faces'])}")
