@@ -10,7 +10,7 @@ setup:
 	@bash scripts/setup.sh
 
 demo: setup
-	@$(IRAS) doctor
+	@$(IRAS) run
 
 test: setup
 	@$(PY) -m pytest
