@@ -74,6 +74,7 @@ import numpy as np
 from iras.errors import InvalidValue
 from iras.geometry.errors import NoRegraspPath, UnknownName
 from iras.geometry.tolerances import PLACEMENT_YAW_STEP, POSE_CLASS_ANGLE_TOL
+from iras.geometry.transforms import check_finite
 from iras.types import Mat4
 
 #: Bump when the cached data layout or the meaning of a field changes.
@@ -261,7 +262,13 @@ class GStar:
         return len(self.classes) * self.n_yaw
 
     def vertex(self, cls: str, k: int) -> int:
-        """The vertex id of class ``cls`` at yaw index ``k`` (taken modulo ``n_yaw``)."""
+        """The vertex id of class ``cls`` at yaw index ``k`` (taken modulo ``n_yaw``).
+
+        Raises:
+            UnknownName: no such class. InvalidValue: ``k`` is not an integer.
+        """
+        if isinstance(k, bool) or not isinstance(k, int | np.integer):
+            raise InvalidValue(f"yaw index of a G* vertex of {self.part}", k, "must be an integer")
         return self.class_index(cls) * self.n_yaw + int(k) % self.n_yaw
 
     def class_index(self, cls: str) -> int:
@@ -272,12 +279,17 @@ class GStar:
             raise UnknownName(f"pose class of {self.part}", cls, list(self.classes)) from None
 
     def nearest_vertex(self, cls: str, yaw: float) -> int:
-        """The vertex of class ``cls`` whose yaw is nearest ``yaw`` (rad)."""
-        return self.vertex(cls, round(float(yaw) / self.yaw_step))
+        """The vertex of class ``cls`` whose yaw is nearest ``yaw`` (rad).
+
+        Raises:
+            UnknownName: no such class. InvalidValue: ``yaw`` is not a finite number.
+        """
+        yaw = check_finite(yaw, f"yaw of a placement of {self.part} in {cls}")
+        return self.vertex(cls, round(yaw / self.yaw_step))
 
     def placement(self, v: int) -> Placement:
-        """The placement of vertex ``v``."""
-        return self.placements[v]
+        """The placement of vertex ``v``; raises :class:`UnknownName` for no such vertex."""
+        return self.placements[self._vertex_of(v)]
 
     def T_world_part(self, placement: Placement | int, xy: Sequence[float] = (0.0, 0.0)) -> Mat4:
         """The part's pose in ``placement`` (or vertex id) with its centre of mass above the
@@ -341,6 +353,9 @@ class GStar:
             UnknownName: an id that is not a grasp of the part.
         """
         m = np.zeros(len(self.grasp_ids), dtype=bool)
+        if not callable(grasps) and not isinstance(grasps, Iterable):
+            raise InvalidValue(f"grasps of {self.part}", grasps,
+                               "must be grasp ids or a predicate on them")
         if callable(grasps):
             m[:] = [bool(grasps(g)) for g in self.grasp_ids]
             return m
@@ -452,11 +467,13 @@ class GStar:
             if isinstance(start, Placement):
                 p = start
             elif isinstance(start, tuple) and len(start) == 2 and isinstance(start[0], str):
-                p = Placement(start[0], float(start[1]) % (2 * math.pi))
+                yaw = check_finite(start[1], f"yaw of P0 of {self.part}")
+                p = Placement(start[0], yaw % (2 * math.pi))
             elif hasattr(start, "pose_class") and hasattr(start, "theta"):
                 # a located part (iras.detection.PartDetection), duck-typed: geometry is
                 # the floor and imports no other layer
-                p = Placement(str(start.pose_class), float(start.theta) % (2 * math.pi))
+                yaw = check_finite(start.theta, f"theta of the located {self.part}")
+                p = Placement(str(start.pose_class), yaw % (2 * math.pi))
             else:
                 p, Tc = self.placement_of(start)
             m = self.class_free[self.class_index(p.cls)]

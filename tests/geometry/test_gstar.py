@@ -297,6 +297,20 @@ def test_no_path_errors(block_g):
         block_g.placement_of(make_transform(np.array([[1, 0, 0], [0, 0.8, -0.6], [0, 0.6, 0.8]])))
 
 
+def test_bad_numbers_and_ids_raise_iras_errors(block_g, block_goal):
+    nan = float("nan")
+    with pytest.raises(InvalidValue, match="yaw of a placement of block"):
+        block_g.nearest_vertex("block_bottom", nan)
+    with pytest.raises(InvalidValue, match="yaw index"):
+        block_g.vertex("block_bottom", 1.5)
+    with pytest.raises(InvalidValue, match="yaw of P0 of block"):
+        block_g.regrasp_path(("block_bottom", nan), block_goal)
+    with pytest.raises(UnknownName, match="G\\* vertex"):
+        block_g.placement(block_g.n_vertices)
+    with pytest.raises(InvalidValue, match="grasps of block"):
+        block_g.regrasp_path(0, 3)
+
+
 # -- feasibility filter ---------------------------------------------------------------------
 class _FacingFilter:
     """Accept a grasp only when its approach, in the world, has a non-positive x component:
