@@ -23,7 +23,12 @@ The translation then puts each object face in the plane of its fixture face and 
 part's centre of mass on the fixture datum along the direction left free; the fixtured pose
 (FTm, jaws closed) has the part on the fixed jaw, the placement pose (PTm, jaws open) the same
 orientation :data:`FIXTURE_PLACEMENT_OFFSET` off it. The object width between the jaws (Wo)
-is the part's extent along the clamping axis.
+is the part's extent along the clamping axis. The part at FTm is then checked against the
+opening, the fixture boxes and the table (:func:`_check_no_penetration`).
+
+Nothing is memoized here: each call is a full solve. The Sec. V algebra runs on plain float
+triples (tuples of rows), which for single unit vectors is several times faster than numpy's
+small-array calls; numpy is used where there are many numbers (the part's vertices).
 """
 
 from __future__ import annotations
@@ -158,8 +163,7 @@ def solve_trig_closed_form(a: float, b: float, c: float) -> list[float]:
 
 _ROOTS = {"brent": trig_root_brent, "closed": trig_root_closed_form}
 
-# 3x3 rotations as tuples of row tuples of floats: Sec. V works on single unit vectors, where
-# plain float arithmetic is several times faster than numpy's small-array calls.
+# 3x3 rotations as tuples of row tuples of floats (see the module docstring).
 
 
 def _rx(t: float):
