@@ -424,3 +424,29 @@ def test_penetration_verdicts_agree_with_the_exact_check_on_every_box():
                 assert part_collider(part).collides_at(T_fp, boxes) == hit, (name, pairs)
                 counts[hit] += 1
     assert counts[True] >= 8 and counts[False] >= 8
+
+
+def test_table_check_in_a_tilted_fixture(block, clamp):
+    """A fixture tilted about its x axis: the part is rejected exactly when a vertex of it,
+    at the pose the pairs give, is below the table top."""
+    from iras.geometry.cell import FixtureInstance
+    from iras.geometry.tolerances import CONTACT_SHRINK
+    from iras.geometry.transforms import make_transform, rotx
+
+    T_fp, _ = _unchecked_fixtured_pose(block, clamp, GOAL_PAIRS)
+    verdicts = set()
+    for tilt in np.radians([-40.0, -20.0, 0.0, 20.0, 40.0]):
+        for z in (0.0, 0.01, 0.04):
+            T_wf = make_transform(rotx(tilt), [0.75, 0.55, z])
+            z_min = float(transform_points(T_wf @ T_fp, np.asarray(block.mesh.vertices))[:, 2].min())
+            try:
+                fp = solve_fixture_pose(block, FixtureInstance("clamp", clamp.model, T_wf),
+                                        GOAL_PAIRS)
+            except FixturePoseError as exc:
+                assert "below the table" in exc.reason and z_min < -CONTACT_SHRINK, (tilt, z)
+                verdicts.add(False)
+                continue
+            assert z_min >= -CONTACT_SHRINK, (tilt, z)
+            assert np.allclose(fp.T_world_fixtured, T_wf @ T_fp, atol=1e-12)
+            verdicts.add(True)
+    assert verdicts == {True, False}
