@@ -317,20 +317,24 @@ def _rotation(x1, x2, e1, e2, root):
 def _check_pairs(x1, x2, e1, e2, part: str = "object", fixture: str = "fixture",
                  pairs=None) -> None:
     if math.sqrt(_dot(*(_cross(x1, x2),) * 2)) < PARALLEL_NORMALS_TOL:
-        raise CoplanarFacePairs(part, fixture, pairs,
+        raise CoplanarFacePairs(part, fixture, _listed(pairs),
                                 "the two object faces have parallel normals, so the rotation "
                                 "about them is not determined (coplanar pairs)")
     if math.sqrt(_dot(*(_cross(e1, e2),) * 2)) < PARALLEL_NORMALS_TOL:
-        raise CoplanarFacePairs(part, fixture, pairs,
+        raise CoplanarFacePairs(part, fixture, _listed(pairs),
                                 "the two fixture faces have parallel normals, so the rotation "
                                 "about them is not determined (coplanar pairs)")
     cx, ce = _dot(x1, x2), _dot(e1, e2)
     if abs(cx - ce) > FACE_ANGLE_TOL:
         raise ImpossibleFacePairs(
-            part, fixture, pairs,
+            part, fixture, _listed(pairs),
             f"the object faces meet at {math.degrees(math.acos(max(-1, min(1, cx)))):.3f} deg "
             f"but the fixture faces at {math.degrees(math.acos(max(-1, min(1, ce)))):.3f} deg, "
             "so both pairs cannot touch at once")
+
+
+def _listed(pairs):
+    return None if pairs is None else [tuple(p) for p in pairs]
 
 
 @dataclass(frozen=True)
@@ -404,7 +408,7 @@ def solve_fixture_pose(part: PartModel, fixture: FixtureInstance,
     M = _mm(_tr((Tw[0][:3], Tw[1][:3], Tw[2][:3])), _rows(R0))  # R_fixture_part0
     x1, x2 = (_unit(_mv(M, pf.normal_xyz)) for pf in pfaces)
     e1, e2 = (_unit(ff.normal_xyz) for ff in ffaces)
-    _check_pairs(x1, x2, e1, e2, part.name, fixture.name, list(pairs))
+    _check_pairs(x1, x2, e1, e2, part.name, fixture.name, pairs)
     R = _rotation(x1, x2, e1, e2, root)
     R_fp = _mm(R, M)  # part orientation in the fixture frame, fixed by the pairs
     t, width = _placement(part, fixture, pairs, pfaces, ffaces, R_fp)
@@ -414,13 +418,13 @@ def solve_fixture_pose(part: PartModel, fixture: FixtureInstance,
     t_w = tuple(a + b for a, b in zip(_mv(R_w, t), (Tw[0][3], Tw[1][3], Tw[2][3]), strict=True))
     off = _mv(R_w, model.clamping_axis_xyz)
     t_wp = tuple(a + FIXTURE_PLACEMENT_OFFSET * b for a, b in zip(t_w, off, strict=True))
-    poses = (np.array(R), _transform(R_fp, t), _transform(R_wp, t_wp), _transform(R_wp, t_w))
-    for T in poses:
-        T.setflags(write=False)
-    return FixturePose(part=part.name, fixture=fixture.name, pairs=pairs, R=poses[0],
-                       T_fixture_part=poses[1], T_world_placed=poses[2],
-                       T_world_fixtured=poses[3], width=width,
-                       open_opening=model.max_opening)
+    Ts = np.array((_rows4(R_fp, t), _rows4(R_wp, t_wp), _rows4(R_wp, t_w)))
+    Ts.setflags(write=False)  # and so its views
+    R_arr = np.array(R)
+    R_arr.setflags(write=False)
+    return FixturePose(part=part.name, fixture=fixture.name, pairs=pairs, R=R_arr,
+                       T_fixture_part=Ts[0], T_world_placed=Ts[1], T_world_fixtured=Ts[2],
+                       width=width, open_opening=model.max_opening)
 
 
 def _orientation(R: object, part: PartModel, fixture: FixtureInstance) -> Mat3:
@@ -431,9 +435,13 @@ def _orientation(R: object, part: PartModel, fixture: FixtureInstance) -> Mat3:
                            f"{fixture.name})", exc.value, exc.why) from None
 
 
-def _transform(R, t) -> Mat4:
+def _rows4(R, t):
     (a, b, c), (d, e, f), (g, h, i) = R
-    return np.array(((a, b, c, t[0]), (d, e, f, t[1]), (g, h, i, t[2]), (0.0, 0.0, 0.0, 1.0)))
+    return ((a, b, c, t[0]), (d, e, f, t[1]), (g, h, i, t[2]), (0.0, 0.0, 0.0, 1.0))
+
+
+def _transform(R, t) -> Mat4:
+    return np.array(_rows4(R, t))
 
 
 _EYE3 = np.eye(3)
@@ -465,8 +473,10 @@ def _placement(part: PartModel, fixture: FixtureInstance, pairs: tuple[tuple[str
     # the part's vertices turned into the fixture axes (t = 0), projected on x, y, z and the
     # clamping axis in one product (row d of R_fp projects on the fixture's axis d, and
     # aᵀ·R_fp on a): their extents give the bounding box and Wo
-    a = model.clamping_axis_xyz
-    along = tuple(a[0] * x + a[1] * y + a[2] * z for x, y, z in zip(*R_fp, strict=True))
+    a0, a1, a2 = model.clamping_axis_xyz
+    (r00, r01, r02), (r10, r11, r12), (r20, r21, r22) = R_fp
+    along = (a0 * r00 + a1 * r10 + a2 * r20, a0 * r01 + a1 * r11 + a2 * r21,
+             a0 * r02 + a1 * r12 + a2 * r22)
     proj = np.array((*R_fp, along)) @ part.vertices_T
     lo, hi = proj.min(axis=1).tolist(), proj.max(axis=1).tolist()
     width = hi[3] - lo[3]
