@@ -182,22 +182,17 @@ def _rz(t: float):
 
 
 def _mv(M, v):
+    (a, b, c), (d, e, f), (g, h, i) = M
     x, y, z = v
-    (m0, m1, m2) = M
-    return (m0[0] * x + m0[1] * y + m0[2] * z, m1[0] * x + m1[1] * y + m1[2] * z,
-            m2[0] * x + m2[1] * y + m2[2] * z)
+    return (a * x + b * y + c * z, d * x + e * y + f * z, g * x + h * y + i * z)
 
 
 def _mm(A, B):
-    (a0, a1, a2), (b0, b1, b2) = A, B
-    return (
-        (a0[0] * b0[0] + a0[1] * b1[0] + a0[2] * b2[0], a0[0] * b0[1] + a0[1] * b1[1]
-         + a0[2] * b2[1], a0[0] * b0[2] + a0[1] * b1[2] + a0[2] * b2[2]),
-        (a1[0] * b0[0] + a1[1] * b1[0] + a1[2] * b2[0], a1[0] * b0[1] + a1[1] * b1[1]
-         + a1[2] * b2[1], a1[0] * b0[2] + a1[1] * b1[2] + a1[2] * b2[2]),
-        (a2[0] * b0[0] + a2[1] * b1[0] + a2[2] * b2[0], a2[0] * b0[1] + a2[1] * b1[1]
-         + a2[2] * b2[1], a2[0] * b0[2] + a2[1] * b1[2] + a2[2] * b2[2]),
-    )
+    (a, b, c), (d, e, f), (g, h, i) = A
+    (j, k, l), (m, n, o), (p, q, r) = B  # noqa: E741
+    return ((a * j + b * m + c * p, a * k + b * n + c * q, a * l + b * o + c * r),
+            (d * j + e * m + f * p, d * k + e * n + f * q, d * l + e * o + f * r),
+            (g * j + h * m + i * p, g * k + h * n + i * q, g * l + h * o + i * r))
 
 
 def _tr(A):
