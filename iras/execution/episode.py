@@ -30,7 +30,7 @@ from iras.errors import IrasError
 from iras.execution.belief import Belief
 from iras.execution.monitor import ActionFailed, Monitor, PickupFailed, Replan
 from iras.execution.network import ExecNetwork
-from iras.execution.planner import ExecutionPlanner, pairs_of
+from iras.execution.planner import ExecutionPlanner, jaws_clear, pairs_of
 from iras.execution.recovery import insert_with_search
 from iras.execution.scenario import Scenario, load_scenario
 from iras.execution.tolerances import (
@@ -306,9 +306,11 @@ class _Episode:
         rr = reachable(self.r.robot, self.scene, [grasp], b.T_world_part,
                        q_ref=self.monitor.q(), check_line=True)
         self.t_exec_planning += (time.perf_counter() - t0) * 1e3
-        if not rr.feasible[0]:
-            # the grasp chosen is not reachable any more (the scene changed): plan anew
-            self.recover("replan_pickup", part=part, grasp=grasp_id, why=rr.reason[0])
+        clear = jaws_clear(self.belief, part, grasp, b.T_world_part, self.r.cell_model.gripper)
+        if not rr.feasible[0] or not clear:
+            # the grasp chosen is not usable any more (the scene changed): plan anew
+            why = rr.reason[0] if not rr.feasible[0] else "another part lies between the jaws"
+            self.recover("replan_pickup", part=part, grasp=grasp_id, why=why)
             self._reset_part(part, gvar)
             return None
         try:

@@ -33,6 +33,7 @@ from iras.errors import IrasError
 from iras.execution.belief import Belief
 from iras.execution.tolerances import (
     DISTURB_DISTANCE,
+    FINE_PATH_RESOLUTION,
     JAW_WIDTH_TOL,
     LIFT_HEIGHT,
     MATE_MAX_AXIAL_FORCE,
@@ -131,6 +132,10 @@ class Monitor:
             self.stats.motion_checks_ms += (time.perf_counter() - t0) * 1e3
 
     def _move(self, Q: np.ndarray, acting_on: str | None = None) -> None:
+        if len(Q) > 1:
+            # every configuration that was checked is commanded, so the cell checks the same
+            # ones (and, while a part is unseen, the cell's check is the only one that knows it)
+            Q = interpolate_joint_path(Q, FINE_PATH_RESOLUTION)
         t0 = time.perf_counter()
         self.cell.move(Q)
         self.stats.commands_ms += (time.perf_counter() - t0) * 1e3
@@ -317,12 +322,13 @@ def _direct_or_planned(scene, q_start, q_goal, opening, ignore, held_ignore,
             return _lifted(scene, q_start, q_goal, opening, ignore, held_ignore)
         except (CollisionError, DiscontinuousPath):
             pass
-    Q = interpolate_joint_path(np.array([q_start, q_goal]))
+    Q = interpolate_joint_path(np.array([q_start, q_goal]), FINE_PATH_RESOLUTION)
     if scene.robot.within_limits(Q).all():
         hits = scene.collisions(Q, opening, ignore, held_ignore)
         if not any(hits):
             return Q
-    return joint_path(scene, q_start, q_goal, opening, ignore, held_ignore).q
+    return joint_path(scene, q_start, q_goal, opening, ignore, held_ignore,
+                      resolution=FINE_PATH_RESOLUTION).q
 
 
 def _lifted(scene, q_start, q_goal, opening, ignore, held_ignore) -> np.ndarray:
@@ -333,13 +339,14 @@ def _lifted(scene, q_start, q_goal, opening, ignore, held_ignore) -> np.ndarray:
     up_g[2, 3] = max(T_g[2, 3], LIFT_Z)
     A = _fast_line(scene, q_start, up_s, opening, ignore, held_ignore)
     B = _fast_line(scene, q_goal, up_g, opening, ignore, held_ignore)[::-1]
-    mid = interpolate_joint_path(np.array([A[-1], B[0]]))
+    mid = interpolate_joint_path(np.array([A[-1], B[0]]), FINE_PATH_RESOLUTION)
     if robot.fk_batch(mid[::5], "tcp")[:, 2, 3].min() < SAFE_TRANSFER_Z:
         # the joint interpolation dips towards the table: go through the arm upright
         from iras.kinematics.motion import upright_configuration
 
         mid = interpolate_joint_path(np.array([A[-1], upright_configuration(A[-1]),
-                                               upright_configuration(B[0]), B[0]]))
+                                               upright_configuration(B[0]), B[0]]),
+                                     FINE_PATH_RESOLUTION)
     if not robot.within_limits(mid).all():
         raise DiscontinuousPath(0.5, "the lifted transfer leaves the joint limits")
     hits = scene.collisions(mid, opening, ignore, held_ignore)
@@ -377,6 +384,7 @@ def _fast_line(scene, q_start, T_goal, opening, ignore, held_ignore) -> np.ndarr
             return linear_path(scene, q_start, T1, opening, ignore, held_ignore)
         except DiscontinuousPath:
             raise
+    Q = interpolate_joint_path(Q, FINE_PATH_RESOLUTION)
     hits = scene.collisions(Q, opening, ignore, held_ignore)
     for i, h in enumerate(hits):
         if h:

@@ -112,9 +112,12 @@ class ExecutionPlanner:
         return reachable(self.robot, belief.scene, gs, b.T_world_part, q_ref=q_ref)
 
     def line_ok(self, belief: Belief, part: str, grasp_id: str, q_ref) -> bool:
-        """The straight approach line of one grasp at the part's pose is free too."""
+        """The straight approach line of one grasp at the part's pose is free too, and no
+        other part lies between the jaws (they would close on two parts)."""
         b = belief[part]
         g = grasp_by_id(belief.models[part], grasp_id)
+        if not jaws_clear(belief, part, g, b.T_world_part, self.cell.gripper):
+            return False
         return bool(reachable(self.robot, belief.scene, [g], b.T_world_part, q_ref=q_ref,
                               check_line=True).feasible[0])
 
@@ -250,3 +253,23 @@ def _joint_cost(q, q_ref) -> float:
     if q_ref is None:
         return 0.0
     return float(np.abs(np.asarray(q) - np.asarray(q_ref)).max())
+
+
+def jaws_clear(belief: Belief, part: str, grasp, T_world_part, gripper) -> bool:
+    """True when no other known part reaches into the space between the open jaw pads
+    (TCP frame box: the pads' x and z extent, the pre-grasp opening across), with a margin."""
+    T_world_tcp = np.asarray(T_world_part) @ grasp.T_part_tcp
+    T_tcp_world = np.linalg.inv(T_world_tcp)
+    x0, x1 = gripper.pad_x
+    z0, z1 = gripper.pad_z
+    half = grasp.pregrasp_opening / 2.0 + PUTDOWN_GAP / 4
+    lo = np.array([x0 - PUTDOWN_GAP / 4, -half, z0 - PUTDOWN_GAP / 4])
+    hi = np.array([x1 + PUTDOWN_GAP / 4, half, z1 + PUTDOWN_GAP / 4])
+    for other in belief.parts.values():
+        if other.name == part or other.T_world_part is None:
+            continue
+        T = T_tcp_world @ other.T_world_part
+        v = np.asarray(belief.models[other.name].mesh.vertices) @ T[:3, :3].T + T[:3, 3]
+        if np.all(v.max(axis=0) >= lo) and np.all(v.min(axis=0) <= hi):
+            return False
+    return True

@@ -13,6 +13,12 @@ JAW_WIDTH_TOL = 0.003
 #: go there, so that sensing errors never press the held part into the support (m).
 SETDOWN_CLEARANCE = 0.0015
 
+#: Paths are checked and commanded with a configuration at least every this much in any joint
+#: (rad): finer than the cell's own move check and as fine as its episode re-check, so that a
+#: grazing contact between two checked configurations cannot slip through (and, while a part
+#: is unseen, the cell checks every commanded configuration against it).
+FINE_PATH_RESOLUTION = 0.0045
+
 #: After a grasp the part is lifted straight up by this much before any transfer (m).
 LIFT_HEIGHT = 0.08
 
