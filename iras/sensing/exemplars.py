@@ -31,7 +31,12 @@ from pathlib import Path
 import numpy as np
 
 from iras.sensing.gripper import GripperObservation
-from iras.sensing.tolerances import FEATURE_SPREAD_FLOOR, MATCH_D2
+from iras.sensing.tolerances import (
+    AMBIGUITY_TOL,
+    FEATURE_SPREAD_FLOOR,
+    MATCH_D2,
+    TIE_TOL,
+)
 
 #: Where ``iras vision train`` stores its results.
 EXEMPLAR_DIR = Path(__file__).resolve().parents[1] / "data" / "exemplars"
@@ -156,11 +161,6 @@ class ExemplarSet:
         return cls.from_dict(json.loads(Path(path).read_text(encoding="utf-8")))
 
 
-#: Two templates closer than this (m, every corner and the fiducial) look alike.
-AMBIGUITY_TOL = 0.002
-#: Templates whose corner residuals are within this of the best are a tie (m); the tie goes
-#: to the first template, the class's representative face.
-TIE_TOL = 0.0003
 
 
 def _rot(a: float) -> np.ndarray:

@@ -33,6 +33,7 @@ from iras.sensing.tolerances import (
     MIN_DARK_REGION_PX,
     MIN_NEIGHBOUR_PX,
     NEAR_PX,
+    SEGMENT_STEP,
 )
 
 
@@ -92,9 +93,6 @@ class GripperObservation:
         return np.array([self.area, self.perimeter, float(self.n_corners), float(self.n_holes)])
 
 
-#: The gripper image is segmented at every SEGMENT_STEP-th pixel, each component then
-#: analysed at full resolution in its box.
-SEGMENT_STEP = 2
 
 
 def _pick_component(comps: list[Component], labels: np.ndarray, centre: tuple[int, int]) -> Component:

@@ -16,11 +16,12 @@ import numpy as np
 
 from iras.sensing.calibration import TwoPlaneCalibration
 from iras.sensing.image import label_components, otsu_threshold
-from iras.sensing.tolerances import MIN_BLOB_PX_OVERHEAD, OVERHEAD_OVERLAP_FACTOR, OVERHEAD_PLANE_Z
-
-#: The overhead image is analysed at every OVERHEAD_STEP-th pixel: a coarse location is all
-#: it gives (the gripper camera does the rest), a part still covers some 60 samples.
-OVERHEAD_STEP = 2
+from iras.sensing.tolerances import (
+    MIN_BLOB_PX_OVERHEAD,
+    OVERHEAD_OVERLAP_FACTOR,
+    OVERHEAD_PLANE_Z,
+    OVERHEAD_STEP,
+)
 
 
 @dataclass(frozen=True)

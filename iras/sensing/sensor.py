@@ -41,16 +41,15 @@ from iras.sensing.exemplars import (
 )
 from iras.sensing.gripper import GripperObservation, analyse_gripper_image, segment
 from iras.sensing.overhead import Blob, analyse_overhead_image
-from iras.sensing.tolerances import MAX_CORNER_RMS, OVERLAP_AREA_FRACTION
+from iras.sensing.tolerances import (
+    CAMERA_HEIGHT_TOL,
+    FIXTURE_RADIUS,
+    MAX_CORNER_RMS,
+    OVERLAP_AREA_FRACTION,
+    RECENTRE_PX,
+)
 
 CELL_FILE = Path(__file__).resolve().parents[1] / "data" / "cell.json"
-#: A component whose centroid is farther than this from the image centre is looked at once
-#: more from straight above it (px; 21 mm on the table).
-RECENTRE_PX = 60.0
-#: The gripper camera must be this close to the height the exemplars were trained at (m).
-CAMERA_HEIGHT_TOL = 0.005
-#: Overhead blobs within this distance of a fixture's origin are the fixture (m).
-FIXTURE_RADIUS = 0.12
 _REASON_RANK = ("overlap", "out_of_view", "no_match", "unreachable_view", "not_found")
 
 

@@ -49,3 +49,28 @@ MAX_CORNER_RMS = 0.0015
 OVERHEAD_OVERLAP_FACTOR = 1.18
 #: Height of the plane the overhead centroid rays are intersected with (m).
 OVERHEAD_PLANE_Z = 0.03
+
+#: A component whose centroid is farther than this from the image centre is looked at once
+#: more from straight above it (px; 21 mm on the table).
+RECENTRE_PX = 60.0
+
+#: The gripper camera must be this close to the height the exemplars were trained at (m).
+CAMERA_HEIGHT_TOL = 0.005
+
+#: Overhead blobs within this distance of a fixture's origin are the fixture (m).
+FIXTURE_RADIUS = 0.12
+
+#: Two templates closer than this (m, every corner and the fiducial) look alike.
+AMBIGUITY_TOL = 0.002
+
+#: Templates whose corner residuals are within this of the best are a tie (m); the tie goes
+#: to the first template, the class's representative face.
+TIE_TOL = 0.0003
+
+#: The overhead image is analysed at every OVERHEAD_STEP-th pixel: a coarse location is all
+#: it gives (the gripper camera does the rest), a part still covers some 60 samples.
+OVERHEAD_STEP = 2
+
+#: The gripper image is segmented at every SEGMENT_STEP-th pixel, each component then
+#: analysed at full resolution in its box.
+SEGMENT_STEP = 2
