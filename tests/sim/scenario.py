@@ -10,7 +10,9 @@ import numpy as np
 from iras.kinematics.collision import cartesian_line
 from iras.kinematics.ik import solve_batch
 from iras.kinematics.model import Q_READY
+from iras.sim.cell import KinematicCell
 from iras.sim.errors import PathRefused
+from iras.sim.faults import FaultRates
 
 
 def ik_near(cell, T_world_tcp, q_ref=None):
@@ -138,3 +140,11 @@ def mate_goal(cell, lateral=(0.0, 0.0)):
     T[0, 3] += lateral[0]
     T[1, 3] += lateral[1]
     return T
+
+
+def make_cell(seed: int = 0, faults: FaultRates | None = None) -> KinematicCell:
+    """A cell with the block flat (hole up) and the peg standing on its shaft tip, apart."""
+    c = KinematicCell(seed=seed, faults=faults)
+    c.place("block", "block_bottom", 0.70, 0.15, 0.2)
+    c.place("peg", "peg_shaft_tip", 0.75, -0.10, 0.3)
+    return c

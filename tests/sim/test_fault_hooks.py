@@ -2,12 +2,12 @@
 
 import numpy as np
 import pytest
-from conftest import make_cell
-from scenario import line_to, peg_for_mate, tcp
 
 from iras.sim.cell import KinematicCell
 from iras.sim.faults import FaultRates
 from iras.sim.tolerances import BUMP_MAX_SHIFT
+
+from .scenario import line_to, make_cell, peg_for_mate, tcp
 
 
 @pytest.mark.parametrize("seed", [0, 1, 2, 3])
@@ -38,7 +38,7 @@ def _sweep_past_the_peg(rate):
     T0 = np.eye(4)
     T0[:3, :3] = np.diag([1.0, -1.0, -1.0])
     T0[:3, 3] = [0.50, 0.2, 0.07]
-    from scenario import ik_near, joint_move
+    from .scenario import ik_near, joint_move
 
     joint_move(cell, ik_near(cell, T0)[0])
     before = cell.world.T_world_part["peg"]

@@ -2,10 +2,11 @@
 
 import numpy as np
 import pytest
-from scenario import block_into_clamp, line_to, offset, tcp
 
 from iras.geometry.transforms import invert
 from iras.sim.errors import FixtureStateError, NothingToClamp, PathRefused
+
+from .scenario import block_into_clamp, line_to, offset, tcp
 
 
 def test_clamping_nothing_is_refused(cell):
@@ -68,11 +69,11 @@ def test_released_in_the_open_jaws_it_stays_in_the_fixture(cell):
 
 
 def test_clamping_squares_a_part_set_down_askew(cell):
-    from scenario import BLOCK_PAIRS, carry_to, first_pick
-
     from iras.geometry import pickup_grasps
     from iras.geometry.grasp_sets import fixture_grasps, fixture_pose_for
     from iras.geometry.transforms import make_transform, rotation_angle, rotz
+
+    from .scenario import BLOCK_PAIRS, carry_to, first_pick
 
     fpose = fixture_pose_for("block", "clamp", BLOCK_PAIRS)
     ok = {g.id for g in fixture_grasps("block", "clamp", BLOCK_PAIRS)}

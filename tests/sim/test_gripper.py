@@ -4,12 +4,13 @@ import math
 
 import numpy as np
 import pytest
-from scenario import go_above_and_down, ik_near, joint_move, line_to, offset, pick, tcp
 
 from iras.geometry import pickup_grasps, stable_pose_classes
 from iras.geometry.transforms import make_transform, rotx
 from iras.sim.errors import GripperRefused
 from iras.sim.resting import lowest_z
+
+from .scenario import go_above_and_down, ik_near, joint_move, line_to, offset, pick, tcp
 
 
 def _first_pick(cell, part, cls):

@@ -2,11 +2,20 @@
 
 import numpy as np
 import pytest
-from conftest import make_cell
-from scenario import block_into_clamp, carry_to, line_to, mate_goal, offset, peg_for_mate, tcp
 
 from iras.sim.errors import CameraUnavailable
 from iras.sim.faults import FaultRates
+
+from .scenario import (
+    block_into_clamp,
+    carry_to,
+    line_to,
+    make_cell,
+    mate_goal,
+    offset,
+    peg_for_mate,
+    tcp,
+)
 
 
 class Recorder:

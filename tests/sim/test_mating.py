@@ -2,12 +2,12 @@
 
 import numpy as np
 import pytest
-from conftest import make_cell
-from scenario import carry_to, line_to, mate_goal, offset, peg_for_mate, tcp
 
 from iras.sim.errors import MatingJammed
 from iras.sim.faults import FaultRates
 from iras.sim.tolerances import JAM_AXIAL_FORCE, SEAT_AXIAL_FORCE
+
+from .scenario import carry_to, line_to, make_cell, mate_goal, offset, peg_for_mate, tcp
 
 CLEARANCE = 0.013 - 0.012  # R_h - R_p of the block's hole and the peg's shaft
 
@@ -85,9 +85,9 @@ def test_jam_fault_fires_at_rate_one_and_never_at_zero(rate):
 
 
 def test_a_mated_assembly_is_carried_as_one_body():
-    from scenario import BLOCK_PAIRS, block_into_clamp, first_pick
-
     from iras.geometry.grasp_sets import fixture_grasps
+
+    from .scenario import BLOCK_PAIRS, block_into_clamp, first_pick
 
     cell = make_cell(seed=0)
     block_into_clamp(cell)

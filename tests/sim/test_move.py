@@ -2,10 +2,11 @@
 
 import numpy as np
 import pytest
-from scenario import ik_near, tcp
 
 from iras.kinematics.model import Q_READY
 from iras.sim.errors import CommandRefused, PathRefused
+
+from .scenario import ik_near, tcp
 
 
 def _down_through_table(cell):
