@@ -124,7 +124,7 @@ class CellModel:
         table: the table.
         robot_name: robot model name (``"puma762"``).
         T_world_base: robot base frame in the world.
-        pedestal_radius, pedestal_bottom_z: the robot pedestal cylinder (base frame z).
+        pedestal_radius, pedestal_bottom_z: the robot pedestal cylinder (m; bottom_z is a world-frame z, the floor under the table).
         gripper: the parallel-jaw gripper.
         fixtures: fixtures by name.
         areas: named table areas (``throw_region``, ``regrasp_area``).
