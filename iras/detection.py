@@ -22,7 +22,8 @@ class PartDetection:
     Attributes:
         part: the part's name in the model database (``"block"``).
         pose_class: its stable pose class (named by the face on the table).
-        x, y: the position of the part frame's origin projected on the table, world frame (m).
+        x, y: the position of the part's centre of mass projected on the table, world frame
+            (m), as :func:`iras.geometry.placement_transform` takes it.
         theta: the rotation about the world Z axis of the placement (rad, in (-pi, pi]),
             as :func:`iras.geometry.placement_transform` takes it.
         source: which sensor produced it (``"vision"``, ``"truth"``).
