@@ -73,6 +73,11 @@ def _wrap(theta: float) -> float:
     return t + TWO_PI if t < 0 else t
 
 
+#: |c| ≥ r·_SNAP is a double root up to rounding: acos(-c/r) there would turn a one-ulp
+#: error of r into an angle error of ~1e-8 (the square root of it), so θ is the extremum.
+_SNAP = 1.0 - 8.0 * float(np.finfo(float).eps)
+
+
 def _trig_root(a: float, b: float, c: float, branch: int, brent: bool) -> float:
     """The root of F(θ) = a·cosθ + b·sinθ + c = r·cos(θ - φ) + c on half-turn ``branch``
     (see :func:`trig_root_brent`), by Brent's method (``brent``) or in closed form."""
@@ -84,6 +89,8 @@ def _trig_root(a: float, b: float, c: float, branch: int, brent: bool) -> float:
     if abs(c) > r + TRIG_DOUBLE_ROOT_TOL:
         raise NoRoot(a, b, c)
     phi = math.atan2(b, a)
+    if abs(c) >= r * _SNAP:  # a double root up to rounding: θ at the extremum exactly
+        return _wrap(phi if c < 0.0 else phi + math.pi)
     if brent and abs(c) < r - TRIG_DOUBLE_ROOT_TOL:
         lo = phi + branch * math.pi
         return _wrap(_brent(lo, lo + math.pi, (a, b, c)))

@@ -450,3 +450,161 @@ def test_table_check_in_a_tilted_fixture(block, clamp):
             assert np.allclose(fp.T_world_fixtured, T_wf @ T_fp, atol=1e-12)
             verdicts.add(True)
     assert verdicts == {True, False}
+
+
+# -- regression: the solver against a straightforward reference of the same algorithm ------
+# The reference below is written plainly (numpy matrices, the public scipy.optimize.brentq,
+# every vertex, every fixture box to python-fcl, no broad phase); it agreed with the solver
+# to 1e-12 on these cases before the solver's fast path was written, and must still.
+
+
+def _ref_root(a, b, c, branch):
+    from scipy.optimize import brentq
+
+    from iras.geometry.tolerances import BRENT_XTOL, TRIG_DOUBLE_ROOT_TOL
+
+    r = math.hypot(a, b)
+    if r <= TRIG_DOUBLE_ROOT_TOL:
+        assert abs(c) <= TRIG_DOUBLE_ROOT_TOL
+        return 0.0
+    assert abs(c) <= r + TRIG_DOUBLE_ROOT_TOL
+    phi = math.atan2(b, a)
+    if abs(c) >= r * (1.0 - 8 * np.finfo(float).eps):  # a double root up to rounding: the extremum
+        th = phi if c < 0 else phi + math.pi
+    elif abs(c) < r - TRIG_DOUBLE_ROOT_TOL:
+        lo = phi + branch * math.pi
+        th = brentq(lambda t: a * math.cos(t) + b * math.sin(t) + c, lo, lo + math.pi,
+                    xtol=BRENT_XTOL)
+    else:
+        d = math.acos(max(-1.0, min(1.0, -c / r)))
+        th = phi + d if branch == 0 else phi - d
+    return th % (2 * math.pi)
+
+
+def _ref_rotation(x1, x2, e1, e2):
+    from iras.geometry.transforms import rotx, roty, rotz
+
+    x, y, z = x1
+    ty = -e1[1]
+    if ty * ty <= y * y + z * z + 1e-12:
+        R_hat = rotx(_ref_root(y, -z, -ty, 0))
+    elif ty * ty <= x * x + y * y + 1e-12:
+        R_hat = rotz(_ref_root(y, x, -ty, 0))
+    else:
+        Rz = rotz(_ref_root(x, -y, 0.0, 0))
+        w = Rz @ x1
+        R_hat = rotx(_ref_root(w[1], -w[2], -ty, 0)) @ Rz
+    vx, _, vz = R_hat @ x1
+    if math.hypot(vx, vz) <= 1e-12:
+        R1 = R_hat
+    else:
+        R1 = roty(_ref_root(vx, vz, e1[0], 0 if -e1[2] <= 0.0 else 1)) @ R_hat
+    Rx = rotx(_ref_root(e1[1], -e1[2], 0.0, 0)) if math.hypot(e1[1], e1[2]) > 1e-12 else np.eye(3)
+    w = Rx @ e1
+    R_hat2 = roty(_ref_root(w[0], w[2], 0.0, 1)) @ Rx
+    s, t = R_hat2 @ R1 @ x2, R_hat2 @ -e2
+    psi = math.atan2(t[1], t[0]) - math.atan2(s[1], s[0])
+    return R_hat2.T @ rotz(psi) @ R_hat2 @ R1
+
+
+def _ref_fixture_pose(part, fixture, pairs, R0):
+    """(R, T_fixture_part, T_world_placed, T_world_fixtured, width) or the failure's kind."""
+    from iras.geometry.collision import part_collider
+    from iras.geometry.tolerances import CONTACT_SHRINK
+
+    model = fixture.model
+    pf = [part.face(a) for a, _ in pairs]
+    ff = [model.face(b) for _, b in pairs]
+    if any(f.kind != "plane" for f in pf):
+        return "not planar"
+    Tw = fixture.T_world_fixture
+    M = Tw[:3, :3].T @ R0
+    x1, x2 = (_unit(M @ f.normal) for f in pf)
+    e1, e2 = (_unit(f.normal) for f in ff)
+    if np.linalg.norm(np.cross(x1, x2)) < 1e-6 or np.linalg.norm(np.cross(e1, e2)) < 1e-6:
+        return CoplanarFacePairs
+    if abs(x1 @ x2 - e1 @ e2) > 1e-6:
+        return ImpossibleFacePairs
+    R = _ref_rotation(x1, x2, e1, e2)
+    R_fp = R @ M
+    verts = np.asarray(part.mesh.vertices, dtype=float) @ R_fp.T  # fixture axes, t = 0
+    width = float(np.ptp(verts @ model.clamping_axis))
+    if width > model.max_opening - FIXTURE_PLACEMENT_OFFSET + 1e-12:
+        return "wide between the jaws"
+    rows, rhs = [], []
+    for p, f in zip(pf, ff, strict=True):
+        if f.moves:
+            jaw = model.fixed_jaw
+            if abs(-(f.normal @ (R_fp @ p.point)) - (verts @ -f.normal).max()) > 1e-6:
+                return "outermost face"
+            rows.append(jaw.normal)
+            rhs.append(float(jaw.normal @ jaw.point) - (verts @ jaw.normal).min())
+        else:
+            rows.append(f.normal)
+            rhs.append(float(f.normal @ f.point) + float(p.normal @ p.point))
+    free = _unit(np.cross(rows[0], rows[1]))
+    rows.append(free)
+    rhs.append(float(free @ (model.datum - R_fp @ part.center_mass)))
+    T = np.eye(4)
+    T[:3, :3], T[:3, 3] = R_fp, np.linalg.solve(np.array(rows), np.array(rhs))
+    boxes = [(np.maximum(s - 2 * CONTACT_SHRINK, 1e-6), Tb) for _, s, Tb in model.boxes_at(width)]
+    if part_collider(part).collides_at(T, boxes):
+        return "penetrate"
+    T_wf = Tw @ T
+    if (np.asarray(part.mesh.vertices) @ T_wf[:3, :3].T + T_wf[:3, 3])[:, 2].min() < -CONTACT_SHRINK:
+        return "below the table"
+    T_wp = T_wf.copy()
+    T_wp[:3, 3] += FIXTURE_PLACEMENT_OFFSET * (Tw[:3, :3] @ model.clamping_axis)
+    return R, T, T_wp, T_wf, width
+
+
+def _regression_cases(n=200):
+    """n random (part, fixture, pairs, R_0): the paper's parts, the clamp at its cell pose
+    and turned or tilted, pairs biased towards ones that solve."""
+    from iras.geometry.cell import FixtureInstance
+    from iras.geometry.transforms import make_transform, rotx, rotz
+
+    rng = np.random.default_rng(RNG_SEED + 9)
+    clamp = load_cell().fixture("clamp")
+    fixtures = [clamp] + [
+        FixtureInstance("clamp", clamp.model,
+                        make_transform(rotz(rng.uniform(-3, 3)) @ rotx(rng.uniform(-0.6, 0.6)),
+                                       [0.8, 0.3, rng.uniform(0.0, 0.05)]))
+        for _ in range(3)]
+    parts = [load_part("block"), load_part("peg")]
+    jaw_pairs = [("base", "fixed_jaw"), ("base", "moving_jaw"), ("fixed_jaw", "base"),
+                 ("moving_jaw", "fixed_jaw")]
+    cases = []
+    for _ in range(n):
+        part = parts[rng.integers(2)]
+        faces = [f.id for f in part.faces.values()] if rng.random() < 0.1 else \
+            [f.id for f in part.plane_faces()]
+        a, b = rng.choice(faces, 2)
+        j1, j2 = jaw_pairs[rng.integers(len(jaw_pairs))]
+        cases.append((part, fixtures[rng.integers(len(fixtures))], [(str(a), j1), (str(b), j2)],
+                      Rotation.random(random_state=rng).as_matrix()))
+    return cases
+
+
+def test_regression_against_the_reference_on_random_cases():
+    kinds = {}
+    for part, fixture, pairs, R0 in _regression_cases():
+        ref = _ref_fixture_pose(part, fixture, pairs, R0)
+        if isinstance(ref, tuple):
+            fp = solve_fixture_pose(part, fixture, pairs, R0)
+            for got, want in zip((fp.R, fp.T_fixture_part, fp.T_world_placed,
+                                  fp.T_world_fixtured, fp.width), ref, strict=True):
+                assert np.allclose(got, want, rtol=0, atol=1e-12), (part.name, pairs)
+            assert fp.open_opening == fixture.model.max_opening
+            kind = "solved"
+        else:
+            with pytest.raises(FixturePoseError) as info:
+                solve_fixture_pose(part, fixture, pairs, R0)
+            if isinstance(ref, str):
+                assert ref in info.value.reason, (part.name, pairs, info.value.reason)
+            else:
+                assert type(info.value) is ref, (part.name, pairs)
+            kind = ref if isinstance(ref, str) else ref.__name__
+        kinds[kind] = kinds.get(kind, 0) + 1
+    assert kinds.get("solved", 0) >= 40, kinds
+    assert len(kinds) >= 4, kinds
