@@ -185,9 +185,13 @@ class _Episode:
         self.decided: dict[str, Any] = {}
         self.monitor.on_obstacle = self._obstacle
 
-    def _obstacle(self, part: str, why: str) -> None:
+    def _obstacle(self, part: str | None, why: str) -> None:
         """The cell refused a motion because of ``part``: locate it (it was never sensed, or
-        it moved) so the next plan of the motion avoids it."""
+        it moved) so the next plan of the motion avoids it. ``part`` None: the cell stopped
+        the motion (a jam reported away from a mate); the action is simply planned again."""
+        if part is None:
+            self.recover("motion_stopped", why=why)
+            return
         if self.belief[part].state in ("held", "fixtured", "mated"):
             # it cannot be sensed where it is: keep further away from it from now on
             if self.monitor.lift_transfers:

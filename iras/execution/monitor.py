@@ -53,7 +53,7 @@ from iras.kinematics.tolerances import (
     CARTESIAN_STEP,
     LIFT_Z,
 )
-from iras.sim.errors import PathRefused
+from iras.sim.errors import MatingJammed, PathRefused
 from iras.sim.interface import CellInterface
 
 
@@ -173,6 +173,13 @@ class Monitor:
         before anything irreversible is done)."""
         try:
             self._move(Q, acting_on)
+        except MatingJammed as e:
+            # the cell stopped the arm for a jam away from any mate (a held peg lowered
+            # elsewhere): the action is planned again from where the arm stopped
+            if self.on_obstacle is None:
+                raise
+            self.on_obstacle(None, str(e))
+            raise Replan(f"the {what} stopped: {e}") from None
         except PathRefused as e:
             obstacle = str(getattr(e, "obstacle", "") or "")
             part = obstacle.split("/", 1)[1] if obstacle.startswith("part/") else None
