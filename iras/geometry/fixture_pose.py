@@ -305,15 +305,76 @@ def fixture_rotation(xi: Sequence[Vec3], eta: Sequence[Vec3], method: str = "bre
     return np.array(_rotation(x1, x2, e1, e2, root))
 
 
+def _root_fast(a: float, b: float, c: float, branch: int) -> float:
+    """:func:`trig_root_brent` with its common case (two simple roots) in one call: the same
+    half-turn bracket, the same Brent routine and tolerances, so the same root."""
+    r = math.hypot(a, b)
+    ac = abs(c)
+    if r <= TRIG_DOUBLE_ROOT_TOL or ac >= r - TRIG_DOUBLE_ROOT_TOL:
+        return _trig_root(a, b, c, branch, True)  # F ≡ 0, a double root or none
+    lo = math.atan2(b, a) + branch * math.pi
+    cb = _c_brentq
+    if cb is not None:
+        try:
+            t = cb(_f, lo, lo + math.pi, BRENT_XTOL, _RTOL, 100, (a, b, c), False, True)
+        except TypeError:
+            t = _brent(lo, lo + math.pi, (a, b, c))
+    else:
+        t = _brent(lo, lo + math.pi, (a, b, c))
+    t = math.fmod(t, TWO_PI)
+    return t + TWO_PI if t < 0 else t
+
+
 def _rotation(x1, x2, e1, e2, root):
-    """R = R2 · R1 for unit, checked normals given as float triples (rows of tuples)."""
-    R1 = _align_first(x1, e1, root)
-    R_hat = _to_z(e1, root)
-    s = _mv(R_hat, _mv(R1, x2))
-    t = _mv(R_hat, (-e2[0], -e2[1], -e2[2]))
-    psi = math.atan2(t[1], t[0]) - math.atan2(s[1], s[0])
-    R2 = _mm(_mm(_tr(R_hat), _rz(psi)), R_hat)
-    return _mm(R2, R1)
+    """R = R2 · R1 for unit, checked normals given as float triples (rows of tuples).
+
+    The algebra of :func:`_first_step`, :func:`_align_first` and :func:`_to_z` written out
+    on plain floats in one function (the solver's inner loop; the regression test keeps the
+    two forms equal): R̂1, then rot(y, β), then R̂2 and ψ of eq. 5.
+    """
+    if root is trig_root_brent:
+        root = _root_fast
+    cos, sin = math.cos, math.sin
+    x, y, z = x1
+    ty = -e1[1]
+    # R̂1 (see _first_step) and v = R̂1 ξ_1
+    if ty * ty <= y * y + z * z + 1e-12:  # about x
+        th = root(y, -z, -ty, 0)
+        c, s = cos(th), sin(th)
+        H = ((1.0, 0.0, 0.0), (0.0, c, -s), (0.0, s, c))
+    elif ty * ty <= x * x + y * y + 1e-12:  # about z
+        th = root(y, x, -ty, 0)
+        c, s = cos(th), sin(th)
+        H = ((c, -s, 0.0), (s, c, 0.0), (0.0, 0.0, 1.0))
+    else:  # about z into the y-z plane, then about x
+        Rz = _rz(root(x, -y, 0.0, 0))
+        w = _mv(Rz, x1)
+        H = _mm(_rx(root(w[1], -w[2], -ty, 0)), Rz)
+    (h00, h01, h02), _, (h20, h21, h22) = H
+    vx, vz = h00 * x + h01 * y + h02 * z, h20 * x + h21 * y + h22 * z
+    if math.hypot(vx, vz) <= TRIG_DOUBLE_ROOT_TOL:
+        R1 = H
+    else:  # about y (see _align_first)
+        th = root(vx, vz, e1[0], 0 if -e1[2] <= 0.0 else 1)
+        c, s = cos(th), sin(th)
+        R1 = ((c * h00 + s * h20, c * h01 + s * h21, c * h02 + s * h22), H[1],
+              (-s * h00 + c * h20, -s * h01 + c * h21, -s * h02 + c * h22))
+    # R̂2 (see _to_z): η_1 to +z, about x, then about y
+    _, ey, ez = e1
+    if math.hypot(ey, ez) > TRIG_DOUBLE_ROOT_TOL:
+        th = root(ey, -ez, 0.0, 0)
+        cx, sx = cos(th), sin(th)
+    else:
+        cx, sx = 1.0, 0.0
+    wx, wz = e1[0], sx * ey + cx * ez
+    th = root(wx, wz, 0.0, 1)
+    cy, sy = cos(th), sin(th)
+    # R̂2 = rot(y) · rot(x) written out
+    Q = ((cy, sy * sx, sy * cx), (0.0, cx, -sx), (-sy, cy * sx, cy * cx))
+    s_ = _mv(Q, _mv(R1, x2))
+    t_ = _mv(Q, (-e2[0], -e2[1], -e2[2]))
+    psi = math.atan2(t_[1], t_[0]) - math.atan2(s_[1], s_[0])
+    return _mm(_mm(_mm(_tr(Q), _rz(psi)), Q), R1)
 
 
 def _check_pairs(x1, x2, e1, e2, part: str = "object", fixture: str = "fixture",
@@ -394,39 +455,163 @@ def solve_fixture_pose(part: PartModel, fixture: FixtureInstance,
         UnknownFace: a face id the part or fixture does not have.
     """
     root = _root_finder(method)
-    pairs = tuple((str(a), str(b)) for a, b in pairs)
-    model = fixture.model
+    if not (type(pairs) is tuple and len(pairs) == 2 and type(pairs[0]) is tuple
+            and type(pairs[1]) is tuple and len(pairs[0]) == 2 and len(pairs[1]) == 2
+            and type(pairs[0][0]) is str and type(pairs[0][1]) is str
+            and type(pairs[1][0]) is str and type(pairs[1][1]) is str):
+        pairs = tuple((str(a), str(b)) for a, b in pairs)
     if len(pairs) != 2:
         raise FixturePoseError(part.name, fixture.name, list(pairs),
                                f"exactly two contact face pairs are needed, got {len(pairs)}")
-    pfaces = [part.face(a) for a, _ in pairs]
-    ffaces = [model.face(b) for _, b in pairs]
-    for pf in pfaces:
+    (a1, b1), (a2, b2) = pairs
+    pc = _part_constants(part)
+    fc = _fixture_constants(fixture)
+    faces, ffs = pc.faces, fc.faces
+    p1 = faces[a1] if a1 in faces else part.face(a1)
+    p2 = faces[a2] if a2 in faces else part.face(a2)
+    f1 = ffs[b1] if b1 in ffs else fixture.model.face(b1)
+    f2 = ffs[b2] if b2 in ffs else fixture.model.face(b2)
+    for pf in (p1, p2):
         if pf.kind != "plane":
             raise FixturePoseError(part.name, fixture.name, list(pairs),
                                    f"part face {pf.id!r} is not planar")
-    R0 = _EYE3 if R_world_part0 is None else _orientation(R_world_part0, part, fixture)
-    Tw = fixture.rows_world_fixture
-    M = _mm(_tr((Tw[0][:3], Tw[1][:3], Tw[2][:3])), _rows(R0))  # R_fixture_part0
-    x1, x2 = (_unit(_mv(M, pf.normal_xyz)) for pf in pfaces)
-    e1, e2 = (_unit(ff.normal_xyz) for ff in ffaces)
+    R0 = _rotation_rows(R_world_part0, part, fixture)
+    M = R0 if fc.upright_identity else _mm(fc.RwT, R0)  # R_fixture_part0
+    x1, x2 = _unit(_mv(M, p1.normal_xyz)), _unit(_mv(M, p2.normal_xyz))
+    e1, e2 = _unit(f1.normal_xyz), _unit(f2.normal_xyz)
     _check_pairs(x1, x2, e1, e2, part.name, fixture.name, pairs)
     R = _rotation(x1, x2, e1, e2, root)
     R_fp = _mm(R, M)  # part orientation in the fixture frame, fixed by the pairs
-    t, width = _placement(part, fixture, pairs, pfaces, ffaces, R_fp)
+    t, width = _placement(part, fixture, pc, fc, pairs, (p1, p2), (f1, f2), R_fp)
     # FTm and PTm in the world: T_world_fixture · (R_fp, t), PTm off the fixed jaw
-    R_w = (Tw[0][:3], Tw[1][:3], Tw[2][:3])
-    R_wp = _mm(R_w, R_fp)
-    t_w = tuple(a + b for a, b in zip(_mv(R_w, t), (Tw[0][3], Tw[1][3], Tw[2][3]), strict=True))
-    off = _mv(R_w, model.clamping_axis_xyz)
-    t_wp = tuple(a + FIXTURE_PLACEMENT_OFFSET * b for a, b in zip(t_w, off, strict=True))
-    Ts = np.array((_rows4(R_fp, t), _rows4(R_wp, t_wp), _rows4(R_wp, t_w)))
-    Ts.setflags(write=False)  # and so its views
-    R_arr = np.array(R)
-    R_arr.setflags(write=False)
-    return FixturePose(part=part.name, fixture=fixture.name, pairs=pairs, R=R_arr,
-                       T_fixture_part=Ts[0], T_world_placed=Ts[1], T_world_fixtured=Ts[2],
-                       width=width, open_opening=model.max_opening)
+    (r00, r01, r02), (r10, r11, r12), (r20, r21, r22) = R_fp
+    t0, t1, t2 = t
+    if fc.upright_identity:
+        R_wp, (tw0, tw1, tw2) = R_fp, t
+    else:
+        R_wp = _mm(fc.Rw_rows, R_fp)
+        tw0, tw1, tw2 = _mv(fc.Rw_rows, t)
+    p0, p1_, p2_ = fc.tw
+    tw0, tw1, tw2 = tw0 + p0, tw1 + p1_, tw2 + p2_
+    o0, o1, o2 = fc.off
+    (w00, w01, w02), (w10, w11, w12), (w20, w21, w22) = R_wp
+    (q00, q01, q02), (q10, q11, q12), (q20, q21, q22) = R
+    flat = np.array((r00, r01, r02, t0, r10, r11, r12, t1, r20, r21, r22, t2, 0.0, 0.0, 0.0, 1.0,
+                     w00, w01, w02, tw0 + FIXTURE_PLACEMENT_OFFSET * o0,
+                     w10, w11, w12, tw1 + FIXTURE_PLACEMENT_OFFSET * o1,
+                     w20, w21, w22, tw2 + FIXTURE_PLACEMENT_OFFSET * o2, 0.0, 0.0, 0.0, 1.0,
+                     w00, w01, w02, tw0, w10, w11, w12, tw1, w20, w21, w22, tw2,
+                     0.0, 0.0, 0.0, 1.0, q00, q01, q02, q10, q11, q12, q20, q21, q22))
+    flat.setflags(write=False)  # and so its views
+    Ts = flat[:48].reshape(3, 4, 4)
+    return FixturePose(part=part.name, fixture=fixture.name, pairs=pairs,
+                       R=flat[48:].reshape(3, 3), T_fixture_part=Ts[0], T_world_placed=Ts[1],
+                       T_world_fixtured=Ts[2], width=width, open_opening=fc.max_opening)
+
+
+@dataclass(frozen=True)
+class _PartConstants:
+    """What the solver needs of a part, computed once per part object (nothing here depends
+    on a solve's inputs)."""
+
+    faces: dict
+    #: the convex hull's vertices as a (3, K) array: a linear function's extremes over the
+    #: part are attained there, so the extents use these instead of every mesh vertex
+    hull_cols: np.ndarray
+
+
+@dataclass(frozen=True)
+class _FixtureConstants:
+    """What the solver needs of a fixture instance, computed once per instance."""
+
+    faces: dict
+    Rw_rows: tuple  # rotation of T_world_fixture, rows
+    RwT: tuple  # its transpose
+    tw: tuple  # translation of T_world_fixture
+    upright_identity: bool  # T_world_fixture has the identity rotation
+    off: tuple  # the clamping axis in the world
+    up: tuple  # world z row of T_world_fixture (4 floats)
+    axis: tuple  # clamping axis (fixture frame)
+    max_opening: float
+    static_boxes: tuple  # (lo, hi) shrunk by CONTACT_SHRINK, boxes that do not move
+    moving_boxes: tuple  # the same at opening 0 for the moving boxes
+
+
+_CONSTANTS: dict[int, tuple[object, object]] = {}  # id(model object) -> (object, constants)
+
+
+def _constants(obj, build):
+    hit = _CONSTANTS.get(id(obj))
+    if hit is not None and hit[0] is obj:
+        return hit[1]
+    if len(_CONSTANTS) > 256:
+        _CONSTANTS.clear()
+    value = build(obj)
+    _CONSTANTS[id(obj)] = (obj, value)  # the object is kept, so its id is not reused
+    return value
+
+
+def _build_part_constants(part: PartModel) -> _PartConstants:
+    V = part.vertices_T
+    try:
+        from scipy.spatial import ConvexHull
+
+        idx = np.sort(ConvexHull(V.T).vertices)
+        hull = np.ascontiguousarray(V[:, idx])
+    except (ValueError, RuntimeError):  # a flat mesh (QhullError): every vertex is exact too
+        hull = V
+    hull.setflags(write=False)
+    return _PartConstants(faces=dict(part.faces), hull_cols=hull)
+
+
+def _build_fixture_constants(fixture: FixtureInstance) -> _FixtureConstants:
+    model = fixture.model
+    Tw = fixture.rows_world_fixture
+    Rw = (Tw[0][:3], Tw[1][:3], Tw[2][:3])
+    static, moving = [], []
+    for lo, hi, moves in _static_bounds(model):
+        (moving if moves else static).append((lo, hi))
+    return _FixtureConstants(
+        faces=dict(model.faces), Rw_rows=Rw, RwT=_tr(Rw), tw=(Tw[0][3], Tw[1][3], Tw[2][3]),
+        upright_identity=Rw == ((1.0, 0.0, 0.0), (0.0, 1.0, 0.0), (0.0, 0.0, 1.0)),
+        off=_mv(Rw, model.clamping_axis_xyz), up=Tw[2], axis=model.clamping_axis_xyz,
+        max_opening=model.max_opening, static_boxes=tuple(static), moving_boxes=tuple(moving))
+
+
+def _static_bounds(model):
+    """(lo, hi, moves) of each box shrunk by CONTACT_SHRINK at opening 0, as
+    :meth:`FixtureModel.box_bounds` computes them."""
+    return [(tuple((b.center - h).tolist()), tuple((b.center + h).tolist()), b.moves)
+            for b in model.boxes for h in [np.maximum(b.size / 2.0 - CONTACT_SHRINK, 5e-7)]]
+
+
+def _part_constants(part: PartModel) -> _PartConstants:
+    return _constants(part, _build_part_constants)
+
+
+def _fixture_constants(fixture: FixtureInstance) -> _FixtureConstants:
+    return _constants(fixture, _build_fixture_constants)
+
+
+def _rotation_rows(R: object, part: PartModel, fixture: FixtureInstance):
+    """``R_world_part0`` as rows of floats (identity if None), checked as
+    :func:`check_rotation` checks it (which names the problem when it fails)."""
+    if R is None:
+        return ((1.0, 0.0, 0.0), (0.0, 1.0, 0.0), (0.0, 0.0, 1.0))
+    if type(R) is np.ndarray and R.shape == (3, 3) and R.dtype == np.float64:
+        rows = (a, b, c), (d, e, f), (g, h, i) = tuple(map(tuple, R.tolist()))
+        det = a * (e * i - f * h) - b * (d * i - f * g) + c * (d * h - e * g)
+        # NaN or infinity fails a comparison and goes to check_rotation, which raises
+        if (abs(a * a + d * d + g * g - 1.0) <= _ROT_TOL and abs(b * b + e * e + h * h - 1.0)
+                <= _ROT_TOL and abs(c * c + f * f + i * i - 1.0) <= _ROT_TOL
+                and abs(a * b + d * e + g * h) <= _ROT_TOL
+                and abs(a * c + d * f + g * i) <= _ROT_TOL
+                and abs(b * c + e * f + h * i) <= _ROT_TOL and abs(det - 1.0) <= _ROT_TOL):
+            return rows
+    return _rows(_orientation(R, part, fixture))
+
+
+_ROT_TOL = 1e-6  # check_rotation's default tolerance
 
 
 def _orientation(R: object, part: PartModel, fixture: FixtureInstance) -> Mat3:
@@ -465,24 +650,29 @@ def _solve3(rows, rhs):
             (r0 * bc[2] + r1 * ca[2] + r2 * ab[2]) / det)
 
 
-def _placement(part: PartModel, fixture: FixtureInstance, pairs: tuple[tuple[str, str], ...],
-               pfaces: list[Face], ffaces: list[FixtureFace], R_fp) -> tuple[tuple, float]:
+def _placement(part: PartModel, fixture: FixtureInstance, pc: _PartConstants,
+               fc: _FixtureConstants, pairs: tuple[tuple[str, str], ...],
+               pfaces: tuple[Face, Face], ffaces: tuple[FixtureFace, FixtureFace], R_fp
+               ) -> tuple[tuple, float]:
     """The translation t (fixture frame, m) of the fixtured pose with orientation ``R_fp``
     (rows of floats) and the width Wo: each part face in its fixture face's plane, centred
     on the datum along the free direction; checked against the opening, the fixture boxes
     and the table."""
     model = fixture.model
-    # the part's vertices turned into the fixture axes (t = 0), projected on x, y, z and the
-    # clamping axis in one product (row d of R_fp projects on the fixture's axis d, and
-    # aᵀ·R_fp on a): their extents give the bounding box and Wo
-    a0, a1, a2 = model.clamping_axis_xyz
+    # the part's (hull) vertices turned into the fixture axes (t = 0), projected on x, y, z
+    # and the clamping axis and on minus those, in one product (row d of R_fp projects on
+    # the fixture's axis d, and aᵀ·R_fp on a): the maxima give the bounding box and Wo
+    a0, a1, a2 = fc.axis
     (r00, r01, r02), (r10, r11, r12), (r20, r21, r22) = R_fp
-    along = (a0 * r00 + a1 * r10 + a2 * r20, a0 * r01 + a1 * r11 + a2 * r21,
-             a0 * r02 + a1 * r12 + a2 * r22)
-    proj = np.array((*R_fp, along)) @ part.vertices_T
-    lo, hi = proj.min(axis=1).tolist(), proj.max(axis=1).tolist()
-    width = hi[3] - lo[3]
-    if width > model.max_opening - FIXTURE_PLACEMENT_OFFSET + 1e-12:
+    l0, l1, l2 = (a0 * r00 + a1 * r10 + a2 * r20, a0 * r01 + a1 * r11 + a2 * r21,
+                  a0 * r02 + a1 * r12 + a2 * r22)
+    ext = (np.array(((r00, r01, r02), (r10, r11, r12), (r20, r21, r22), (l0, l1, l2),
+                     (-r00, -r01, -r02), (-r10, -r11, -r12), (-r20, -r21, -r22),
+                     (-l0, -l1, -l2))) @ pc.hull_cols).max(axis=1).tolist()
+    hx, hy, hz, ha = ext[0], ext[1], ext[2], ext[3]
+    lx, ly, lz, la = -ext[4], -ext[5], -ext[6], -ext[7]
+    width = ha - la
+    if width > fc.max_opening - FIXTURE_PLACEMENT_OFFSET + 1e-12:
         raise FixturePoseError(part.name, fixture.name, list(pairs),
                                f"the part is {width * 1000:.1f} mm wide between the jaws; the "
                                f"{fixture.name} opens to {model.max_opening * 1000:.1f} mm, "
@@ -490,41 +680,44 @@ def _placement(part: PartModel, fixture: FixtureInstance, pairs: tuple[tuple[str
     # planes the part must lie in: a pair on the moving jaw is replaced by the fixed jaw,
     # onto which the moving jaw pushes the part
     rows, rhs = [], []
+    offsets = model.offsets
     for pf, ff in zip(pfaces, ffaces, strict=True):
         if ff.moves:
             jaw = model.fixed_jaw
             if jaw is None:
                 raise FixturePoseError(part.name, fixture.name, list(pairs),
                                        "the fixture has no fixed jaw opposite its moving jaw")
-            far = float(_project(R_fp, tuple(-v for v in ff.normal_xyz), part).max())
+            far = float(_project(R_fp, tuple(-v for v in ff.normal_xyz), pc).max())
             face_level = -_dot(ff.normal_xyz, _mv(R_fp, pf.point.tolist()))
             if abs(face_level - far) > 1e-6:  # the part's face towards the jaw is not pf
                 raise FixturePoseError(part.name, fixture.name, list(pairs),
                                        f"part face {pf.id!r} is not the part's outermost face "
                                        "towards the moving jaw, so the jaw cannot touch it")
             rows.append(jaw.normal_xyz)
-            rhs.append(model.offsets[jaw.id]
-                       - float(_project(R_fp, jaw.normal_xyz, part).min()))
+            rhs.append(offsets[jaw.id] - float(_project(R_fp, jaw.normal_xyz, pc).min()))
         else:
             rows.append(ff.normal_xyz)
-            rhs.append(model.offsets[ff.id] + pf.offset)
+            rhs.append(offsets[ff.id] + pf.offset)
     free = _unit(_cross(rows[0], rows[1]))
-    com = _mv(R_fp, part.center_mass_xyz)
-    datum = model.datum_xyz
+    c0, c1, c2 = part.center_mass_xyz
+    d0, d1, d2 = model.datum_xyz
     rows.append(free)
-    rhs.append(_dot(free, (datum[0] - com[0], datum[1] - com[1], datum[2] - com[2])))
+    rhs.append(free[0] * (d0 - (r00 * c0 + r01 * c1 + r02 * c2))
+               + free[1] * (d1 - (r10 * c0 + r11 * c1 + r12 * c2))
+               + free[2] * (d2 - (r20 * c0 + r21 * c1 + r22 * c2)))
     t = _solve3(rows, rhs)
-    _check_no_penetration(part, fixture, R_fp, t, lo[:3], hi[:3], width, list(pairs))
+    _check_no_penetration(part, fixture, fc, R_fp, t, (lx, ly, lz), (hx, hy, hz), width,
+                          pairs)
     return t, width
 
 
-def _project(R_fp, n, part: PartModel) -> np.ndarray:
-    """``n · (R_fp v)`` for every vertex v of the part (fixture frame, t = 0)."""
-    return np.array(_mv(_tr(R_fp), n)) @ part.vertices_T
+def _project(R_fp, n, pc: _PartConstants) -> np.ndarray:
+    """``n · (R_fp v)`` for every hull vertex v of the part (fixture frame, t = 0)."""
+    return np.array(_mv(_tr(R_fp), n)) @ pc.hull_cols
 
 
-def _check_no_penetration(part: PartModel, fixture: FixtureInstance, R_fp, t,
-                          lo: list[float], hi: list[float], width: float, pairs) -> None:
+def _check_no_penetration(part: PartModel, fixture: FixtureInstance, fc: _FixtureConstants,
+                          R_fp, t, lo, hi, width: float, pairs) -> None:
     """Raise when the part at (``R_fp``, ``t``) in the fixture frame reaches into a fixture
     box (each shrunk by :data:`CONTACT_SHRINK`, the jaws at ``width``) or below the table;
     ``lo``, ``hi`` bound its turned vertices before the translation ``t``.
@@ -532,22 +725,31 @@ def _check_no_penetration(part: PartModel, fixture: FixtureInstance, R_fp, t,
     The boxes are axis-aligned in the fixture frame, so a box that the part's bounding box
     does not overlap is separated from it along a fixture axis; only an overlapping box
     goes to the exact test (python-fcl, and the part's inside test on the box centre)."""
-    x0, y0, z0 = lo[0] + t[0], lo[1] + t[1], lo[2] + t[2]
-    x1, y1, z1 = hi[0] + t[0], hi[1] + t[1], hi[2] + t[2]
-    boxes = []
-    for lo_b, hi_b in fixture.model.box_bounds(width, CONTACT_SHRINK):
-        if (x1 > lo_b[0] and x0 < hi_b[0] and y1 > lo_b[1] and y0 < hi_b[1]
-                and z1 > lo_b[2] and z0 < hi_b[2]):
-            size = np.subtract(hi_b, lo_b)
-            boxes.append((size, translation(np.add(hi_b, lo_b) / 2.0)))
+    t0, t1, t2 = t
+    x0, y0, z0 = lo[0] + t0, lo[1] + t1, lo[2] + t2
+    x1, y1, z1 = hi[0] + t0, hi[1] + t1, hi[2] + t2
+    boxes = None
+    dx, dy, dz = width * fc.axis[0], width * fc.axis[1], width * fc.axis[2]
+    for moves, group in ((False, fc.static_boxes), (True, fc.moving_boxes)):
+        for lo_b, hi_b in group:
+            if moves:
+                lo_b = (lo_b[0] + dx, lo_b[1] + dy, lo_b[2] + dz)
+                hi_b = (hi_b[0] + dx, hi_b[1] + dy, hi_b[2] + dz)
+            if (x1 > lo_b[0] and x0 < hi_b[0] and y1 > lo_b[1] and y0 < hi_b[1]
+                    and z1 > lo_b[2] and z0 < hi_b[2]):
+                if boxes is None:
+                    boxes = []
+                boxes.append((np.subtract(hi_b, lo_b),
+                              translation(np.add(hi_b, lo_b) / 2.0)))
     if boxes and part_collider(part).collides_at(_transform(R_fp, t), boxes):
-        raise FixturePoseError(part.name, fixture.name, pairs,
+        raise FixturePoseError(part.name, fixture.name, list(pairs),
                                "in that orientation the part would penetrate the fixture")
-    up = fixture.rows_world_fixture[2]  # world z of a fixture point p: up[:3]·p + up[3]
-    if up[:3] == (0.0, 0.0, 1.0):  # fixture upright on the table
+    up = fc.up  # world z of a fixture point p: up[:3]·p + up[3]
+    if up[0] == 0.0 and up[1] == 0.0 and up[2] == 1.0:  # fixture upright on the table
         z_min = z0 + up[3]
     else:
-        z_min = float(_project(R_fp, up[:3], part).min()) + _dot(up[:3], t) + up[3]
+        z_min = (float(_project(R_fp, up[:3], _part_constants(part)).min())
+                 + _dot(up[:3], t) + up[3])
     if z_min < -CONTACT_SHRINK:
-        raise FixturePoseError(part.name, fixture.name, pairs,
+        raise FixturePoseError(part.name, fixture.name, list(pairs),
                                "in that orientation the part would reach below the table")
