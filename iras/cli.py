@@ -19,13 +19,34 @@ from pathlib import Path
 from iras import __version__
 from iras.errors import IrasError
 
+
+class UsageError(IrasError):
+    """The command line itself is wrong (unknown option, missing or ill-typed argument).
+
+    Args:
+        prog: the (sub-)command whose arguments are wrong, e.g. ``"iras run"``.
+        message: argparse's explanation.
+    """
+
+    def __init__(self, prog: str, message: str):
+        self.prog, self.message = prog, message
+        super().__init__(f"{prog}: {message} (see `{prog} --help`)")
+
+
+class _Parser(argparse.ArgumentParser):
+    """An argument parser whose errors are :class:`UsageError` (one line, exit 2, and the
+    one JSON object with ``--json``) instead of argparse's usage text and ``SystemExit``."""
+
+    def error(self, message: str):  # type: ignore[override]
+        raise UsageError(self.prog, message)
+
 #: Sub-command modules under ``iras.commands``, in the order ``--help`` lists them.
 COMMANDS: tuple[str, ...] = ("doctor", "plan", "console", "cell", "run", "batch", "vision")
 
 
 def build_parser() -> argparse.ArgumentParser:
     """Return the argument parser with every sub-command registered."""
-    parser = argparse.ArgumentParser(
+    parser = _Parser(
         prog="iras",
         description="IRAS: integrated robotic assembly with a PUMA 762 "
         "(task planning in SWI-Prolog, execution planning, monitoring, sensing).",
@@ -46,18 +67,19 @@ def build_parser() -> argparse.ArgumentParser:
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the CLI; return the process exit code."""
     parser = build_parser()
-    args = parser.parse_args(argv)
+    argv = list(sys.argv[1:] if argv is None else argv)
+    try:
+        args = parser.parse_args(argv)
+    except UsageError as exc:
+        _report(exc, "--json" in argv)
+        return exc.exit_code
     if not getattr(args, "command", None):
         parser.print_help(sys.stderr)
         return 2
     try:
         return int(args._run(args) or 0)
     except IrasError as exc:
-        print(f"iras: error: {exc}", file=sys.stderr)
-        if getattr(args, "json", False):
-            from iras.commands._output import emit_json
-
-            emit_json({"ok": False, "error": str(exc), "type": type(exc).__name__})
+        _report(exc, getattr(args, "json", False))
         return exc.exit_code
     except KeyboardInterrupt:
         print("iras: interrupted", file=sys.stderr)
@@ -73,7 +95,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         log = _write_crash_log(args)
         where = _innermost_frame(exc)
         print(
-            f"iras: internal error: {type(exc).__name__}: {exc} (at {where}); "
+            f"iras: internal error: {type(exc).__name__}: {_one_line(exc)} (at {where}); "
             f"this is a bug in iras: the traceback is in {log} (IRAS_DEBUG=1 shows it here)",
             file=sys.stderr,
         )
@@ -81,9 +103,25 @@ def main(argv: Sequence[str] | None = None) -> int:
             from iras.commands._output import emit_json
 
             emit_json(
-                {"ok": False, "error": str(exc), "type": type(exc).__name__, "internal": True}
+                {"ok": False, "error": _one_line(exc), "type": type(exc).__name__,
+                 "internal": True}
             )
         return INTERNAL_ERROR_EXIT
+
+
+def _one_line(exc: BaseException) -> str:
+    """The exception's message on one line (Prolog messages can span several)."""
+    return " ".join(part.strip() for part in str(exc).splitlines() if part.strip())
+
+
+def _report(exc: IrasError, as_json: bool) -> None:
+    """One line on stderr and, with ``--json``, the error as the one JSON object on stdout."""
+    text = _one_line(exc)
+    print(f"iras: error: {text}", file=sys.stderr)
+    if as_json:
+        from iras.commands._output import emit_json
+
+        emit_json({"ok": False, "error": text, "type": type(exc).__name__})
 
 
 #: Exit code of an unexpected exception (a bug): EX_SOFTWARE of sysexits.h.

@@ -6,6 +6,7 @@ import argparse
 from typing import Any
 
 from iras.commands._output import emit_json, say, warn
+from iras.errors import InvalidValue
 
 HELP = "plan an assembly goal (a goal name, 'paper', or a goal term) into a partial-order plan"
 
@@ -63,6 +64,9 @@ def run(args: argparse.Namespace) -> int:
         else:
             say("\n".join(names))
         return 0
+    for flag, value in (("--max-actions", args.max_actions), ("--max-nodes", args.max_nodes)):
+        if value is not None and value < 1:
+            raise InvalidValue(flag, value, "must be >= 1")
     options = {k: v for k, v in (("max_actions", args.max_actions),
                                  ("max_nodes", args.max_nodes)) if v is not None}
     plan, info = plan_goal(args.goal, rules=args.rules, use_cache=not args.no_cache,

@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import argparse
 import math
+import os
 from pathlib import Path
 
 from iras.commands._output import emit_json, say, warn
@@ -43,12 +44,39 @@ def run(args: argparse.Namespace) -> int:
     raise InvalidValue("vision sub-command", args.vision_command, "use `iras vision train` or `iras vision show --seed N`")
 
 
+def _check_seed(seed: int) -> None:
+    if seed < 0:
+        raise InvalidValue("--seed", seed, "must be >= 0")
+
+
+def _out_dir(text: str) -> Path:
+    """The folder for the PNGs, created if need be; InvalidValue when it cannot be written."""
+    out_dir = Path(text)
+    if out_dir.exists() and not out_dir.is_dir():
+        raise InvalidValue("--out", text, "is a file, not a folder")
+    try:
+        out_dir.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise InvalidValue("--out", text, f"cannot create the folder: {exc.strerror or exc}") from None
+    if not os.access(out_dir, os.W_OK | os.X_OK):
+        raise InvalidValue("--out", text, "the folder is not writable")
+    return out_dir
+
+
+def _write(path: Path, write, image) -> str:
+    try:
+        return str(write(path, image))
+    except OSError as exc:
+        raise InvalidValue("--out", str(path.parent), f"cannot write {path.name}: {exc.strerror or exc}") from None
+
+
 def _train(args) -> int:
     from iras.sensing.exemplars import CALIBRATION_FILE, EXEMPLAR_FILE
     from iras.sensing.training import train
 
     if args.views < 2:
         raise InvalidValue("--views", args.views, "must be at least 2")
+    _check_seed(args.seed)
     progress = warn if args.json else say
     ex, calib = train(views_per_face=args.views, seed=args.seed, progress=progress)
     out = {
@@ -76,10 +104,8 @@ def _show(args) -> int:
     from iras.sim.cameras import CameraRenderer
     from iras.sim.cell import KinematicCell
 
-    out_dir = Path(args.out)
-    if out_dir.exists() and not out_dir.is_dir():
-        raise InvalidValue("--out", str(out_dir), "is a file, not a folder")
-    out_dir.mkdir(parents=True, exist_ok=True)
+    _check_seed(args.seed)
+    out_dir = _out_dir(args.out)
     cell = KinematicCell(seed=args.seed)
     cell.attach_camera("overhead", CameraRenderer("overhead"))
     cell.attach_camera("gripper", CameraRenderer("gripper"))
@@ -98,8 +124,8 @@ def _show(args) -> int:
             entry["failure"] = {"reason": e.reason, "detail": e.detail}
         tr = vs.last_trace
         if part == sorted(truth)[0]:
-            p = write_png(out_dir / "overhead.png", draw_overhead(tr.overhead_image.pixels, tr.blobs))
-            files.append(str(p))
+            files.append(_write(out_dir / "overhead.png", write_png,
+                                draw_overhead(tr.overhead_image.pixels, tr.blobs)))
         for i, look in enumerate(tr.looks):
             if look.image is None:
                 continue
@@ -110,7 +136,7 @@ def _show(args) -> int:
             if obs is None:
                 continue
             name = f"gripper_{part}.png" if i == 0 else f"gripper_{part}_{i}.png"
-            files.append(str(write_png(out_dir / name, draw_gripper(look.image.pixels, obs))))
+            files.append(_write(out_dir / name, write_png, draw_gripper(look.image.pixels, obs)))
         parts.append(entry)
     if args.json:
         emit_json({"ok": True, "seed": args.seed, "files": files, "parts": parts})

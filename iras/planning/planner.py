@@ -84,8 +84,7 @@ def load_rules(paths: Sequence[str | Path]) -> tuple[str, ...]:
     done = []
     for p in paths:
         path = Path(p).resolve()
-        if not path.is_file():
-            raise RuleFileError(path, None, "no such rule file")
+        _check_rule_path(path)
         mtime = path.stat().st_mtime
         if _loaded_rules.get(path) != mtime:
             try:
@@ -103,6 +102,39 @@ def load_rules(paths: Sequence[str | Path]) -> tuple[str, ...]:
             raise RuleFileError(path, line or None, f"{message}{more}")
         done.append(str(path))
     return tuple(done)
+
+
+def _check_rule_path(path: Path) -> None:
+    """Raise :class:`RuleFileError` when ``path`` is not a readable file."""
+    if path.is_dir():
+        raise RuleFileError(path, None, "is a directory, not a rule file")
+    if not path.is_file():
+        raise RuleFileError(path, None, "no such rule file")
+    try:
+        with path.open("rb"):
+            pass
+    except OSError as exc:
+        raise RuleFileError(path, None, f"cannot be read ({exc.strerror or exc})") from None
+
+
+#: A goal text that is a bare name (not a term with arguments, not a list).
+_NAME = re.compile(r"[a-z][A-Za-z0-9_]*")
+_KPEG = re.compile(r"kpeg_(-?\d+)")
+
+
+def _check_goal_name(text: str) -> None:
+    """Raise :class:`BadGoal` for a bare name that no goal of ``prolog/goals.pl`` has (the
+    built-in actions achieve only compound goals, so such a name can never be planned)."""
+    if not _NAME.fullmatch(text):
+        return
+    m = _KPEG.fullmatch(text)
+    if m and not 1 <= int(m.group(1)) <= 6:
+        raise BadGoal(text, "the k-peg family has k = 1 .. 6 (kpeg_1 .. kpeg_6)")
+    names = goal_names()
+    if text not in names and not m:
+        known = sorted(names + list(ALIASES))
+        raise BadGoal(text, f"unknown goal name (known names: {', '.join(known)}; or give a "
+                      "goal term such as \"[holding(peg, G, P)]\")")
 
 
 def _tidy(exc: RuleFileError, path: Path) -> RuleFileError:
@@ -157,8 +189,7 @@ def plan_goal(goal: str = "paper", rules: Sequence[str | Path] | None = None,
             raise BadGoal(text, f"bad planner option {k}={v!r}")
     rule_paths = tuple(str(Path(r).resolve()) for r in (rules or ()))
     for r in rule_paths:
-        if not Path(r).is_file():
-            raise RuleFileError(r, None, "no such rule file")
+        _check_rule_path(Path(r))
     # The key hashes the files the plan depends on (cell.pl among them), so a hit needs no
     # Prolog at all.
     key = plan_cache.plan_key(text, "", rule_paths, opts) if use_cache else ""
@@ -171,6 +202,8 @@ def plan_goal(goal: str = "paper", rules: Sequence[str | Path] | None = None,
                 return plan, PlanInfo(text, "hit", ms, float(hit.get("search_ms", 0.0)), key,
                                       rule_paths)
             # the pose ids cannot be made the same in this process: plan afresh (a miss)
+    if not rule_paths:  # (after the cache: a hit needs no Prolog)
+        _check_goal_name(text)
     # exactly the given rule files: forget those an earlier call loaded
     unload_rules([p for p in _loaded_rules if str(p) not in rule_paths])
     load_rules(rule_paths)
