@@ -379,11 +379,17 @@ def _rotation(x1, x2, e1, e2, root):
 
 def _check_pairs(x1, x2, e1, e2, part: str = "object", fixture: str = "fixture",
                  pairs=None) -> None:
-    if math.sqrt(_dot(*(_cross(x1, x2),) * 2)) < PARALLEL_NORMALS_TOL:
+    a0, a1, a2 = x1
+    b0, b1, b2 = x2
+    c0, c1, c2 = a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0
+    if math.sqrt(c0 * c0 + c1 * c1 + c2 * c2) < PARALLEL_NORMALS_TOL:
         raise CoplanarFacePairs(part, fixture, _listed(pairs),
                                 "the two object faces have parallel normals, so the rotation "
                                 "about them is not determined (coplanar pairs)")
-    if math.sqrt(_dot(*(_cross(e1, e2),) * 2)) < PARALLEL_NORMALS_TOL:
+    a0, a1, a2 = e1
+    b0, b1, b2 = e2
+    c0, c1, c2 = a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0
+    if math.sqrt(c0 * c0 + c1 * c1 + c2 * c2) < PARALLEL_NORMALS_TOL:
         raise CoplanarFacePairs(part, fixture, _listed(pairs),
                                 "the two fixture faces have parallel normals, so the rotation "
                                 "about them is not determined (coplanar pairs)")
@@ -478,7 +484,9 @@ def solve_fixture_pose(part: PartModel, fixture: FixtureInstance,
     R0 = _rotation_rows(R_world_part0, part, fixture)
     M = R0 if fc.upright_identity else _mm(fc.RwT, R0)  # R_fixture_part0
     x1, x2 = _unit(_mv(M, p1.normal_xyz)), _unit(_mv(M, p2.normal_xyz))
-    e1, e2 = _unit(f1.normal_xyz), _unit(f2.normal_xyz)
+    units = fc.unit_normals
+    e1 = units[b1] if b1 in units else _unit(f1.normal_xyz)
+    e2 = units[b2] if b2 in units else _unit(f2.normal_xyz)
     _check_pairs(x1, x2, e1, e2, part.name, fixture.name, pairs)
     R = _rotation(x1, x2, e1, e2, root)
     R_fp = _mm(R, M)  # part orientation in the fixture frame, fixed by the pairs
@@ -525,6 +533,7 @@ class _FixtureConstants:
     """What the solver needs of a fixture instance, computed once per instance."""
 
     faces: dict
+    unit_normals: dict  # face id -> its normal as a unit float triple
     Rw_rows: tuple  # rotation of T_world_fixture, rows
     RwT: tuple  # its transpose
     tw: tuple  # translation of T_world_fixture
@@ -572,7 +581,8 @@ def _build_fixture_constants(fixture: FixtureInstance) -> _FixtureConstants:
     for lo, hi, moves in _static_bounds(model):
         (moving if moves else static).append((lo, hi))
     return _FixtureConstants(
-        faces=dict(model.faces), Rw_rows=Rw, RwT=_tr(Rw), tw=(Tw[0][3], Tw[1][3], Tw[2][3]),
+        faces=dict(model.faces),
+        unit_normals={k: _unit(f.normal_xyz) for k, f in model.faces.items()}, Rw_rows=Rw, RwT=_tr(Rw), tw=(Tw[0][3], Tw[1][3], Tw[2][3]),
         upright_identity=Rw == ((1.0, 0.0, 0.0), (0.0, 1.0, 0.0), (0.0, 0.0, 1.0)),
         off=_mv(Rw, model.clamping_axis_xyz), up=Tw[2], axis=model.clamping_axis_xyz,
         max_opening=model.max_opening, static_boxes=tuple(static), moving_boxes=tuple(moving))
@@ -599,7 +609,7 @@ def _rotation_rows(R: object, part: PartModel, fixture: FixtureInstance):
     if R is None:
         return ((1.0, 0.0, 0.0), (0.0, 1.0, 0.0), (0.0, 0.0, 1.0))
     if type(R) is np.ndarray and R.shape == (3, 3) and R.dtype == np.float64:
-        rows = (a, b, c), (d, e, f), (g, h, i) = tuple(map(tuple, R.tolist()))
+        rows = (a, b, c), (d, e, f), (g, h, i) = R.tolist()
         det = a * (e * i - f * h) - b * (d * i - f * g) + c * (d * h - e * g)
         # NaN or infinity fails a comparison and goes to check_rotation, which raises
         if (abs(a * a + d * d + g * g - 1.0) <= _ROT_TOL and abs(b * b + e * e + h * h - 1.0)

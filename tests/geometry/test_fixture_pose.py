@@ -608,3 +608,17 @@ def test_regression_against_the_reference_on_random_cases():
         kinds[kind] = kinds.get(kind, 0) + 1
     assert kinds.get("solved", 0) >= 40, kinds
     assert len(kinds) >= 4, kinds
+
+
+def test_input_forms_give_the_same_pose(block, clamp):
+    """Lists or an integer array for R_0, prefixed face ids and pairs as lists take the
+    validating path and give the same pose as the plain float array and tuples."""
+    R0 = Rotation.from_euler("z", 90, degrees=True).as_matrix().round()
+    want = solve_fixture_pose(block, clamp, (("bottom", "base"), ("yneg", "fixed_jaw")), R0)
+    for R, pairs in ((R0.tolist(), GOAL_PAIRS), (R0.astype(int), GOAL_PAIRS),
+                     (R0, [["block_bottom", "base"], ["block_yneg", "fixed_jaw"]])):
+        got = solve_fixture_pose(block, clamp, pairs, R)
+        assert np.array_equal(got.T_world_fixtured, want.T_world_fixtured)
+        assert np.array_equal(got.R, want.R)
+    with pytest.raises(InvalidValue, match="not orthonormal"):
+        solve_fixture_pose(block, clamp, GOAL_PAIRS, 2 * R0)
