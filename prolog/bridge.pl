@@ -62,7 +62,7 @@ iras_true(Name, Args) :-
     Result \== [],
     Result \== 0.
 
-:- dynamic collecting/1, problem/4.
+:- dynamic collecting/1, problem/4, halt_refused/0.
 
 %!  load_rule_file(+File:atom, +Module:atom, -Problems:list) is det.
 %
@@ -86,12 +86,28 @@ load_rule_file(File, Module, Problems) :-
     ;   existence_error(source_sink, File)
     ),
     retractall(problem(_, _, _, _)),
+    retractall(halt_refused),
     setup_call_cleanup(
         assertz(collecting(File)),
         catch(load_files(Module:File, [if(true)]), E,
               record_exception(File, E)),
         retractall(collecting(File))),
     findall([K, F, L, M], retract(problem(K, F, L, M)), Problems).
+
+%   A rule file that halts Prolog (`:- halt.`) would end the whole iras
+%   process, silently and with exit 0: while a file loads, halting is
+%   cancelled and reported as an error of that file.
+:- at_halt(bridge:refuse_halt_while_loading).
+
+refuse_halt_while_loading :-
+    (   collecting(File)
+    ->  error_location(none, File, F, L),
+        assertz(problem(error, F, L,
+                        "the rule file calls halt: a rule file may not end the process")),
+        assertz(halt_refused),
+        cancel_halt(rule_file_halts)
+    ;   true
+    ).
 
 record_exception(File, E) :-
     message_to_codes(E, Msg),
@@ -106,6 +122,12 @@ user:message_hook(Term, Kind, _Lines) :-
     error_location(Term, File, F, L),
     assertz(problem(Kind, F, L, Msg)),
     Kind == error.                       % errors are reported by iras, not printed
+
+user:message_hook(cancel_halt(rule_file_halts), _, _) :-
+    collecting(_).                       % the refused halt is reported as an error
+user:message_hook(_, warning, _) :-
+    collecting(_),
+    halt_refused.                        % the directive that halted "failed": said already
 
 message_to_codes(Term, Msg) :-
     (   catch(( '$messages':translate_message(Term, Lines, []),

@@ -38,4 +38,12 @@ test(caught_python_error, Caught == yes) :-
           error(python_error(_, _), _),
           Caught = yes).
 
+test(rule_file_that_halts_is_an_error, Msg == "the rule file calls halt: a rule file may not end the process") :-
+    tmp_file_stream(text, File, S),
+    format(S, ":- halt.~n", []),
+    close(S),
+    bridge:load_rule_file(File, bridge_halt_test, Problems),
+    delete_file(File),
+    member([error, _, _, Msg], Problems).
+
 :- end_tests(bridge).
