@@ -28,7 +28,11 @@ opening, the fixture boxes and the table (:func:`_check_no_penetration`).
 
 Nothing is memoized here: each call is a full solve. The Sec. V algebra runs on plain float
 triples (tuples of rows), which for single unit vectors is several times faster than numpy's
-small-array calls; numpy is used where there are many numbers (the part's vertices).
+small-array calls; numpy is used where there are many numbers (the part's vertices). What
+does not depend on a solve's inputs is computed once per part and fixture instance
+(:func:`_part_constants`, :func:`_fixture_constants`): the part's convex-hull vertices
+(where a linear function's extremes over the part are), the fixture's rows, unit normals
+and shrunk boxes.
 """
 
 from __future__ import annotations
