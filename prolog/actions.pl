@@ -366,13 +366,26 @@ why_not(placed(_, A, _, _), no_such_area(A)) :-
     atom(A), \+ cell_area(A, _, _), !.
 why_not(G, unknown_part(P)) :-
     compound(G),
-    arg(1, G, P0),
-    (   P0 = gripper_held_object(P) -> true ; P = P0 ),
+    goal_part(G, P),
     atom(P), \+ part(P), !.
 why_not(G, geometry(Call, Message)) :-
     geo_failure(Call, Message),
     \+ \+ ( sub_term(A, Call), atom(A), sub_term(B, G), B == A ),
     !.
+
+%   goal_part(+Goal, -Part) is nondet: the parts a goal names (an
+%   assembled/6,8 goal names them in its object arguments, not in its
+%   first, the assembly's name).
+goal_part(G, P) :-
+    G =.. [assembled, _ | Args],
+    !,
+    member(A, Args),
+    (   A = gripper_held_object(P)
+    ;   A = fixtured_object(P)
+    ;   A = placed_object(P, _, _)
+    ).
+goal_part(G, P) :-
+    arg(1, G, P).
 
 %!  part(?Part:atom) is semidet.
 %
@@ -441,13 +454,22 @@ geo(Call0, Result) :-
 geo_call(Name, Args, Result) :-
     iras_call(Name, Args, Result).
 
+%  The text of a Python exception janus hands over (an object reference).
+python_text(Value, Text) :-
+    (   blob(Value, BlobType), BlobType \== text,
+        catch(janus:py_call(str(Value), Text0, [py_string_as(atom)]), _, fail)
+    ->  Text = Text0
+    ;   Text = Value
+    ).
+
 %  A part instance stands for its model in every geometric call.
 model_of(A, M) :-
     (   atom(A), cell_part(A, M0) -> M = M0 ; M = A ).
 
 note_failure(Call, E) :-
     (   E = python_error(Class, Msg0)
-    ->  format(atom(Msg), "~w: ~w", [Class, Msg0])
+    ->  python_text(Msg0, Text),
+        format(atom(Msg), "~w: ~w", [Class, Text])
     ;   format(atom(Msg), "~q", [E])
     ),
     (   geo_failure(Call, _) -> true ; assertz(geo_failure(Call, Msg)) ).

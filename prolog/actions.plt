@@ -51,6 +51,25 @@ test(why_not_missing_fixture, R == no_such_fixture(vise)) :-
 test(why_not_missing_area, R == no_such_area(shelf)) :-
     why_not(placed(block, shelf, c, _), R).
 
+test(why_not_names_the_unknown_part_of_an_assembly_not_its_name,
+     R == unknown_part(gizmo)) :-
+    why_not(assembled(peg_on_gizmo, gripper_held_object(peg),
+                      placed_object(gizmo, regrasp_area, gizmo_bottom),
+                      mate_faces([]), mate_transform(peg_in_block_hole),
+                      mate_vector([0, 0, -1])), R).
+
+test(why_not_gives_the_text_of_a_python_error) :-
+    actions:clear_geometry_memo,
+    \+ actions:geo(mate_grasps(peg, no_such_mate, none, []), _),
+    why_not(assembled(x, gripper_held_object(peg),
+                      placed_object(block, regrasp_area, block_bottom),
+                      mate_faces([]), mate_transform(no_such_mate),
+                      mate_vector([0, 0, -1])), geometry(_, Msg)),
+    sub_atom(Msg, 0, _, _, 'UnknownName: '),
+    sub_atom(Msg, _, _, _, no_such_mate),
+    \+ sub_atom(Msg, _, _, _, '<py_'),
+    !.
+
 test(no_rule_for_unknown_fixture, [fail]) :-
     apply_rule(fixtured(block, vise, [bottom-base], _, _), _, _).
 

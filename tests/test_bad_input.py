@@ -145,10 +145,13 @@ PLAN = [
     (["--max-nodes", "-5"], 2, ["--max-nodes", "-5"]),
     (["--max-actions", "0"], 2, ["--max-actions", "0"]),
     (["[holding(gizmo, _, _)]", "--no-cache"], 1, ["gizmo", "no plan"]),
+    (["[assembled(peg_on_gizmo, gripper_held_object(peg), placed_object(gizmo, regrasp_area, "
+      "c), mate_faces([]), mate_transform(peg_in_block_hole), mate_vector([0, 0, -1]))]",
+      "--no-cache"], 1, ["unknown_part(gizmo)"]),
 ]
 
 
-@pytest.mark.parametrize("args, code, words", PLAN, ids=[" ".join(a) for a, _, _ in PLAN])
+@pytest.mark.parametrize("args, code, words", PLAN, ids=[a[0][:30] for a, _, _ in PLAN])
 def test_plan_bad_goal_or_bound(args, code, words):
     check_bad(iras("plan", *args, "--json"), code, *words)
 
