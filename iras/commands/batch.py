@@ -24,6 +24,11 @@ HELP = ("run many assembly episodes (seeds S .. S+N-1) in worker processes and s
 
 _runner = None
 
+#: the largest --trials accepted (a million episodes is days of work on one core)
+MAX_TRIALS = 1_000_000
+#: the largest --jobs accepted (worker processes)
+MAX_JOBS = 64
+
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--trials", type=int, required=True, help="number of episodes")
@@ -102,21 +107,38 @@ def _bar(done: int, total: int, t0: float) -> None:
     sys.stderr.flush()
 
 
+def check_counts(trials: int, jobs: int, seed: int = 0) -> None:
+    """Raise :class:`InvalidValue` (naming the flag and the limit) for counts out of range."""
+    if not 1 <= trials <= MAX_TRIALS:
+        raise InvalidValue("--trials", trials, f"must be between 1 and {MAX_TRIALS}")
+    if not 1 <= jobs <= MAX_JOBS:
+        raise InvalidValue("--jobs", jobs, f"must be between 1 and {MAX_JOBS}")
+    if seed < 0:
+        raise InvalidValue("--seed", seed, "must be >= 0")
+
+
 def run_batch(trials: int, seed: int = 0, jobs: int = 1, faults: str = "",
               scenario: str = "peg_in_block_clamp", sensor: str = "truth",
               progress: bool = True) -> dict[str, Any]:
-    """Run the episodes and return the summary (see :func:`summarize`) with ``rows``."""
+    """Run the episodes and return the summary (see :func:`summarize`) with ``rows``.
+
+    Raises:
+        InvalidValue: ``trials``, ``jobs`` or ``seed`` out of range (before any work).
+    """
     from iras.execution.scenario import load_scenario
+    from iras.logic.engine import get_engine
     from iras.planning import plan_goal
     from iras.sim.faults import parse_faults
 
+    check_counts(trials, jobs, seed)
     parse_faults(faults)  # bad input is reported before any worker starts
+    get_engine()  # SetupError (no usable SWI-Prolog) too, with its message and exit 2
     sc = load_scenario(scenario)
     t_plan = time.perf_counter()
     plan, info = plan_goal(sc.goal)
     plan_ms = (time.perf_counter() - t_plan) * 1e3
     plan_dict = plan.to_dict()
-    jobs_list = [(s, faults) for s in range(seed, seed + trials)]
+    jobs_list = ((s, faults) for s in range(seed, seed + trials))  # seeds made lazily
     rows: list[dict[str, Any]] = []
     t0 = time.perf_counter()
     if jobs <= 1:
@@ -148,12 +170,7 @@ def run_batch(trials: int, seed: int = 0, jobs: int = 1, faults: str = "",
 
 
 def run(args: argparse.Namespace) -> int:
-    if args.trials < 1:
-        raise InvalidValue("--trials", args.trials, "must be >= 1")
-    if args.jobs < 1:
-        raise InvalidValue("--jobs", args.jobs, "must be >= 1")
-    if args.seed < 0:
-        raise InvalidValue("--seed", args.seed, "must be >= 0")
+    check_counts(args.trials, args.jobs, args.seed)
     jobs = min(args.jobs, os.cpu_count() or 1, args.trials) if args.jobs > 1 else 1
     out = run_batch(args.trials, args.seed, jobs, args.faults, args.scenario, args.sensor,
                     progress=True)

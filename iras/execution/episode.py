@@ -26,7 +26,7 @@ from typing import Any
 
 import numpy as np
 
-from iras.errors import IrasError
+from iras.errors import IrasError, RuleFileError, SetupError
 from iras.execution.belief import Belief
 from iras.execution.monitor import ActionFailed, Monitor, PickupFailed, Replan
 from iras.execution.network import ExecNetwork
@@ -106,6 +106,9 @@ class EpisodeRunner:
             self.plan = plan
             self.plan_info = PlanInfo(self.scenario.goal, "reused", 0.0, 0.0, "")
             self.task_planning_ms = 0.0
+        from iras.execution.network import action_schemas
+
+        action_schemas()  # starts the engine: SetupError here, before any episode
         self.cell_model = load_cell()
         self.robot = load_puma762()
         self.planner = ExecutionPlanner(self.robot, self.cell_model, self.scenario.regrasp_area)
@@ -144,6 +147,8 @@ class EpisodeRunner:
         ep = _Episode(self, cell, res, seed)
         try:
             ep.loop()
+        except (SetupError, RuleFileError):
+            raise  # the environment or a rule file is unusable: bad input, not a failed episode
         except (IrasError, KinematicsError) as e:
             res.reason = res.reason or f"{type(e).__name__}: {e}"
         except Exception as e:  # a bug must end the episode as a failure, not the batch

@@ -10,6 +10,7 @@ paper's: the peg into the block held in the clamp.
 from __future__ import annotations
 
 import json
+import math
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -71,6 +72,8 @@ def load_scenario(name: str = DEFAULT) -> Scenario:
         raise InvalidValue("scenario file", str(path), f"missing or bad field: {e}") from None
     if sc.held not in sc.parts or sc.base not in sc.parts:
         raise InvalidValue("scenario file", str(path), "held and base must be thrown parts")
-    if sc.noise_xy_m < 0 or sc.noise_theta_rad < 0:
-        raise InvalidValue("scenario file", str(path), "sensor noise must be >= 0")
+    for key, v in (("xy_m", sc.noise_xy_m), ("theta_rad", sc.noise_theta_rad)):
+        if not (math.isfinite(v) and v >= 0):
+            raise InvalidValue(f"sensor_noise.{key} in scenario file {path}", v,
+                               "must be a finite number >= 0")
     return sc
