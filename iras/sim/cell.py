@@ -131,10 +131,73 @@ def _mesh_bvh(mesh) -> fcl.BVHModel:
     return bvh
 
 
-def _meshes_collide(mesh_a, T_a: Mat4, mesh_b, T_b: Mat4) -> bool:
-    a = fcl.CollisionObject(_mesh_bvh(mesh_a), fcl.Transform(T_a[:3, :3], T_a[:3, 3]))
-    b = fcl.CollisionObject(_mesh_bvh(mesh_b), fcl.Transform(T_b[:3, :3], T_b[:3, 3]))
-    return bool(fcl.collide(a, b, fcl.CollisionRequest(), fcl.CollisionResult()))
+class _MeshCache:
+    """fcl collision objects and part-frame bounds of meshes, built once per mesh object
+    (keyed by identity; the cache keeps each mesh alive so its id stays unique)."""
+
+    def __init__(self) -> None:
+        self._objs: dict[int, tuple[Any, fcl.BVHModel, fcl.CollisionObject]] = {}
+        self._bounds: dict[int, tuple[Any, FloatArray, FloatArray]] = {}
+        self.builds = 0
+
+    def _entry(self, mesh):
+        hit = self._objs.get(id(mesh))
+        if hit is None or hit[0] is not mesh:
+            if len(self._objs) >= 64:  # merged held meshes come and go
+                self._objs.clear()
+                self._bounds.clear()
+            self.builds += 1
+            bvh = _mesh_bvh(mesh)
+            hit = (mesh, bvh, fcl.CollisionObject(bvh, fcl.Transform()))
+            self._objs[id(mesh)] = hit
+        return hit
+
+    def bvh(self, mesh) -> fcl.BVHModel:
+        """The mesh's BVH (part frame)."""
+        return self._entry(mesh)[1]
+
+    def obj(self, mesh, T: Mat4) -> fcl.CollisionObject:
+        """The mesh's collision object, placed at ``T`` (world)."""
+        o = self._entry(mesh)[2]
+        o.setTransform(fcl.Transform(T[:3, :3], T[:3, 3]))
+        return o
+
+    def bounds(self, mesh) -> tuple[FloatArray, FloatArray]:
+        """``(lo, hi)`` of the mesh in its own frame."""
+        hit = self._bounds.get(id(mesh))
+        if hit is None or hit[0] is not mesh:
+            b = np.asarray(mesh.bounds, dtype=float)
+            hit = (mesh, b[0].copy(), b[1].copy())
+            self._bounds[id(mesh)] = hit
+        return hit[1], hit[2]
+
+    def aabb(self, mesh, T: Mat4) -> tuple[FloatArray, FloatArray]:
+        """World axis-aligned box of the mesh at ``T``."""
+        lo, hi = self.bounds(mesh)
+        c, h = T[:3, :3] @ ((lo + hi) / 2) + T[:3, 3], np.abs(T[:3, :3]) @ ((hi - lo) / 2)
+        return c - h, c + h
+
+    def aabbs(self, mesh, T: FloatArray) -> tuple[FloatArray, FloatArray]:
+        """World axis-aligned boxes (K, 3) of the mesh at poses ``T`` (K, 4, 4)."""
+        lo, hi = self.bounds(mesh)
+        R = T[:, :3, :3]
+        c = R @ ((lo + hi) / 2) + T[:, :3, 3]
+        h = np.abs(R) @ ((hi - lo) / 2)
+        return c - h, c + h
+
+    def collide(self, mesh_a, T_a: Mat4, mesh_b, T_b: Mat4) -> bool:
+        """True when the two meshes at their world poses intersect."""
+        a = self.obj(mesh_a, T_a)
+        if mesh_b is mesh_a:  # one object cannot stand in two places
+            b = fcl.CollisionObject(self.bvh(mesh_a), fcl.Transform(T_b[:3, :3], T_b[:3, 3]))
+        else:
+            b = self.obj(mesh_b, T_b)
+        return bool(fcl.collide(a, b, fcl.CollisionRequest(), fcl.CollisionResult()))
+
+
+#: Shared by every cell of the process: the part meshes are loaded once (``load_part``), so
+#: their BVHs are built once, not per call, per waypoint or per episode.
+_MESHES = _MeshCache()
 
 
 @functools.lru_cache(maxsize=16)
@@ -184,8 +247,8 @@ class KinematicCell(CellInterface):
         self._contact: tuple[PegHoleState, bool] | None = None
         self._fixture_open = {n: float(f.model.max_opening) for n, f in self.cell.fixtures.items()}
         self._scene = CollisionScene(self.robot, self.cell, dict(self._fixture_open))
-        self._bvh: dict[str, fcl.BVHModel] = {}
         self._probe: CollisionScene | None = None
+        self._placed: dict[str, Any] = {}  # what _sync_scene last gave the scene
         self._held_mesh_cache = None
         self._fixture_fp: dict[str, FloatArray] | None = None
         self._w = WorldState(
@@ -337,18 +400,13 @@ class KinematicCell(CellInterface):
         return bool(self._w.T_world_part[name][2, 3] < self.cell.pedestal_bottom_z + 0.5)
 
     def _sync_scene(self) -> None:
-        """Make the collision scene match the world state."""
+        """Make the collision scene match the world state (only what changed is updated, so
+        no part's BVH is rebuilt while its mesh stays the same)."""
         sc = self._scene
-        for n in self.parts:
-            sc.remove_part(n)
-        for n, T in self._obstacle_parts().items():
-            sc.set_part(n, self.parts[n].mesh, T)
-        for fx, o in self._fixture_open.items():
-            sc.set_fixture_opening(fx, o)
-        if self._w.held is not None:
-            sc.hold(self._w.held, self._held_mesh(), self._w.T_tcp_held)
-        elif sc.held is not None:
-            sc.release()
+        _update_scene(sc, self.parts, self._obstacle_parts(), self._fixture_open, self._placed)
+        held = self._w.held
+        _update_held(sc, held, self._held_mesh() if held is not None else None,
+                     self._w.T_tcp_held)
 
     # -- scenario commands -----------------------------------------------------------------
     def throw(self, seed: int | None = None) -> dict[str, tuple[str, float, float, float]]:
@@ -564,9 +622,11 @@ class KinematicCell(CellInterface):
         T_hole = w.T_world_part[m.partner]
         states = [peg_hole_state(T, m.peg, T_hole, m.hole) for T in T_peg]
         hmesh, pmesh = self.parts[held].mesh, self.parts[m.partner].mesh
-        ph = self._part_bvh_obj(m.partner, T_hole)
+        ph = _MESHES.obj(pmesh, T_hole)
         hobj = fcl.CollisionObject(self._bvh_of(held), fcl.Transform())
-        lo_p, hi_p = self._aabb(pmesh, T_hole)
+        lo_p, hi_p = _MESHES.aabb(pmesh, T_hole)
+        lo_h, hi_h = _MESHES.aabbs(hmesh, T_peg)
+        near = np.all(lo_h <= hi_p, axis=1) & np.all(hi_h >= lo_p, axis=1)
         for i, st in enumerate(states):
             if st.in_corridor:
                 if st.depth > st.full_depth + MATE_SEAT_TOL:
@@ -583,8 +643,7 @@ class KinematicCell(CellInterface):
                         )
                     )
                 continue
-            lo, hi = self._aabb(hmesh, T_peg[i])
-            if np.all(lo <= hi_p) and np.all(hi >= lo_p):
+            if near[i]:
                 hobj.setTransform(fcl.Transform(T_peg[i][:3, :3], T_peg[i][:3, 3]))
                 if fcl.collide(hobj, ph, fcl.CollisionRequest(), fcl.CollisionResult()):
                     self._refuse(
@@ -630,18 +689,12 @@ class KinematicCell(CellInterface):
         return len(Q) - 1, None, states
 
     def _bvh_of(self, name: str) -> fcl.BVHModel:
-        if name not in self._bvh:
-            self._bvh[name] = _mesh_bvh(self.parts[name].mesh)
-        return self._bvh[name]
-
-    def _part_bvh_obj(self, name: str, T: Mat4) -> fcl.CollisionObject:
-        return fcl.CollisionObject(self._bvh_of(name), fcl.Transform(T[:3, :3], T[:3, 3]))
+        """The BVH of part ``name``'s mesh (built once per mesh, see ``_MeshCache``)."""
+        return _MESHES.bvh(self.parts[name].mesh)
 
     @staticmethod
     def _aabb(mesh, T: Mat4) -> tuple[FloatArray, FloatArray]:
-        lo, hi = np.asarray(mesh.bounds[0]), np.asarray(mesh.bounds[1])
-        c, h = T[:3, :3] @ ((lo + hi) / 2) + T[:3, 3], np.abs(T[:3, :3]) @ ((hi - lo) / 2)
-        return c - h, c + h
+        return _MESHES.aabb(mesh, T)
 
     def _execute(
         self,
@@ -1354,8 +1407,9 @@ class KinematicCell(CellInterface):
         if not self._records:
             return out + self._final_state_problems()
         scene = CollisionScene(self.robot, self.cell)
+        placed: dict[str, Any] = {}
         for k, rec in enumerate(self._records):
-            Q = interpolate_joint_path(rec.Q, CHECK_RESOLUTION) if len(rec.Q) > 1 else rec.Q
+            Q = densify(rec.Q, CHECK_RESOLUTION)
             bad = ~self.robot.within_limits(Q)
             if bad.any():
                 i = int(np.argmax(bad))
@@ -1363,16 +1417,8 @@ class KinematicCell(CellInterface):
                     f"motion {k}: configuration {i} is outside the joint limits: "
                     f"{np.round(Q[i], 4).tolist()}"
                 )
-            for n in self.parts:
-                scene.remove_part(n)
-            for n, T in rec.parts.items():
-                scene.set_part(n, self.parts[n].mesh, T)
-            for fx, o in rec.fixture_openings.items():
-                scene.set_fixture_opening(fx, o)
-            if rec.held is not None:
-                scene.hold(rec.held, rec.held_mesh, rec.T_tcp_held)
-            elif scene.held is not None:
-                scene.release()
+            _update_scene(scene, self.parts, rec.parts, rec.fixture_openings, placed)
+            _update_held(scene, rec.held, rec.held_mesh, rec.T_tcp_held)
             held_ignore = (f"part/{rec.partner}",) if rec.partner else ()
             hits = scene.collisions(Q, rec.opening, held_ignore=held_ignore)
             for i, h in enumerate(hits):
@@ -1387,11 +1433,11 @@ class KinematicCell(CellInterface):
                 T_peg = self.robot.fk_batch(Q, "tcp") @ rec.T_tcp_held
                 T_hole = rec.parts[rec.partner]
                 hmesh, pmesh = self.parts[rec.held].mesh, self.parts[rec.partner].mesh
-                lo_p, hi_p = self._aabb(pmesh, T_hole)
-                for i, T in enumerate(T_peg):
-                    lo, hi = self._aabb(hmesh, T)
-                    if np.any(lo > hi_p) or np.any(hi < lo_p):
-                        continue
+                lo_p, hi_p = _MESHES.aabb(pmesh, T_hole)
+                lo_h, hi_h = _MESHES.aabbs(hmesh, T_peg)
+                near = np.all(lo_h <= hi_p, axis=1) & np.all(hi_h >= lo_p, axis=1)
+                for i in np.flatnonzero(near).tolist():
+                    T = T_peg[i]
                     st = peg_hole_state(T, m.peg, T_hole, m.hole)
                     if (
                         st.inserted
@@ -1407,7 +1453,7 @@ class KinematicCell(CellInterface):
                             f"depth {st.depth * 1000:.2f} mm)"
                         )
                         break
-                    if not st.in_corridor and _meshes_collide(hmesh, T, pmesh, T_hole):
+                    if not st.in_corridor and _MESHES.collide(hmesh, T, pmesh, T_hole):
                         out.append(
                             f"motion {k}: {rec.held} collides with {rec.partner} "
                             f"at q = {np.round(Q[i], 4).tolist()}"
@@ -1427,7 +1473,7 @@ class KinematicCell(CellInterface):
             for b in free[i + 1 :]:
                 if w.mated.get(a) == b or w.mated.get(b) == a:
                     continue
-                if _meshes_collide(
+                if _MESHES.collide(
                     self.parts[a].mesh, w.T_world_part[a], self.parts[b].mesh, w.T_world_part[b]
                 ):
                     out.append(f"{a} and {b} interpenetrate")
@@ -1468,6 +1514,48 @@ class KinematicCell(CellInterface):
             if pe + ae * 0.01 < best[0] + best[1] * 0.01:
                 best = (pe, ae)
         return best
+
+
+def densify(Q: FloatArray, resolution: float) -> FloatArray:
+    """``Q`` (N, 6) itself when no joint moves more than ``resolution`` (rad) between
+    neighbours, else the path densified (:func:`interpolate_joint_path`)."""
+    Q = np.atleast_2d(np.asarray(Q, dtype=float))
+    if len(Q) < 2 or np.max(np.abs(np.diff(Q, axis=0))) <= resolution + 1e-12:
+        return Q
+    return interpolate_joint_path(Q, resolution)
+
+
+def _update_scene(scene: CollisionScene, parts: dict[str, PartModel], poses: dict[str, Mat4],
+                  openings: dict[str, float], placed: dict[str, Any]) -> None:
+    """Make ``scene``'s parts and fixture openings those given; ``placed`` records what was
+    given last (part -> pose, fixture -> opening) and is updated."""
+    for n in list(placed):
+        if n in parts and n not in poses:
+            scene.remove_part(n)
+            del placed[n]
+    for n, T in poses.items():
+        old = placed.get(n)
+        if old is None or not np.array_equal(old, T):
+            scene.set_part(n, parts[n].mesh, T)
+            placed[n] = np.array(T, dtype=float)
+    for fx, o in openings.items():
+        key = ("fixture", fx)
+        if placed.get(key) != o:
+            scene.set_fixture_opening(fx, o)
+            placed[key] = o
+
+
+def _update_held(scene: CollisionScene, held: str | None, mesh, T_tcp_held: Mat4 | None) -> None:
+    """Make ``scene`` hold ``held`` (its ``mesh`` at ``T_tcp_held``), or nothing; unchanged
+    when it already does."""
+    cur = scene.held
+    if held is None:
+        if cur is not None:
+            scene.release()
+        return
+    if cur is not None and cur[0] == held and cur[1] is mesh and np.array_equal(cur[2], T_tcp_held):
+        return
+    scene.hold(held, mesh, T_tcp_held)
 
 
 def _load_instances(parts) -> dict[str, PartModel]:
