@@ -9,6 +9,7 @@ before it is used (Sec. I: prior actions may disturb the poses of other objects)
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -62,9 +63,25 @@ class Belief:
 
     # -- updates ------------------------------------------------------------------------
     def sensed(self, det: PartDetection) -> PartBelief:
-        """The part is where the sensor says."""
+        """The part is where the sensor says.
+
+        A sensor that knows theta only modulo ``det.info["theta_period"]`` (the vision
+        module, for classes that look alike after a half turn) gets its theta made canonical
+        (:func:`canonical_theta`): the one nearest the part's believed yaw when it was last
+        believed in this class, else the representative in [-period/2, period/2]. So one
+        part sensed twice keeps one pose (one pose id) however the tie fell.
+        """
         cls = pose_class(self.models[det.part], det.pose_class)
-        T = placement_transform(cls, det.theta, (det.x, det.y))
+        theta = det.theta
+        period = float((det.info or {}).get("theta_period", 2 * math.pi))
+        if 0 < period < 2 * math.pi - 1e-9:
+            b = self.parts[det.part]
+            prev = None
+            if b.T_world_part is not None and b.pose_class == det.pose_class:
+                M = b.T_world_part[:3, :3] @ cls.T_table_part[:3, :3].T
+                prev = math.atan2(M[1, 0], M[0, 0])
+            theta = canonical_theta(theta, period, prev)
+        T = placement_transform(cls, theta, (det.x, det.y))
         return self.rest(det.part, T, det.pose_class)
 
     def rest(self, part: str, T_world_part: Mat4, cls: str | None) -> PartBelief:
@@ -113,3 +130,28 @@ class Belief:
         v = np.asarray(self.models[part].mesh.vertices) @ b.T_world_part[:3, :3].T
         v = v + b.T_world_part[:3, 3]
         return v.min(axis=0), v.max(axis=0)
+
+
+def canonical_theta(theta: float, period: float, near: float | None = None) -> float:
+    """The representative of ``theta`` modulo ``period`` (rad): the one nearest ``near``
+    (rad, angular distance) when given, else the one in [-period/2, period/2]; in (-pi, pi].
+
+    Raises:
+        InvalidValue: ``theta`` or ``period`` is not finite, or ``period`` <= 0.
+    """
+    from iras.errors import InvalidValue
+
+    if not (math.isfinite(theta) and math.isfinite(period) and period > 0):
+        raise InvalidValue("theta modulo theta_period", (theta, period),
+                           "must be finite, with a period > 0")
+    base = math.remainder(theta, period)
+    if near is None:
+        return base
+    k = max(1, round(2 * math.pi / period))
+    cands = [base + i * period for i in range(k)]
+
+    def dist(a: float) -> float:
+        return abs(math.remainder(a - near, 2 * math.pi))
+
+    best = min(cands, key=dist)
+    return math.atan2(math.sin(best), math.cos(best))

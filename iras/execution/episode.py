@@ -26,7 +26,7 @@ from typing import Any
 
 import numpy as np
 
-from iras.errors import IrasError, RuleFileError, SetupError
+from iras.errors import IrasError, RuleFileError, SensingFailure, SetupError
 from iras.execution.belief import Belief
 from iras.execution.monitor import ActionFailed, Monitor, PickupFailed, Replan
 from iras.execution.network import ExecNetwork
@@ -39,6 +39,7 @@ from iras.execution.tolerances import (
     MATE_APPROACH,
     MATE_STOP_SHORT,
     MAX_RECOVERIES,
+    MAX_SENSING_LOOKS,
     SETDOWN_CLEARANCE,
 )
 from iras.geometry import grasp_by_id, load_cell
@@ -225,13 +226,54 @@ class _Episode:
             raise IrasError(f"gave up after {MAX_RECOVERIES} recoveries")
 
     # -- sensing ------------------------------------------------------------------------------
-    def sense(self, part: str) -> None:
-        t0 = time.perf_counter()
+    def _hints(self, part: str) -> list[tuple[float, float] | None]:
+        """Where to look for ``part``, in turn: where it was last believed (when known),
+        then wherever the sensor finds it unaided, then (a sensor with an overhead view) the
+        objects the overhead image shows, each looked at first in turn."""
+        hints: list[tuple[float, float] | None] = []
+        if self.belief[part].T_world_part is not None:
+            lo, hi = self.belief.aabb(part)
+            hints.append((float(lo[0] + hi[0]) / 2, float(lo[1] + hi[1]) / 2))
+        hints.append(None)
+        return hints
+
+    def _overhead_hints(self) -> list[tuple[float, float]]:
+        overhead = getattr(self.sensor, "overhead", None)
+        if overhead is None:
+            return []
         try:
-            det = self.sensor.locate(part)
-        finally:
-            self.t_sensing += (time.perf_counter() - t0) * 1e3
-            self.res.sensing_requests += 1
+            return [tuple(map(float, b.xy)) for b in overhead()][:MAX_SENSING_LOOKS]
+        except IrasError:
+            return []
+
+    def sense(self, part: str) -> None:
+        """Locate ``part`` and update the belief. A :class:`SensingFailure` makes the
+        planner look again (:meth:`_hints`); when every look fails, the episode ends with the
+        reason ``sensing: <reason> (...)``."""
+        hints = self._hints(part)
+        tried: list[tuple[float, float] | None] = []
+        det, failure = None, None
+        while hints:
+            hint = hints.pop(0)
+            tried.append(hint)
+            t0 = time.perf_counter()
+            try:
+                det = self.sensor.locate(part, hint_xy=hint)
+                break
+            except SensingFailure as e:
+                failure = e
+                self.log(f"     sensing {part} failed ({e.reason}: {e.detail}); hint {hint}")
+                if len(tried) == 1 + (self.belief[part].T_world_part is not None):
+                    hints += [h for h in self._overhead_hints() if h not in tried]
+            finally:
+                self.t_sensing += (time.perf_counter() - t0) * 1e3
+                self.res.sensing_requests += 1
+        if det is None:
+            self.res.reason = (f"sensing: {failure.reason} ({part}, {len(tried)} look(s): "
+                               f"{failure.detail})")
+            raise failure
+        if len(tried) > 1:
+            self.recover("sensed_again", part=part, looks=len(tried), reason=failure.reason)
         b = self.belief.sensed(det)
         self.log(f"     sensed {part}: {det.pose_class} at ({det.x:.4f}, {det.y:.4f}) m, "
                  f"theta {math.degrees(det.theta):.1f} deg [{det.source}] -> {b.pose_id}")

@@ -67,3 +67,7 @@ FINAL_ANGLE_TOL = math.radians(3.0)
 
 #: How often an episode may recover (re-sense and replan, or fine-motion) before it gives up.
 MAX_RECOVERIES = 6
+
+#: how many more places (objects of the overhead image) the planner looks at for a part
+#: after the sensor failed to locate it where it was believed and unaided
+MAX_SENSING_LOOKS = 3
