@@ -29,7 +29,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import pinocchio as pin
 
-from iras.errors import IrasError
+from iras.errors import InvalidValue, IrasError
 from iras.execution.belief import Belief
 from iras.execution.tolerances import (
     DISTURB_DISTANCE,
@@ -42,7 +42,6 @@ from iras.execution.tolerances import (
 )
 from iras.geometry.collision import box_corners
 from iras.geometry.gripper import named_gripper_boxes
-from iras.kinematics.collision import interpolate_joint_path
 from iras.kinematics.errors import CollisionError, DiscontinuousPath
 from iras.kinematics.ik import solve_batch
 from iras.kinematics.model import Puma762
@@ -135,7 +134,7 @@ class Monitor:
         if len(Q) > 1:
             # every configuration that was checked is commanded, so the cell checks the same
             # ones (and, while a part is unseen, the cell's check is the only one that knows it)
-            Q = interpolate_joint_path(Q, FINE_PATH_RESOLUTION)
+            Q = densify(Q, FINE_PATH_RESOLUTION)
         t0 = time.perf_counter()
         self.cell.move(Q)
         self.stats.commands_ms += (time.perf_counter() - t0) * 1e3
@@ -318,6 +317,30 @@ class Monitor:
         return abs(axial) < MATE_MAX_AXIAL_FORCE, wr
 
 
+def densify(waypoints, resolution: float = FINE_PATH_RESOLUTION) -> np.ndarray:
+    """The configurations of :func:`iras.kinematics.collision.interpolate_joint_path`
+    (bit for bit: no joint moves more than ``resolution`` rad per step, the waypoints kept),
+    computed in one vectorized pass instead of a Python loop over the segments (the monitor
+    densifies paths of hundreds of configurations before every command).
+
+    Raises:
+        InvalidValue: the waypoints are not (N, 6) finite angles, or ``resolution`` <= 0.
+    """
+    W = np.atleast_2d(np.asarray(waypoints, dtype=float))
+    if W.ndim != 2 or W.shape[1] != 6 or not np.all(np.isfinite(W)):
+        raise InvalidValue("joint path", W.shape, "must be (N, 6) finite angles (rad)")
+    if not resolution > 0:
+        raise InvalidValue("path resolution", resolution, "must be > 0 rad")
+    if len(W) < 2:
+        return W.copy()
+    D = np.diff(W, axis=0)
+    n = np.maximum(1, np.ceil(np.abs(D).max(axis=1) / resolution - 1e-12).astype(np.int64))
+    seg = np.repeat(np.arange(len(D)), n)
+    k = np.arange(1, len(seg) + 1) - np.repeat(np.cumsum(n) - n, n)
+    t = (k / n[seg])[:, None]
+    return np.concatenate([W[:1], W[seg] + t * D[seg]])
+
+
 def _direct_or_planned(scene, q_start, q_goal, opening, ignore, held_ignore,
                        lifted: bool = False) -> np.ndarray:
     """The straight joint interpolation when it is free (one batch check), else the
@@ -329,7 +352,7 @@ def _direct_or_planned(scene, q_start, q_goal, opening, ignore, held_ignore,
             return _lifted(scene, q_start, q_goal, opening, ignore, held_ignore)
         except (CollisionError, DiscontinuousPath):
             pass
-    Q = interpolate_joint_path(np.array([q_start, q_goal]), FINE_PATH_RESOLUTION)
+    Q = densify(np.array([q_start, q_goal]), FINE_PATH_RESOLUTION)
     if scene.robot.within_limits(Q).all():
         hits = scene.collisions(Q, opening, ignore, held_ignore)
         if not any(hits):
@@ -346,12 +369,12 @@ def _lifted(scene, q_start, q_goal, opening, ignore, held_ignore) -> np.ndarray:
     up_g[2, 3] = max(T_g[2, 3], LIFT_Z)
     A = _fast_line(scene, q_start, up_s, opening, ignore, held_ignore)
     B = _fast_line(scene, q_goal, up_g, opening, ignore, held_ignore)[::-1]
-    mid = interpolate_joint_path(np.array([A[-1], B[0]]), FINE_PATH_RESOLUTION)
+    mid = densify(np.array([A[-1], B[0]]), FINE_PATH_RESOLUTION)
     if robot.fk_batch(mid[::5], "tcp")[:, 2, 3].min() < SAFE_TRANSFER_Z:
         # the joint interpolation dips towards the table: go through the arm upright
         from iras.kinematics.motion import upright_configuration
 
-        mid = interpolate_joint_path(np.array([A[-1], upright_configuration(A[-1]),
+        mid = densify(np.array([A[-1], upright_configuration(A[-1]),
                                                upright_configuration(B[0]), B[0]]),
                                      FINE_PATH_RESOLUTION)
     if not robot.within_limits(mid).all():
@@ -391,7 +414,7 @@ def _fast_line(scene, q_start, T_goal, opening, ignore, held_ignore) -> np.ndarr
             return linear_path(scene, q_start, T1, opening, ignore, held_ignore)
         except DiscontinuousPath:
             raise
-    Q = interpolate_joint_path(Q, FINE_PATH_RESOLUTION)
+    Q = densify(Q, FINE_PATH_RESOLUTION)
     hits = scene.collisions(Q, opening, ignore, held_ignore)
     for i, h in enumerate(hits):
         if h:
