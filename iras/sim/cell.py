@@ -10,7 +10,7 @@ carries the values that explain it. Faults (slip, bump, jam) are drawn from the 
 seeded random stream (:class:`~iras.sim.faults.FaultRates`).
 
 Collision checking is the kinematics layer's (:class:`iras.kinematics.collision.CollisionScene`,
-python-fcl) at :data:`~iras.sim.tolerances.MOVE_RESOLUTION`; the peg-in-hole contact is the
+python-fcl) at :data:`~iras.sim.tolerances.PATH_RESOLUTION`; the peg-in-hole contact is the
 model of :mod:`iras.sim.contact`; parts come to rest by :mod:`iras.sim.resting`. See
 ``docs/simulator.md``.
 """
@@ -40,7 +40,7 @@ from iras.geometry.stable_poses import (
 )
 from iras.geometry.stable_poses import pose_class as find_pose_class
 from iras.geometry.transforms import invert, make_transform, rotation_angle, rotz
-from iras.kinematics.collision import CollisionScene, interpolate_joint_path
+from iras.kinematics.collision import CollisionScene, interpolate_joint_path  # noqa: F401 (named in densify)
 from iras.kinematics.errors import NotWithinJointLimits
 from iras.kinematics.ik import solve_batch
 from iras.kinematics.model import JOINT_NAMES, Q_READY, Puma762, load_puma762
@@ -66,7 +66,6 @@ from iras.sim.tolerances import (
     BUMP_DISTANCE,
     BUMP_MAX_SHIFT,
     BUMP_MAX_TURN,
-    CHECK_RESOLUTION,
     CLAMP_GAP,
     CLAMP_TIME,
     FIXTURE_SUPPORT_TOL,
@@ -81,7 +80,7 @@ from iras.sim.tolerances import (
     MATE_CORRIDOR_ANGLE,
     MATE_HOLD_DEPTH,
     MATE_SEAT_TOL,
-    MOVE_RESOLUTION,
+    PATH_RESOLUTION,
     SAME_CONFIG_TOL,
     SETDOWN_TOL,
     SLIP_LIFT_HEIGHT,
@@ -532,7 +531,7 @@ class KinematicCell(CellInterface):
         linearly interpolated in joint space (see :class:`CellInterface`).
 
         Checks, before anything moves: every waypoint within the joint limits; no collision
-        of arm, gripper or held part at configurations no more than MOVE_RESOLUTION apart; a
+        of arm, gripper or held part at configurations no more than PATH_RESOLUTION apart; a
         held part is not clamped; a held peg entering its hole does so in the contact model's
         corridor and not past its seat.
 
@@ -571,7 +570,7 @@ class KinematicCell(CellInterface):
         if np.max(np.abs(P[0] - q0)) <= SAME_CONFIG_TOL:
             P = P[1:]
         waypoints = np.vstack([q0[None], P])
-        Q = interpolate_joint_path(waypoints, MOVE_RESOLUTION)
+        Q = densify(waypoints, PATH_RESOLUTION)
         w = self._w
         if w.held is not None:
             fx = w.fixture_of(w.held)
@@ -1398,7 +1397,7 @@ class KinematicCell(CellInterface):
         """Independent checks of the whole episode; an empty list means clean.
 
         Every executed motion is re-checked with a collision scene of its own at
-        CHECK_RESOLUTION (half the move resolution) in the scene it was executed in; every
+        PATH_RESOLUTION (the resolution ``move`` checked it at) in the scene it was executed in; every
         configuration against the joint limits; a held peg in its partner's hole against the
         clearance; the gripper never closed on two parts; at the end no two resting parts
         interpenetrate and none is below the table.
@@ -1409,7 +1408,7 @@ class KinematicCell(CellInterface):
         scene = CollisionScene(self.robot, self.cell)
         placed: dict[str, Any] = {}
         for k, rec in enumerate(self._records):
-            Q = densify(rec.Q, CHECK_RESOLUTION)
+            Q = densify(rec.Q, PATH_RESOLUTION)
             bad = ~self.robot.within_limits(Q)
             if bad.any():
                 i = int(np.argmax(bad))
@@ -1517,12 +1516,22 @@ class KinematicCell(CellInterface):
 
 
 def densify(Q: FloatArray, resolution: float) -> FloatArray:
-    """``Q`` (N, 6) itself when no joint moves more than ``resolution`` (rad) between
-    neighbours, else the path densified (:func:`interpolate_joint_path`)."""
+    """The path through the waypoints ``Q`` (N, 6) so that no joint moves more than
+    ``resolution`` (rad) between neighbours: ``Q`` itself when it already is, else each
+    segment cut into equal steps (the configurations of :func:`interpolate_joint_path`,
+    computed in one batch)."""
     Q = np.atleast_2d(np.asarray(Q, dtype=float))
-    if len(Q) < 2 or np.max(np.abs(np.diff(Q, axis=0))) <= resolution + 1e-12:
+    if len(Q) < 2:
         return Q
-    return interpolate_joint_path(Q, resolution)
+    D = np.diff(Q, axis=0)
+    n = np.maximum(1, np.ceil(np.max(np.abs(D), axis=1) / resolution - 1e-12).astype(np.int64))
+    if np.all(n == 1):
+        return Q
+    seg = np.repeat(np.arange(len(D)), n)
+    start = np.cumsum(n) - n
+    k = np.arange(len(seg)) - np.repeat(start, n) + 1
+    t = (k / np.repeat(n, n))[:, None]
+    return np.vstack([Q[:1], Q[seg] + t * D[seg]])
 
 
 def _update_scene(scene: CollisionScene, parts: dict[str, PartModel], poses: dict[str, Mat4],

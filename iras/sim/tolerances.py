@@ -9,13 +9,12 @@ import math
 from iras.kinematics.tolerances import PATH_JOINT_RESOLUTION
 
 # -- motion -------------------------------------------------------------------------------
-#: Commanded joint paths are checked for collision at configurations no further apart than
-#: this in any joint (the kinematics layer's resolution, rad).
-MOVE_RESOLUTION = PATH_JOINT_RESOLUTION
-
-#: The episode checks (``violations``) re-check every executed motion at this finer
-#: resolution with a collision scene of their own (rad).
-CHECK_RESOLUTION = PATH_JOINT_RESOLUTION / 2.0
+#: Every joint path is checked for collision at configurations no further apart than this in
+#: any joint (rad): by ``move`` before the arm moves and again by the episode checks
+#: (``violations``), so a contact that one of them sees the other sees too. Half the
+#: kinematics layer's planning resolution: a motion planned clear at that resolution is
+#: confirmed (or refused) at a finer one.
+PATH_RESOLUTION = PATH_JOINT_RESOLUTION / 2.0
 
 #: A first waypoint this close (every joint, rad) to the current configuration is taken as
 #: the current configuration.
