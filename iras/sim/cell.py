@@ -40,7 +40,7 @@ from iras.geometry.stable_poses import (
 )
 from iras.geometry.stable_poses import pose_class as find_pose_class
 from iras.geometry.transforms import invert, make_transform, rotation_angle, rotz
-from iras.kinematics.collision import CollisionScene, interpolate_joint_path  # noqa: F401 (named in densify)
+from iras.kinematics.collision import CollisionScene
 from iras.kinematics.errors import NotWithinJointLimits
 from iras.kinematics.ik import solve_batch
 from iras.kinematics.model import JOINT_NAMES, Q_READY, Puma762, load_puma762
@@ -74,6 +74,7 @@ from iras.sim.tolerances import (
     GRIPPER_TIME,
     IMAGE_TIME,
     JAM_AXIAL_FORCE,
+    JAM_CORRIDOR_CLEARANCES,
     JAW_CLOSED,
     JAW_WIDTH_NOISE,
     JOINT_SPEED,
@@ -669,13 +670,21 @@ class KinematicCell(CellInterface):
                     depth=max(0.0, states[stop].depth),
                 )
                 return stop, JAM_AXIAL_FORCE, states
-        deepest = max(st.depth for st in states)
+        # a jam fault needs a mating motion: the peg pushed in along the hole's axis while in
+        # its entry corridor, close to the axis (not just any descent while the hole's part
+        # is in the cell, e.g. a putdown on the table)
+        mating_idx = [
+            i
+            for i, st in enumerate(states)
+            if st.in_corridor and st.error <= JAM_CORRIDOR_CLEARANCES * st.clearance
+        ]
+        deepest = max((states[i].depth for i in mating_idx), default=-math.inf)
         entering = self.faults.jam > 0 and deepest > max(depth0, 0.0) + 1e-3
         if entering and self._rng_fault.random() < self.faults.jam:
             target = max(depth0, 0.0) + float(self._rng_fault.uniform(0.2, 0.8)) * (
                 deepest - max(depth0, 0.0)
             )
-            stop = next(i for i, st in enumerate(states) if st.depth >= target)
+            stop = next(i for i in mating_idx if states[i].depth >= target)
             self._log(
                 "jam",
                 part=held,
@@ -1518,7 +1527,8 @@ class KinematicCell(CellInterface):
 def densify(Q: FloatArray, resolution: float) -> FloatArray:
     """The path through the waypoints ``Q`` (N, 6) so that no joint moves more than
     ``resolution`` (rad) between neighbours: ``Q`` itself when it already is, else each
-    segment cut into equal steps (the configurations of :func:`interpolate_joint_path`,
+    segment cut into equal steps (the configurations of
+    :func:`iras.kinematics.collision.interpolate_joint_path`,
     computed in one batch)."""
     Q = np.atleast_2d(np.asarray(Q, dtype=float))
     if len(Q) < 2:

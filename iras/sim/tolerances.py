@@ -70,6 +70,11 @@ MATE_CORRIDOR_ANGLE = math.radians(20.0)
 #: ... and its tip is no higher than this above the hole's entry plane (m).
 MATE_CORRIDOR_HEIGHT = 0.005
 
+#: A jam fault can fire only during a mating motion: the held peg in the hole's entry
+#: corridor with its lateral error below this many clearances (R_h - R_p), pushed in along
+#: the insertion direction past the entry plane.
+JAM_CORRIDOR_CLEARANCES = 3.0
+
 #: Released with its shaft inserted at least this deep (m, and the axes within the
 #: clearance), the peg slides down to its seat and stays mated.
 MATE_HOLD_DEPTH = 0.005
