@@ -334,6 +334,7 @@ class _Episode:
                 return None
             self.decided.pop(a.id, None)
             self.net.bindings.pop(gvar, None) if a.id not in self.net.spliced else None
+        checked = None  # the line-checked reach of the grasp just decided, if any
         if a.id not in self.net.spliced and gvar not in self.net.bindings:
             t0 = time.perf_counter()
             try:
@@ -350,14 +351,21 @@ class _Episode:
                          f"{dec.chain.final_grasp}; spliced "
                          f"{', '.join(self.net.actions[i].text for i in dec.spliced)}")
                 return None
+            checked = self.r.planner.last_line
         grasp_id = str(self.net.bindings[gvar])
         grasp = grasp_by_id(self.belief.models[part], grasp_id)
         b = self.belief[part]
-        t0 = time.perf_counter()
-        rr = reachable(self.r.robot, self.scene, [grasp], b.T_world_part,
-                       q_ref=self.monitor.q(), check_line=True)
-        self.t_exec_planning += (time.perf_counter() - t0) * 1e3
-        clear = jaws_clear(self.belief, part, grasp, b.T_world_part, self.r.cell_model.gripper)
+        if checked is not None and checked[:2] == (part, grasp_id) and checked[2].feasible[0]:
+            # decided just now, nothing moved since: the decision checked this grasp's
+            # approach line and its jaw space in this scene from this configuration
+            rr, clear = checked[2], True
+        else:
+            t0 = time.perf_counter()
+            rr = reachable(self.r.robot, self.scene, [grasp], b.T_world_part,
+                           q_ref=self.monitor.q(), check_line=True)
+            self.t_exec_planning += (time.perf_counter() - t0) * 1e3
+            clear = jaws_clear(self.belief, part, grasp, b.T_world_part,
+                               self.r.cell_model.gripper)
         if not rr.feasible[0] or not clear:
             # the grasp chosen is not usable any more (the scene changed): plan anew
             why = rr.reason[0] if not rr.feasible[0] else "another part lies between the jaws"

@@ -96,6 +96,7 @@ class ExecutionPlanner:
         self._regrasp: dict[str, RegraspPlanner] = {}
         self._mate_cache: dict[tuple, dict] = {}
         self._fixture_cache: dict[tuple, dict] = {}
+        self.last_line: tuple[str, str, ReachResult] | None = None
 
     def regrasp_planner(self, part: str) -> RegraspPlanner:
         rp = self._regrasp.get(part)
@@ -118,8 +119,12 @@ class ExecutionPlanner:
         g = grasp_by_id(belief.models[part], grasp_id)
         if not jaws_clear(belief, part, g, b.T_world_part, self.cell.gripper):
             return False
-        return bool(reachable(self.robot, belief.scene, [g], b.T_world_part, q_ref=q_ref,
-                              check_line=True).feasible[0])
+        rr = reachable(self.robot, belief.scene, [g], b.T_world_part, q_ref=q_ref,
+                       check_line=True)
+        #: the line-checked result of the grasp a decision just chose: the pickup carried out
+        #: at once (same scene, same arm configuration) uses it instead of solving it again
+        self.last_line = (part, grasp_id, rr)
+        return bool(rr.feasible[0])
 
     def goal_of(self, net: ExecNetwork, pickup: PlannedAction, belief: Belief, q_ref) -> Goal:
         """The later action's target and the permitted grasps the arm reaches there."""
@@ -196,6 +201,7 @@ class ExecutionPlanner:
         """
         part, grasp_var, pos_var = (str(a) for a in pickup.args)
         b = belief[part]
+        self.last_line = None
         here = self.reach_at_pose(belief, part, q_ref)
         at_pose = {here.ids[i]: (here.q_approach[i], here.q_target[i])
                    for i in np.flatnonzero(here.feasible)}
