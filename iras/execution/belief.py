@@ -17,7 +17,7 @@ import numpy as np
 from iras.detection import PartDetection
 from iras.geometry import load_part, placement_transform
 from iras.geometry.poses import register_pose
-from iras.geometry.stable_poses import pose_class
+from iras.geometry.stable_poses import pose_class, yaw_symmetry_order
 from iras.kinematics.collision import CollisionScene
 from iras.types import Mat4
 
@@ -67,14 +67,18 @@ class Belief:
 
         A sensor that knows theta only modulo ``det.info["theta_period"]`` (the vision
         module, for classes that look alike after a half turn) gets its theta made canonical
-        (:func:`canonical_theta`): the one nearest the part's believed yaw when it was last
-        believed in this class, else the representative in [-period/2, period/2]. So one
-        part sensed twice keeps one pose (one pose id) however the tie fell.
+        (:func:`canonical_theta`) when a turn by the period is a symmetry of the part in
+        that class (the yaws are then the same placement): the one nearest the part's
+        believed yaw when it was last believed in this class, else the representative in
+        [-period/2, period/2]. So one part sensed twice keeps one pose (one pose id) however
+        the tie fell. When the period is not a symmetry (the two placements differ, only
+        their looks from above agree) the sensor's theta is kept as it reports it.
         """
         cls = pose_class(self.models[det.part], det.pose_class)
         theta = det.theta
         period = float((det.info or {}).get("theta_period", 2 * math.pi))
-        if 0 < period < 2 * math.pi - 1e-9:
+        if 0 < period < 2 * math.pi - 1e-9 and _period_is_symmetry(
+                self.models[det.part], cls, period):
             b = self.parts[det.part]
             prev = None
             if b.T_world_part is not None and b.pose_class == det.pose_class:
@@ -130,6 +134,14 @@ class Belief:
         v = np.asarray(self.models[part].mesh.vertices) @ b.T_world_part[:3, :3].T
         v = v + b.T_world_part[:3, 3]
         return v.min(axis=0), v.max(axis=0)
+
+
+def _period_is_symmetry(model, cls, period: float) -> bool:
+    """True when turning the part by ``period`` (rad) about the vertical in class ``cls`` is
+    one of its symmetries (``period`` a multiple of 2π / the class's yaw symmetry order)."""
+    order = yaw_symmetry_order(model, cls)
+    k = 2 * math.pi / period
+    return abs(k - round(k)) < 1e-6 and order % round(k) == 0
 
 
 def canonical_theta(theta: float, period: float, near: float | None = None) -> float:

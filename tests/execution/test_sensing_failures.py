@@ -55,10 +55,10 @@ def test_canonical_theta():
     assert canonical_theta(0.3, 2 * math.pi, near=2.0) == pytest.approx(0.3)
 
 
-def test_a_half_turn_ambiguous_detection_keeps_one_pose(runner):
+def test_a_half_turn_symmetric_detection_keeps_one_pose(runner):
     scene = CollisionScene(runner.robot, runner.cell_model)
     belief = Belief(["block"], scene)
-    cls = "block_xneg"
+    cls = "block_bottom"  # a half turn about the vertical is a symmetry of the block here
     info = {"theta_period": math.pi}
     b = belief.sensed(PartDetection("block", cls, 0.6, 0.1, 3.0, info=info))
     T_first = b.T_world_part.copy()
@@ -74,3 +74,12 @@ def test_a_half_turn_ambiguous_detection_keeps_one_pose(runner):
     # without a period, theta is taken as it is
     b3 = Belief(["block"], scene).sensed(PartDetection("block", cls, 0.6, 0.1, 3.0))
     assert not np.allclose(b3.T_world_part[:3, :3], T_first[:3, :3])
+
+
+def test_a_period_that_is_no_symmetry_keeps_the_sensors_theta(runner):
+    # block_xneg looks alike after a half turn, but the two placements differ (the hole)
+    scene = CollisionScene(runner.robot, runner.cell_model)
+    det = PartDetection("block", "block_xneg", 0.6, 0.1, 3.0, info={"theta_period": math.pi})
+    b = Belief(["block"], scene).sensed(det)
+    plain = Belief(["block"], scene).sensed(PartDetection("block", "block_xneg", 0.6, 0.1, 3.0))
+    assert np.allclose(b.T_world_part, plain.T_world_part)
