@@ -52,6 +52,7 @@ from iras.geometry.cell import CellModel, load_cell
 from iras.geometry.gripper import named_gripper_boxes
 from iras.geometry.transforms import rpy_to_matrix
 from iras.kinematics.errors import CollisionError, DiscontinuousPath
+from iras.kinematics.fk_batch import BatchFK
 from iras.kinematics.ik import TWO_PI, solve_batch
 from iras.kinematics.model import JOINT_NAMES, Puma762, urdf_text
 from iras.kinematics.tolerances import (
@@ -66,6 +67,9 @@ from iras.types import FloatArray, JointBatch, Mat4, Vec6
 #: Distance of the pedestal's top below the shoulder (m): the rotating trunk (``link1/trunk``,
 #: 0.30 m tall in the URDF) stands on it.
 PEDESTAL_TOP_BELOW_SHOULDER = 0.30
+#: Smallest batch whose shape frames come from the vectorized numpy FK (below it Pinocchio
+#: per configuration is faster; measured crossover about 11 on the PUMA 762 model).
+BATCH_FK_MIN_K = 12
 
 #: Arm-object prefixes checked against each other (the chain's non-neighbours).
 SELF_PAIRS: tuple[tuple[str, str], ...] = (
@@ -329,6 +333,27 @@ class CollisionScene:
 
     # -- placement ----------------------------------------------------------------------------
     def _frames_batch(self, Q: FloatArray) -> FloatArray:
+        """World poses (K, F, 4, 4) of the frames that carry shapes: vectorized numpy FK
+        (:class:`~iras.kinematics.fk_batch.BatchFK`, from the Pinocchio model) for batches of
+        at least ``BATCH_FK_MIN_K`` configurations, Pinocchio per configuration below."""
+        if len(Q) >= BATCH_FK_MIN_K:
+            fk = self._batch_fk()
+            if fk is not None:
+                return self.robot.T_world_base @ fk.frames(Q)
+        return self._frames_pinocchio(Q)
+
+    def _batch_fk(self) -> BatchFK | None:
+        """The batched evaluator of the current shape frames (None: unsupported joints)."""
+        key = tuple(self._fids)
+        cache = self.__dict__.setdefault("_batch_fk_cache", {})
+        if key not in cache:
+            try:
+                cache[key] = BatchFK(self.robot.model, self._fids)
+            except InvalidValue:
+                cache[key] = None
+        return cache[key]
+
+    def _frames_pinocchio(self, Q: FloatArray) -> FloatArray:
         """World poses (K, F, 4, 4) of the frames that carry shapes, by Pinocchio."""
         model, data = self.robot.model, self.robot.data
         out = np.empty((len(Q), len(self._fids), 4, 4))
