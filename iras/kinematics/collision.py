@@ -68,8 +68,8 @@ from iras.types import FloatArray, JointBatch, Mat4, Vec6
 #: 0.30 m tall in the URDF) stands on it.
 PEDESTAL_TOP_BELOW_SHOULDER = 0.30
 #: Smallest batch whose shape frames come from the vectorized numpy FK (below it Pinocchio
-#: per configuration is faster; measured crossover about 11 on the PUMA 762 model).
-BATCH_FK_MIN_K = 12
+#: per configuration is faster; measured crossover about 9 on the PUMA 762 model).
+BATCH_FK_MIN_K = 9
 
 #: Arm-object prefixes checked against each other (the chain's non-neighbours).
 SELF_PAIRS: tuple[tuple[str, str], ...] = (
@@ -339,7 +339,7 @@ class CollisionScene:
         if len(Q) >= BATCH_FK_MIN_K:
             fk = self._batch_fk()
             if fk is not None:
-                return self.robot.T_world_base @ fk.frames(Q)
+                return fk.frames(Q, self.robot.T_world_base)
         return self._frames_pinocchio(Q)
 
     def _batch_fk(self) -> BatchFK | None:

@@ -55,21 +55,27 @@ class BatchFK:
             else:
                 raise InvalidValue("joint type", kind, "BatchFK supports revolute joints only")
             self._joints.append((int(model.parents[j]), placement, int(jm.idx_q), cols, axis))
-        self._frames = [
-            (int(model.frames[f].parentJoint), _homogeneous(model.frames[f].placement))
-            for f in frame_ids
-        ]
+        self._frames: list[tuple[int, FloatArray | None]] = []
+        for f in frame_ids:
+            placement = _homogeneous(model.frames[f].placement)
+            identity = np.array_equal(placement, np.eye(4))
+            self._frames.append((int(model.frames[f].parentJoint), None if identity else placement))
 
-    def joint_poses(self, Q: FloatArray) -> list[FloatArray]:
-        """Poses ``oMi`` (K, 4, 4) of every joint (index 0 the universe), model frame."""
+    def joint_poses(self, Q: FloatArray, T_world_model: FloatArray | None = None) -> list[FloatArray]:
+        """Poses ``oMi`` (K, 4, 4) of every joint (index 0 the universe), in the model frame,
+        or in the world when the model's pose ``T_world_model`` (4, 4) is given."""
         Q = np.asarray(Q, dtype=float)
         if Q.ndim != 2 or Q.shape[1] != self.nq:
             raise InvalidValue("configuration batch shape", Q.shape, f"must be (K, {self.nq})")
         K = len(Q)
-        oMi: list[FloatArray] = [np.broadcast_to(np.eye(4), (K, 4, 4))]
+        root = np.eye(4) if T_world_model is None else np.asarray(T_world_model, dtype=float)
+        oMi: list[FloatArray] = [np.broadcast_to(root, (K, 4, 4))]
         for parent, placement, iq, cols, axis in self._joints:
-            # (K, 4, 4), a new array; a child of the universe needs no product
-            T = np.repeat(placement[None], K, axis=0) if parent == 0 else oMi[parent] @ placement
+            # (K, 4, 4), a new array; a child of the universe needs no batched product
+            if parent == 0:
+                T = np.repeat((root @ placement)[None], K, axis=0)
+            else:
+                T = oMi[parent] @ placement
             c, s = np.cos(Q[:, iq]), np.sin(Q[:, iq])
             if cols is not None:
                 a, b = cols
@@ -82,12 +88,16 @@ class BatchFK:
             oMi.append(T)
         return oMi
 
-    def frames(self, Q: FloatArray) -> FloatArray:
-        """Poses (K, F, 4, 4) of the frames given at construction, model frame."""
-        oMi = self.joint_poses(Q)
+    def frames(self, Q: FloatArray, T_world_model: FloatArray | None = None) -> FloatArray:
+        """Poses (K, F, 4, 4) of the frames given at construction, in the model frame or,
+        with ``T_world_model`` (4, 4), in the world."""
+        oMi = self.joint_poses(Q, T_world_model)
         out = np.empty((len(oMi[0]), len(self._frames), 4, 4))
         for i, (joint, placement) in enumerate(self._frames):
-            out[:, i] = oMi[joint] @ placement
+            if placement is None:  # the frame is its joint's frame
+                out[:, i] = oMi[joint]
+            else:
+                np.matmul(oMi[joint], placement, out=out[:, i])
         return out
 
 

@@ -76,3 +76,10 @@ def test_scene_frames_and_verdicts_match_pinocchio_reference(robot):
     assert [sorted(g) for g in got] == [sorted(w) for w in want]
     assert sum(bool(w) for w in want) > 20
     assert sum(any(h[0] == "held/block" for h in w) for w in want) > 10
+
+
+def test_world_poses_are_the_model_poses_moved_by_the_base(robot):
+    Q = np.random.default_rng(8).uniform(robot.lower, robot.upper, size=(300, 6))
+    fk = BatchFK(robot.model, list(robot.frame_ids.values()))
+    got = fk.frames(Q, robot.T_world_base)
+    assert np.abs(got - robot.T_world_base @ fk.frames(Q)).max() <= 1e-12
