@@ -92,7 +92,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     except Exception as exc:  # the last line of defence: never a raw traceback
         if os.environ.get("IRAS_DEBUG"):
             raise
-        log = _write_crash_log(args)
+        log = _write_crash_log()
         where = _innermost_frame(exc)
         print(
             f"iras: internal error: {type(exc).__name__}: {_one_line(exc)} (at {where}); "
@@ -138,7 +138,7 @@ def _innermost_frame(exc: BaseException) -> str:
     return f"{tb.tb_frame.f_code.co_filename}:{tb.tb_lineno}"
 
 
-def _write_crash_log(args: argparse.Namespace) -> Path:
+def _write_crash_log() -> Path:
     """Write the current exception's traceback to the per-user log folder; return its path."""
     log_dir = Path(os.environ.get("IRAS_LOG_DIR", Path.home() / ".cache" / "iras" / "logs"))
     path = log_dir / "last-internal-error.txt"
