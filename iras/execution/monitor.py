@@ -29,7 +29,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import pinocchio as pin
 
-from iras.errors import InvalidValue, IrasError
+from iras.errors import IrasError
 from iras.execution.belief import Belief
 from iras.execution.tolerances import (
     DISTURB_DISTANCE,
@@ -42,6 +42,7 @@ from iras.execution.tolerances import (
 )
 from iras.geometry.collision import box_corners
 from iras.geometry.gripper import named_gripper_boxes
+from iras.kinematics.collision import interpolate_joint_path as densify
 from iras.kinematics.errors import CollisionError, DiscontinuousPath
 from iras.kinematics.ik import solve_batch
 from iras.kinematics.model import Puma762
@@ -315,30 +316,6 @@ class Monitor:
         wr = self.read_wrench_world()
         axial = float(wr[:3] @ axis_out)
         return abs(axial) < MATE_MAX_AXIAL_FORCE, wr
-
-
-def densify(waypoints, resolution: float = FINE_PATH_RESOLUTION) -> np.ndarray:
-    """The configurations of :func:`iras.kinematics.collision.interpolate_joint_path`
-    (bit for bit: no joint moves more than ``resolution`` rad per step, the waypoints kept),
-    computed in one vectorized pass instead of a Python loop over the segments (the monitor
-    densifies paths of hundreds of configurations before every command).
-
-    Raises:
-        InvalidValue: the waypoints are not (N, 6) finite angles, or ``resolution`` <= 0.
-    """
-    W = np.atleast_2d(np.asarray(waypoints, dtype=float))
-    if W.ndim != 2 or W.shape[1] != 6 or not np.all(np.isfinite(W)):
-        raise InvalidValue("joint path", W.shape, "must be (N, 6) finite angles (rad)")
-    if not resolution > 0:
-        raise InvalidValue("path resolution", resolution, "must be > 0 rad")
-    if len(W) < 2:
-        return W.copy()
-    D = np.diff(W, axis=0)
-    n = np.maximum(1, np.ceil(np.abs(D).max(axis=1) / resolution - 1e-12).astype(np.int64))
-    seg = np.repeat(np.arange(len(D)), n)
-    k = np.arange(1, len(seg) + 1) - np.repeat(np.cumsum(n) - n, n)
-    t = (k / n[seg])[:, None]
-    return np.concatenate([W[:1], W[seg] + t * D[seg]])
 
 
 def _direct_or_planned(scene, q_start, q_goal, opening, ignore, held_ignore,

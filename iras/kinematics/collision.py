@@ -38,7 +38,6 @@ configuration family.
 
 from __future__ import annotations
 
-import itertools
 import xml.etree.ElementTree as ET
 from collections.abc import Collection
 from dataclasses import dataclass
@@ -723,16 +722,19 @@ def interpolate_joint_path(
         (N, 6) configurations, the first and last waypoint included.
     """
     W = np.atleast_2d(np.asarray(waypoints, dtype=float))
-    if W.shape[1] != 6 or not np.all(np.isfinite(W)):
+    if W.ndim != 2 or W.shape[1] != 6 or not np.all(np.isfinite(W)):
         raise InvalidValue("joint path", W.shape, "must be (N, 6) finite angles (rad)")
     if not resolution > 0:
         raise InvalidValue("path resolution", resolution, "must be > 0 rad")
-    out = [W[:1]]
-    for a, b in itertools.pairwise(W):
-        n = max(1, int(np.ceil(np.max(np.abs(b - a)) / resolution - 1e-12)))
-        t = np.arange(1, n + 1)[:, None] / n
-        out.append(a + t * (b - a))
-    return np.concatenate(out)
+    if len(W) < 2:
+        return W.copy()
+    # Segment i is cut into n_i equal steps; all segments in one vectorized pass.
+    D = np.diff(W, axis=0)
+    n = np.maximum(1, np.ceil(np.abs(D).max(axis=1) / resolution - 1e-12).astype(np.int64))
+    seg = np.repeat(np.arange(len(D)), n)
+    k = np.arange(1, len(seg) + 1) - np.repeat(np.cumsum(n) - n, n)
+    t = (k / n[seg])[:, None]
+    return np.concatenate([W[:1], W[seg] + t * D[seg]])
 
 
 def _slerp_poses(T0: Mat4, T1: Mat4, n: int) -> FloatArray:

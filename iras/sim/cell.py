@@ -40,7 +40,7 @@ from iras.geometry.stable_poses import (
 )
 from iras.geometry.stable_poses import pose_class as find_pose_class
 from iras.geometry.transforms import invert, make_transform, rotation_angle, rotz
-from iras.kinematics.collision import CollisionScene
+from iras.kinematics.collision import CollisionScene, interpolate_joint_path
 from iras.kinematics.errors import NotWithinJointLimits
 from iras.kinematics.ik import solve_batch
 from iras.kinematics.model import JOINT_NAMES, Q_READY, Puma762, load_puma762
@@ -1531,17 +1531,9 @@ def densify(Q: FloatArray, resolution: float) -> FloatArray:
     :func:`iras.kinematics.collision.interpolate_joint_path`,
     computed in one batch)."""
     Q = np.atleast_2d(np.asarray(Q, dtype=float))
-    if len(Q) < 2:
+    if len(Q) < 2 or np.abs(np.diff(Q, axis=0)).max() <= resolution:
         return Q
-    D = np.diff(Q, axis=0)
-    n = np.maximum(1, np.ceil(np.max(np.abs(D), axis=1) / resolution - 1e-12).astype(np.int64))
-    if np.all(n == 1):
-        return Q
-    seg = np.repeat(np.arange(len(D)), n)
-    start = np.cumsum(n) - n
-    k = np.arange(len(seg)) - np.repeat(start, n) + 1
-    t = (k / np.repeat(n, n))[:, None]
-    return np.vstack([Q[:1], Q[seg] + t * D[seg]])
+    return interpolate_joint_path(Q, resolution)
 
 
 def _update_scene(scene: CollisionScene, parts: dict[str, PartModel], poses: dict[str, Mat4],

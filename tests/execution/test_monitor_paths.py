@@ -1,6 +1,9 @@
-"""The monitor's vectorized path densification gives the kinematics layer's configurations."""
+"""The monitor densifies paths with the kinematics layer's vectorized interpolation, which gives
+exactly the configurations of the per-segment definition."""
 
 from __future__ import annotations
+
+import itertools
 
 import numpy as np
 import pytest
@@ -8,7 +11,15 @@ import pytest
 from iras.errors import InvalidValue
 from iras.execution.monitor import densify
 from iras.execution.tolerances import FINE_PATH_RESOLUTION
-from iras.kinematics.collision import interpolate_joint_path
+
+
+def _per_segment(W, resolution):
+    """The definition: each segment cut into the fewest equal steps no longer than resolution."""
+    out = [W[:1]]
+    for a, b in itertools.pairwise(W):
+        n = max(1, int(np.ceil(np.max(np.abs(b - a)) / resolution - 1e-12)))
+        out.append(a + (np.arange(1, n + 1)[:, None] / n) * (b - a))
+    return np.concatenate(out)
 
 
 @pytest.mark.parametrize("n", [1, 2, 3, 40])
@@ -18,7 +29,7 @@ def test_densify_equals_interpolate_joint_path(n):
     if n > 2:
         W[2] = W[1]  # a repeated waypoint (one step of zero length)
     a = densify(W, FINE_PATH_RESOLUTION)
-    b = interpolate_joint_path(W, FINE_PATH_RESOLUTION)
+    b = _per_segment(W, FINE_PATH_RESOLUTION)
     assert a.shape == b.shape and np.array_equal(a, b)
     assert np.abs(np.diff(a, axis=0)).max(initial=0) <= FINE_PATH_RESOLUTION + 1e-12
 
