@@ -88,12 +88,14 @@ def bench_fixture_pose(n: int = 2000) -> dict[str, float]:
     eta = [fixture.model.face(b).normal for _, b in FIXTURE_PAIRS]
     for R0 in R0s[:50]:  # warm up imports and the per-model arrays (collider, bounds)
         solve_fixture_pose(part, fixture, FIXTURE_PAIRS, R0)
-    full = [functools.partial(solve_fixture_pose, part, fixture, FIXTURE_PAIRS, R0)
-            for R0 in R0s]
+    full = [functools.partial(solve_fixture_pose, part, fixture, FIXTURE_PAIRS, R0) for R0 in R0s]
     rot = [functools.partial(fixture_rotation, [R0 @ v for v in xi], eta) for R0 in R0s]
     cached = [functools.partial(fixture_pose_for, "block", "clamp", FIXTURE_PAIRS)] * n
-    return {"full": _median_per_call(full), "rotation": _median_per_call(rot),
-            "cached": _median_per_call(cached)}
+    return {
+        "full": _median_per_call(full),
+        "rotation": _median_per_call(rot),
+        "cached": _median_per_call(cached),
+    }
 
 
 def bench_stable_poses() -> dict[str, float]:

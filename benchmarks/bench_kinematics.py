@@ -106,8 +106,9 @@ def main() -> None:
     valid = sol.valid
     T_fk = robot.T_base_world @ robot.fk_batch(sol.q[valid], "link6")
     T_want = np.broadcast_to(T[:, None], (*valid.shape, 4, 4))[valid]
-    out["fk_roundtrip_max_err_m"] = float(np.linalg.norm(T_fk[:, :3, 3] - T_want[:, :3, 3],
-                                                         axis=1).max())
+    out["fk_roundtrip_max_err_m"] = float(
+        np.linalg.norm(T_fk[:, :3, 3] - T_want[:, :3, 3], axis=1).max()
+    )
     out["fk_roundtrip_max_rot_err_rad"] = float(
         rotation_error(T_fk[:, :3, :3], T_want[:, :3, :3]).max()
     )
@@ -160,8 +161,13 @@ def main() -> None:
     def pin_calls():
         iters.clear()
         for q0, Tw in zip(starts, targets, strict=True):
-            _, _, it = solve_iterative(robot, Tw, np.clip(q0, robot.lower, robot.upper),
-                                       frame="link6", raise_on_failure=False)
+            _, _, it = solve_iterative(
+                robot,
+                Tw,
+                np.clip(q0, robot.lower, robot.upper),
+                frame="link6",
+                raise_on_failure=False,
+            )
             iters.append(it)
 
     out["pin_iterative_ik_us"] = best_of(pin_calls, max(2, reps // 2)) / n_pin * 1e6
@@ -174,8 +180,9 @@ def main() -> None:
     chosen = GraspSet.of([gs[i] for i in np.linspace(0, len(gs) - 1, 100).astype(int)])
     T_block = placement_transform(stable_pose_classes(block)[1], 0.4, (0.75, -0.05))
     scene.set_part("block", block.mesh, T_block)
-    scene.set_part("peg", peg.mesh, placement_transform(stable_pose_classes(peg)[0], 0.0,
-                                                        (0.70, 0.15)))
+    scene.set_part(
+        "peg", peg.mesh, placement_transform(stable_pose_classes(peg)[0], 0.0, (0.70, 0.15))
+    )
     res = reachable(robot, scene, chosen, T_block, q_ref=Q_READY)
     t = best_of(lambda: reachable(robot, scene, chosen, T_block, q_ref=Q_READY), 3 * reps)
     out["reachable_grasp_set_ms"] = t * 1e3

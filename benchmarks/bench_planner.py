@@ -38,8 +38,9 @@ print(json.dumps({"ms": (time.perf_counter() - t) * 1000, "actions": len(plan.ac
 
 
 def cold_ms() -> float:
-    out = subprocess.run([sys.executable, "-c", COLD], cwd=REPO, capture_output=True, text=True,
-                         check=True)
+    out = subprocess.run(
+        [sys.executable, "-c", COLD], cwd=REPO, capture_output=True, text=True, check=True
+    )
     return float(json.loads(out.stdout.strip().splitlines()[-1])["ms"])
 
 
@@ -57,6 +58,7 @@ def ours(goal: str) -> tuple[float, int]:
 
 # -- the k-peg family as ground PDDL -------------------------------------------------------------
 
+
 def kpeg_pddl(k: int) -> tuple[str, str]:
     """Ground STRIPS domain and problem: one block fixtured in the clamp, k pegs mated into it.
 
@@ -73,31 +75,66 @@ def kpeg_pddl(k: int) -> tuple[str, str]:
 
     def act(name, pre, add, dele):
         eff = " ".join([f"({a})" for a in add] + [f"(not ({d}))" for d in dele])
-        acts.append(f"(:action {name} :parameters () :precondition (and "
-                    + " ".join(f"({p})" for p in pre) + f") :effect (and {eff}))")
+        acts.append(
+            f"(:action {name} :parameters () :precondition (and "
+            + " ".join(f"({p})" for p in pre)
+            + f") :effect (and {eff}))"
+        )
 
     for p in parts:
         act(f"locate_{p}", [], [f"located_{p}"], [])
-        act(f"pickup_{p}", ["gripper_open", f"loose_{p}", f"located_{p}"], [f"holding_{p}"],
-            ["gripper_open", f"loose_{p}", f"located_{p}"])
+        act(
+            f"pickup_{p}",
+            ["gripper_open", f"loose_{p}", f"located_{p}"],
+            [f"holding_{p}"],
+            ["gripper_open", f"loose_{p}", f"located_{p}"],
+        )
         for s in slots:
-            act(f"putdown_{p}_{s}", [f"holding_{p}", f"slot_free_{s}"],
-                [f"loose_{p}", f"located_{p}", "gripper_open"], [f"holding_{p}", f"slot_free_{s}"])
-    act("fixture_block", ["available_clamp", "holding_block"], ["fixtured_block", "gripper_open"],
-        ["holding_block", "available_clamp"])
-    act("unfixture_block", ["fixtured_block", "gripper_open"], ["holding_block", "available_clamp"],
-        ["fixtured_block", "gripper_open"])
+            act(
+                f"putdown_{p}_{s}",
+                [f"holding_{p}", f"slot_free_{s}"],
+                [f"loose_{p}", f"located_{p}", "gripper_open"],
+                [f"holding_{p}", f"slot_free_{s}"],
+            )
+    act(
+        "fixture_block",
+        ["available_clamp", "holding_block"],
+        ["fixtured_block", "gripper_open"],
+        ["holding_block", "available_clamp"],
+    )
+    act(
+        "unfixture_block",
+        ["fixtured_block", "gripper_open"],
+        ["holding_block", "available_clamp"],
+        ["fixtured_block", "gripper_open"],
+    )
     for p in parts[1:]:
-        act(f"assemble_{p}", ["fixtured_block", f"holding_{p}"], [f"assembled_{p}", "gripper_open"],
-            [f"holding_{p}"])
-    domain = ("(define (domain kpeg) (:requirements :strips) (:predicates "
-              + " ".join(f"({p})" for p in preds) + ") " + " ".join(acts) + ")")
-    init = ["gripper_open", "available_clamp"] + [f"loose_{p}" for p in parts] \
+        act(
+            f"assemble_{p}",
+            ["fixtured_block", f"holding_{p}"],
+            [f"assembled_{p}", "gripper_open"],
+            [f"holding_{p}"],
+        )
+    domain = (
+        "(define (domain kpeg) (:requirements :strips) (:predicates "
+        + " ".join(f"({p})" for p in preds)
+        + ") "
+        + " ".join(acts)
+        + ")"
+    )
+    init = (
+        ["gripper_open", "available_clamp"]
+        + [f"loose_{p}" for p in parts]
         + [f"slot_free_{s}" for s in slots]
+    )
     goal = [f"assembled_{p}" for p in parts[1:]]
-    problem = (f"(define (problem kpeg{k}) (:domain kpeg) (:init "
-               + " ".join(f"({f})" for f in init) + ") (:goal (and "
-               + " ".join(f"({g})" for g in goal) + ")))")
+    problem = (
+        f"(define (problem kpeg{k}) (:domain kpeg) (:init "
+        + " ".join(f"({f})" for f in init)
+        + ") (:goal (and "
+        + " ".join(f"({g})" for g in goal)
+        + ")))"
+    )
     return domain, problem
 
 

@@ -70,7 +70,9 @@ def non_overlapping(n: int, seed: int, log) -> dict:
             pos.append(1000 * math.hypot(d.x - x, d.y - y))
             ang.append(abs(math.degrees(math.remainder(d.theta - theta, 2 * math.pi))))
             if ang[-1] > 1.0 or pos[-1] > 1.0:
-                log(f"throw {k} {part} ({cls}): error {pos[-1]:.2f} mm, {ang[-1]:.2f} deg; face {d.info['face']}, rms {1000 * d.info['corner_rms_m']:.2f} mm")
+                log(
+                    f"throw {k} {part} ({cls}): error {pos[-1]:.2f} mm, {ang[-1]:.2f} deg; face {d.info['face']}, rms {1000 * d.info['corner_rms_m']:.2f} mm"
+                )
         if (k + 1) % 50 == 0:
             log(f"{k + 1}/{n} throws: {ok}/{total} correct")
     return {
@@ -158,13 +160,25 @@ def overlapping(n: int, seed: int, log) -> dict:
                     outcomes[f"{kind}:{e.reason}"] += 1
                     detected += kind == "stacked" and e.reason == "overlap"
                     continue
-                cls, x, y, theta = placement_of(part, obj.T_world_object) if kind == "touching" else (None, 0, 0, 0)
-                right = (d.pose_class == cls and math.hypot(d.x - x, d.y - y) < 0.001
-                         and abs(math.remainder(d.theta - theta, 2 * math.pi)) < math.radians(0.5))
+                cls, x, y, theta = (
+                    placement_of(part, obj.T_world_object)
+                    if kind == "touching"
+                    else (None, 0, 0, 0)
+                )
+                right = (
+                    d.pose_class == cls
+                    and math.hypot(d.x - x, d.y - y) < 0.001
+                    and abs(math.remainder(d.theta - theta, 2 * math.pi)) < math.radians(0.5)
+                )
                 outcomes[f"{kind}:located_{'right' if right else 'wrong'}"] += 1
                 if not right:
-                    log(f"{kind} {k} {part}: located as {d.pose_class} at ({d.x:.4f}, {d.y:.4f}, {d.theta:.3f}); truth {cls} ({x:.4f}, {y:.4f}, {theta:.3f})")
-    return {"overlap_detected_rate": detected / trials if trials else 0.0, "_overlap_outcomes": dict(outcomes)}
+                    log(
+                        f"{kind} {k} {part}: located as {d.pose_class} at ({d.x:.4f}, {d.y:.4f}, {d.theta:.3f}); truth {cls} ({x:.4f}, {y:.4f}, {theta:.3f})"
+                    )
+    return {
+        "overlap_detected_rate": detected / trials if trials else 0.0,
+        "_overlap_outcomes": dict(outcomes),
+    }
 
 
 def main(argv=None) -> int:
@@ -183,7 +197,14 @@ def main(argv=None) -> int:
     details = {k: v for k, v in {**a, **b}.items() if k.startswith("_")}
     log(f"details: {json.dumps(details)}  ({time.time() - t0:.0f} s)")
     figures = {k: v for k, v in {**a, **b}.items() if not k.startswith("_")}
-    order = ["pose_class_accuracy", "position_error_mm_p99", "angle_error_deg_p99", "overhead_ms", "gripper_ms", "overlap_detected_rate"]
+    order = [
+        "pose_class_accuracy",
+        "position_error_mm_p99",
+        "angle_error_deg_p99",
+        "overhead_ms",
+        "gripper_ms",
+        "overlap_detected_rate",
+    ]
     print(json.dumps({k: figures[k] for k in order}))
     return 0
 

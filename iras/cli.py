@@ -40,6 +40,7 @@ class _Parser(argparse.ArgumentParser):
     def error(self, message: str):  # type: ignore[override]
         raise UsageError(self.prog, message)
 
+
 #: Sub-command modules under ``iras.commands``, in the order ``--help`` lists them.
 COMMANDS: tuple[str, ...] = ("doctor", "plan", "console", "cell", "run", "batch", "vision")
 
@@ -103,8 +104,7 @@ def main(argv: Sequence[str] | None = None) -> int:
             from iras.commands._output import emit_json
 
             emit_json(
-                {"ok": False, "error": _one_line(exc), "type": type(exc).__name__,
-                 "internal": True}
+                {"ok": False, "error": _one_line(exc), "type": type(exc).__name__, "internal": True}
             )
         return INTERNAL_ERROR_EXIT
 

@@ -30,8 +30,15 @@ def iras(*args: str, env: dict[str, str] | None = None, cwd: Path | None = None)
     full_env = dict(os.environ)
     full_env.pop("IRAS_DEBUG", None)
     full_env.update(env or {})
-    return subprocess.run([str(IRAS), *args], capture_output=True, text=True,
-                          timeout=TIMEOUT_S, env=full_env, cwd=cwd, stdin=subprocess.DEVNULL)
+    return subprocess.run(
+        [str(IRAS), *args],
+        capture_output=True,
+        text=True,
+        timeout=TIMEOUT_S,
+        env=full_env,
+        cwd=cwd,
+        stdin=subprocess.DEVNULL,
+    )
 
 
 def check_bad(res, code: int, *words: str, as_json: bool = True) -> str:
@@ -101,7 +108,7 @@ def files(tmp_path_factory) -> dict[str, Path]:
     text("clamp_inf.json", json.dumps(x))
 
     # a program that answers like SWI-Prolog 8.4.2, and one that is no SWI-Prolog
-    old = text("old/swipl", '#!/bin/sh\necho \'PLVERSION="80402";\'\necho \'PLBASE="/nowhere";\'\n')
+    old = text("old/swipl", "#!/bin/sh\necho 'PLVERSION=\"80402\";'\necho 'PLBASE=\"/nowhere\";'\n")
     old.chmod(0o755)
     other = text("other/swipl", "#!/bin/sh\nexit 3\n")
     other.chmod(0o755)
@@ -145,9 +152,15 @@ PLAN = [
     (["--max-nodes", "-5"], 2, ["--max-nodes", "-5"]),
     (["--max-actions", "0"], 2, ["--max-actions", "0"]),
     (["[holding(gizmo, _, _)]", "--no-cache"], 1, ["gizmo", "no plan"]),
-    (["[assembled(peg_on_gizmo, gripper_held_object(peg), placed_object(gizmo, regrasp_area, "
-      "c), mate_faces([]), mate_transform(peg_in_block_hole), mate_vector([0, 0, -1]))]",
-      "--no-cache"], 1, ["unknown_part(gizmo)"]),
+    (
+        [
+            "[assembled(peg_on_gizmo, gripper_held_object(peg), placed_object(gizmo, regrasp_area, "
+            "c), mate_faces([]), mate_transform(peg_in_block_hole), mate_vector([0, 0, -1]))]",
+            "--no-cache",
+        ],
+        1,
+        ["unknown_part(gizmo)"],
+    ),
 ]
 
 
@@ -174,8 +187,12 @@ def test_plan_bad_rule_file(files, name, words):
 
 
 def test_plan_bad_rule_file_without_json(files):
-    check_bad(iras("plan", "--rules", str(files["syntax.pl"]), "--no-cache"), 2,
-              "syntax.pl:2:", as_json=False)
+    check_bad(
+        iras("plan", "--rules", str(files["syntax.pl"]), "--no-cache"),
+        2,
+        "syntax.pl:2:",
+        as_json=False,
+    )
 
 
 @pytest.mark.skipif(os.geteuid() == 0, reason="root reads a file whatever its mode")
@@ -186,8 +203,9 @@ def test_plan_unreadable_rule_file(tmp_path):
     check_bad(iras("plan", "--rules", str(p), "--json"), 2, "secret.pl", "cannot be read")
 
 
-@pytest.mark.parametrize("name, words", [("syntax.pl", ["syntax.pl:2:"]),
-                                         ("missing.pl", ["no such rule file"])])
+@pytest.mark.parametrize(
+    "name, words", [("syntax.pl", ["syntax.pl:2:"]), ("missing.pl", ["no such rule file"])]
+)
 def test_console_bad_rule_file(files, name, words):
     path = files.get(name, Path(files["bad.json"]).parent / name)
     check_bad(iras("console", "--rules", str(path), "--json"), 2, *words)
@@ -210,8 +228,7 @@ def test_run_bad_argument(args, words):
 
 
 def test_run_bad_scenario_file(files):
-    check_bad(iras("run", "--scenario", str(files["bad.json"]), "--json"), 2, "bad.json",
-              "json")
+    check_bad(iras("run", "--scenario", str(files["bad.json"]), "--json"), 2, "bad.json", "json")
 
 
 BATCH = [
@@ -259,9 +276,11 @@ def test_cell_check_bad_model_file(files, name, words):
 
 # -- vision show: bad seed and places it cannot write to ------------------------------------
 
+
 def test_vision_show_negative_seed(tmp_path):
-    check_bad(iras("vision", "show", "--seed", "-1", "--out", str(tmp_path), "--json"), 2,
-              "--seed", "-1")
+    check_bad(
+        iras("vision", "show", "--seed", "-1", "--out", str(tmp_path), "--json"), 2, "--seed", "-1"
+    )
     assert not list(tmp_path.iterdir())
 
 

@@ -19,8 +19,10 @@ import numpy as np
 from iras.commands._output import emit_json, say
 from iras.errors import InvalidValue
 
-HELP = ("run many assembly episodes (seeds S .. S+N-1) in worker processes and summarize "
-        "success, failure reasons, regrasps and timings")
+HELP = (
+    "run many assembly episodes (seeds S .. S+N-1) in worker processes and summarize "
+    "success, failure reasons, regrasps and timings"
+)
 
 _runner = None
 
@@ -34,12 +36,17 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--trials", type=int, required=True, help="number of episodes")
     parser.add_argument("--seed", type=int, default=0, help="first seed")
     parser.add_argument("--jobs", type=int, default=1, help="worker processes")
-    parser.add_argument("--faults", default="", metavar="SPEC",
-                        help="fault rates, e.g. slip=0.1,bump=0.1,jam=0.1")
+    parser.add_argument(
+        "--faults", default="", metavar="SPEC", help="fault rates, e.g. slip=0.1,bump=0.1,jam=0.1"
+    )
     parser.add_argument("--scenario", default="peg_in_block_clamp", help="scenario name")
-    parser.add_argument("--sensor", choices=("truth", "vision"), default="truth",
-                        help="truth (default: the simulator's truth with the scenario's "
-                        "noise, fast) or vision (the 2-D vision module)")
+    parser.add_argument(
+        "--sensor",
+        choices=("truth", "vision"),
+        default="truth",
+        help="truth (default: the simulator's truth with the scenario's "
+        "noise, fast) or vision (the 2-D vision module)",
+    )
 
 
 def _init(scenario: str, sensor: str, plan_dict: dict) -> None:
@@ -60,10 +67,17 @@ def _one(job: tuple[int, str]) -> dict[str, Any]:
 
 def summary_row(res) -> dict[str, Any]:
     """The per-episode figures a batch keeps."""
-    return {"seed": res.seed, "success": res.success, "reason": res.reason,
-            "regrasps": dict(res.regrasps), "ms": res.timings_ms.get("total", 0.0),
-            "faults": dict(res.faults.get("injected", {})), "recoveries": len(res.recoveries),
-            "violations": len(res.violations), "sensing_requests": res.sensing_requests}
+    return {
+        "seed": res.seed,
+        "success": res.success,
+        "reason": res.reason,
+        "regrasps": dict(res.regrasps),
+        "ms": res.timings_ms.get("total", 0.0),
+        "faults": dict(res.faults.get("injected", {})),
+        "recoveries": len(res.recoveries),
+        "violations": len(res.violations),
+        "sensing_requests": res.sensing_requests,
+    }
 
 
 def failure_kind(reason: str) -> str:
@@ -90,8 +104,10 @@ def summarize(rows: list[dict[str, Any]]) -> dict[str, Any]:
         "success_rate": ok / n if n else 0.0,
         "failures": dict(failures),
         "regrasp_histogram": {str(k): hist[k] for k in sorted(hist)},
-        "episode_ms": {p: round(float(np.percentile(ms, q)), 1)
-                       for p, q in (("p50", 50), ("p90", 90), ("p99", 99))},
+        "episode_ms": {
+            p: round(float(np.percentile(ms, q)), 1)
+            for p, q in (("p50", 50), ("p90", 90), ("p99", 99))
+        },
         "faulted_episodes": len(faulted),
         "recovered_rate": (sum(r["success"] for r in faulted) / len(faulted)) if faulted else None,
         "failing_checks": sum(1 for r in rows if r["violations"]),
@@ -117,9 +133,15 @@ def check_counts(trials: int, jobs: int, seed: int = 0) -> None:
         raise InvalidValue("--seed", seed, "must be >= 0")
 
 
-def run_batch(trials: int, seed: int = 0, jobs: int = 1, faults: str = "",
-              scenario: str = "peg_in_block_clamp", sensor: str = "truth",
-              progress: bool = True) -> dict[str, Any]:
+def run_batch(
+    trials: int,
+    seed: int = 0,
+    jobs: int = 1,
+    faults: str = "",
+    scenario: str = "peg_in_block_clamp",
+    sensor: str = "truth",
+    progress: bool = True,
+) -> dict[str, Any]:
     """Run the episodes and return the summary (see :func:`summarize`) with ``rows``.
 
     Raises:
@@ -160,10 +182,18 @@ def run_batch(trials: int, seed: int = 0, jobs: int = 1, faults: str = "",
     rows.sort(key=lambda r: r["seed"])
     out = summarize(rows)
     out.update(
-        jobs=jobs, faults=parse_faults(faults).as_spec(), scenario=sc.name, sensor=sensor,
-        wall_s=round(wall, 2), episodes_per_s=round(trials / wall, 3) if wall > 0 else None,
-        task_plan={"computed_once": True, "cache": info.cache, "ms": round(plan_ms, 1),
-                   "actions": len(plan.actions)},
+        jobs=jobs,
+        faults=parse_faults(faults).as_spec(),
+        scenario=sc.name,
+        sensor=sensor,
+        wall_s=round(wall, 2),
+        episodes_per_s=round(trials / wall, 3) if wall > 0 else None,
+        task_plan={
+            "computed_once": True,
+            "cache": info.cache,
+            "ms": round(plan_ms, 1),
+            "actions": len(plan.actions),
+        },
         rows=rows,
     )
     return out
@@ -172,29 +202,42 @@ def run_batch(trials: int, seed: int = 0, jobs: int = 1, faults: str = "",
 def run(args: argparse.Namespace) -> int:
     check_counts(args.trials, args.jobs, args.seed)
     jobs = min(args.jobs, os.cpu_count() or 1, args.trials) if args.jobs > 1 else 1
-    out = run_batch(args.trials, args.seed, jobs, args.faults, args.scenario, args.sensor,
-                    progress=True)
+    out = run_batch(
+        args.trials, args.seed, jobs, args.faults, args.scenario, args.sensor, progress=True
+    )
     if args.json:
         rows = out.pop("rows")
         out["failed"] = [r for r in rows if not r["success"]][:20]
         emit_json(out)
     else:
         tp = out["task_plan"]
-        say(f"{out['trials']} episodes of {out['scenario']} (seeds {args.seed}.."
+        say(
+            f"{out['trials']} episodes of {out['scenario']} (seeds {args.seed}.."
             f"{args.seed + args.trials - 1}), {jobs} worker(s), sensor {out['sensor']}, "
-            f"faults {out['faults']}")
-        say(f"task plan computed once ({tp['actions']} actions, {tp['cache']} cache, "
-            f"{tp['ms']:.1f} ms) and reused by every episode")
-        say(f"success rate {out['success_rate']:.4f}; failing episode checks "
-            f"{out['failing_checks']}")
+            f"faults {out['faults']}"
+        )
+        say(
+            f"task plan computed once ({tp['actions']} actions, {tp['cache']} cache, "
+            f"{tp['ms']:.1f} ms) and reused by every episode"
+        )
+        say(
+            f"success rate {out['success_rate']:.4f}; failing episode checks "
+            f"{out['failing_checks']}"
+        )
         if out["failures"]:
             say("failures: " + ", ".join(f"{k} x{v}" for k, v in out["failures"].items()))
-        say("regrasp histogram (parts needing k regrasps): " + ", ".join(
-            f"{k}: {v}" for k, v in out["regrasp_histogram"].items()))
+        say(
+            "regrasp histogram (parts needing k regrasps): "
+            + ", ".join(f"{k}: {v}" for k, v in out["regrasp_histogram"].items())
+        )
         e = out["episode_ms"]
-        say(f"episode ms p50 {e['p50']}, p90 {e['p90']}, p99 {e['p99']}; "
-            f"{out['episodes_per_s']} episodes/s over {out['wall_s']} s")
+        say(
+            f"episode ms p50 {e['p50']}, p90 {e['p90']}, p99 {e['p99']}; "
+            f"{out['episodes_per_s']} episodes/s over {out['wall_s']} s"
+        )
         if out["recovered_rate"] is not None:
-            say(f"episodes with an injected fault: {out['faulted_episodes']}, recovered "
-                f"{out['recovered_rate']:.4f}")
+            say(
+                f"episodes with an injected fault: {out['faulted_episodes']}, recovered "
+                f"{out['recovered_rate']:.4f}"
+            )
     return 0 if out["success_rate"] == 1.0 else 1

@@ -20,8 +20,9 @@ HELP = "show the part, fixture and mate models of the cell (or check one model f
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     """``--check FILE``: validate and describe one part, fixture or cell file instead of the
     database."""
-    parser.add_argument("--check", metavar="FILE",
-                        help="load and describe this part, fixture or cell file")
+    parser.add_argument(
+        "--check", metavar="FILE", help="load and describe this part, fixture or cell file"
+    )
 
 
 def _part_entry(part) -> dict[str, Any]:
@@ -38,8 +39,12 @@ def _part_entry(part) -> dict[str, Any]:
         "mass_kg": part.mass,
         "extents_m": [float(x) for x in part.mesh.extents],
         "stable_pose_classes": [
-            {"name": c.name, "probability": float(c.probability), "faces": list(c.faces),
-             "pickup_grasps": len(pickup_grasps(part, c))}
+            {
+                "name": c.name,
+                "probability": float(c.probability),
+                "faces": list(c.faces),
+                "pickup_grasps": len(pickup_grasps(part, c)),
+            }
             for c in classes
         ],
         "grasps": len(grasps(part)),
@@ -62,10 +67,14 @@ def _mate_entry(mate_id: str) -> dict[str, Any]:
 
 
 def _part_lines(p: dict[str, Any]) -> list[str]:
-    return [f"part {p['name']}: {len(p['faces'])} faces ({', '.join(p['faces'])}), "
-            f"{p['grasps']} grasps, {p['mass_kg'] * 1000:.0f} g"] + [
+    return [
+        f"part {p['name']}: {len(p['faces'])} faces ({', '.join(p['faces'])}), "
+        f"{p['grasps']} grasps, {p['mass_kg'] * 1000:.0f} g"
+    ] + [
         f"  pose class {c['name']:<18} p = {c['probability']:.3f}  "
-        f"({c['pickup_grasps']} pickup grasps)" for c in p["stable_pose_classes"]]
+        f"({c['pickup_grasps']} pickup grasps)"
+        for c in p["stable_pose_classes"]
+    ]
 
 
 def _file_kind(path) -> str:
@@ -88,10 +97,17 @@ def _check_fixture(path) -> tuple[dict[str, Any], list[str]]:
     from iras.geometry import load_fixture
 
     m = load_fixture(path)
-    entry = {"name": m.name, "file": str(m.path), "opening_m": float(m.max_opening),
-             "faces": list(m.faces), "boxes": [b.id for b in m.boxes]}
-    return entry, [f"fixture model {m.name}: opens to {m.max_opening * 1000:.0f} mm, faces "
-                   f"{', '.join(m.faces)}"]
+    entry = {
+        "name": m.name,
+        "file": str(m.path),
+        "opening_m": float(m.max_opening),
+        "faces": list(m.faces),
+        "boxes": [b.id for b in m.boxes],
+    }
+    return entry, [
+        f"fixture model {m.name}: opens to {m.max_opening * 1000:.0f} mm, faces "
+        f"{', '.join(m.faces)}"
+    ]
 
 
 def _check_cell(path) -> tuple[dict[str, Any], list[str]]:
@@ -99,8 +115,7 @@ def _check_cell(path) -> tuple[dict[str, Any], list[str]]:
 
     c = load_cell(path)
     entry = {"file": str(c.path), "fixtures": list(c.fixtures), "areas": list(c.areas)}
-    return entry, [f"cell {c.path}: fixtures {', '.join(c.fixtures)}; areas "
-                   f"{', '.join(c.areas)}"]
+    return entry, [f"cell {c.path}: fixtures {', '.join(c.fixtures)}; areas {', '.join(c.areas)}"]
 
 
 def _check_part(path) -> tuple[dict[str, Any], list[str]]:
@@ -141,9 +156,13 @@ def run(args: argparse.Namespace) -> int:
     mate_ids = [m for p in load_parts().values() for m in p.mates]
     mates = [_mate_entry(m) for m in mate_ids]
     fixtures = [
-        {"name": f.name, "model": f.model.name, "opening_m": float(f.model.max_opening),
-         "faces": list(f.model.faces),
-         "T_world_fixture": [[float(x) for x in row] for row in f.T_world_fixture]}
+        {
+            "name": f.name,
+            "model": f.model.name,
+            "opening_m": float(f.model.max_opening),
+            "faces": list(f.model.faces),
+            "T_world_fixture": [[float(x) for x in row] for row in f.T_world_fixture],
+        }
         for f in cell.fixtures.values()
     ]
     out = {
@@ -154,8 +173,9 @@ def run(args: argparse.Namespace) -> int:
         "mate": mates[0] if mates else None,
         "mates": mates,
         "gripper": {"name": cell.gripper.name, "max_opening_m": float(cell.gripper.max_opening)},
-        "areas": {a.name: {"x": [a.x_min, a.x_max], "y": [a.y_min, a.y_max]}
-                  for a in cell.areas.values()},
+        "areas": {
+            a.name: {"x": [a.x_min, a.x_max], "y": [a.y_min, a.y_max]} for a in cell.areas.values()
+        },
     }
     if args.json:
         emit_json(out)
@@ -165,10 +185,14 @@ def run(args: argparse.Namespace) -> int:
         for line in _part_lines(p):
             say(line)
     for f in fixtures:
-        say(f"fixture {f['name']}: opens to {f['opening_m'] * 1000:.0f} mm, faces "
-            f"{', '.join(f['faces'])}")
+        say(
+            f"fixture {f['name']}: opens to {f['opening_m'] * 1000:.0f} mm, faces "
+            f"{', '.join(f['faces'])}"
+        )
     for m in mates:
-        say(f"mate {m['id']}: {m['peg_part']} (R_p = {m['peg_radius_m'] * 1000:.1f} mm) into "
+        say(
+            f"mate {m['id']}: {m['peg_part']} (R_p = {m['peg_radius_m'] * 1000:.1f} mm) into "
             f"{m['hole_part']} (R_h = {m['hole_radius_m'] * 1000:.1f} mm), clearance "
-            f"{m['clearance_m'] * 1000:.1f} mm")
+            f"{m['clearance_m'] * 1000:.1f} mm"
+        )
     return 0

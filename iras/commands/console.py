@@ -21,8 +21,13 @@ Leave with  ?- halt.  or end of input (Ctrl-D).
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     """``--rules FILE.pl`` (repeatable)."""
-    parser.add_argument("--rules", action="append", default=[], metavar="FILE.pl",
-                        help="load a user rule file with more actions first (repeatable)")
+    parser.add_argument(
+        "--rules",
+        action="append",
+        default=[],
+        metavar="FILE.pl",
+        help="load a user rule file with more actions first (repeatable)",
+    )
 
 
 def prepare(rules: list[str]) -> None:
@@ -42,8 +47,13 @@ def run(args: argparse.Namespace) -> int:
     """Run the toplevel on this process's stdin/stdout until ``halt``; 0 afterwards."""
     prepare(args.rules)
     if args.json:
-        emit_json({"ok": True, "loaded": ["planner", "actions", "cell", "goals", "plan_export"],
-                   "rules": args.rules})
+        emit_json(
+            {
+                "ok": True,
+                "loaded": ["planner", "actions", "cell", "goals", "plan_export"],
+                "rules": args.rules,
+            }
+        )
         return 0
     from iras.logic.engine import get_engine
 

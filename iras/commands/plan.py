@@ -13,20 +13,43 @@ HELP = "plan an assembly goal (a goal name, 'paper', or a goal term) into a part
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     """GOAL, ``--rules FILE.pl`` (repeatable), ``--no-cache``, ``--list``, bounds."""
-    parser.add_argument("goal", nargs="?", default="paper",
-                        help="goal name (see --list; 'paper' is Sec. VII's peg-in-block goal) "
-                        "or the text of a goal term or list of goal terms")
-    parser.add_argument("--rules", action="append", default=[], metavar="FILE.pl",
-                        help="load a user rule file with more actions (repeatable)")
-    parser.add_argument("--no-cache", action="store_true",
-                        help="plan afresh and do not store the plan in the plan cache")
+    parser.add_argument(
+        "goal",
+        nargs="?",
+        default="paper",
+        help="goal name (see --list; 'paper' is Sec. VII's peg-in-block goal) "
+        "or the text of a goal term or list of goal terms",
+    )
+    parser.add_argument(
+        "--rules",
+        action="append",
+        default=[],
+        metavar="FILE.pl",
+        help="load a user rule file with more actions (repeatable)",
+    )
+    parser.add_argument(
+        "--no-cache",
+        action="store_true",
+        help="plan afresh and do not store the plan in the plan cache",
+    )
     parser.add_argument("--list", action="store_true", help="list the named goals and exit")
-    parser.add_argument("--validate", action="store_true",
-                        help="also run the independent plan validator on the plan")
-    parser.add_argument("--max-actions", type=int, metavar="N",
-                        help="bound on the plan's steps (default: from the goal)")
-    parser.add_argument("--max-nodes", type=int, metavar="N",
-                        help="bound on the nodes the search expands (default 200000)")
+    parser.add_argument(
+        "--validate",
+        action="store_true",
+        help="also run the independent plan validator on the plan",
+    )
+    parser.add_argument(
+        "--max-actions",
+        type=int,
+        metavar="N",
+        help="bound on the plan's steps (default: from the goal)",
+    )
+    parser.add_argument(
+        "--max-nodes",
+        type=int,
+        metavar="N",
+        help="bound on the nodes the search expands (default 200000)",
+    )
 
 
 def _summary(plan, info) -> dict[str, Any]:
@@ -36,13 +59,16 @@ def _summary(plan, info) -> dict[str, Any]:
     return {
         "ok": True,
         "goal": info.goal,
-        "actions": [{"id": a.id, "name": a.name, "args": [to_json(x) for x in a.args]}
-                    for a in plan.actions],
+        "actions": [
+            {"id": a.id, "name": a.name, "args": [to_json(x) for x in a.args]} for a in plan.actions
+        ],
         "prior_to": [list(p) for p in plan.prior_to],
         "variables": d["variables"],
         "neq": d["neq"],
-        "kinematic_constraints": [{"action": a, "constraint": to_json(c), "text": to_text(c)}
-                                  for a, c in plan.kinematic_constraints],
+        "kinematic_constraints": [
+            {"action": a, "constraint": to_json(c), "text": to_text(c)}
+            for a, c in plan.kinematic_constraints
+        ],
         "planning_ms": round(info.planning_ms, 3),
         "search_ms": round(info.search_ms, 3),
         "cache": info.cache,
@@ -67,10 +93,14 @@ def run(args: argparse.Namespace) -> int:
     for flag, value in (("--max-actions", args.max_actions), ("--max-nodes", args.max_nodes)):
         if value is not None and value < 1:
             raise InvalidValue(flag, value, "must be >= 1")
-    options = {k: v for k, v in (("max_actions", args.max_actions),
-                                 ("max_nodes", args.max_nodes)) if v is not None}
-    plan, info = plan_goal(args.goal, rules=args.rules, use_cache=not args.no_cache,
-                           options=options)
+    options = {
+        k: v
+        for k, v in (("max_actions", args.max_actions), ("max_nodes", args.max_nodes))
+        if v is not None
+    }
+    plan, info = plan_goal(
+        args.goal, rules=args.rules, use_cache=not args.no_cache, options=options
+    )
     problems = [str(p) for p in validate(plan)] if args.validate else None
     if args.json:
         out = _summary(plan, info)
@@ -81,8 +111,10 @@ def run(args: argparse.Namespace) -> int:
     else:
         say(f"goal: {info.goal}")
         say(plan.text())
-        say(f"planning: {info.planning_ms:.1f} ms (cache {info.cache}), "
-            f"{plan.stats.get('nodes_expanded')} nodes expanded")
+        say(
+            f"planning: {info.planning_ms:.1f} ms (cache {info.cache}), "
+            f"{plan.stats.get('nodes_expanded')} nodes expanded"
+        )
         if problems is not None:
             say("validator: " + ("valid" if not problems else "INVALID"))
             for p in problems:

@@ -26,13 +26,21 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     """``train`` and ``show`` sub-commands."""
     sub = parser.add_subparsers(dest="vision_command", metavar="{train,show}")
     t = sub.add_parser("train", help="calibrate the overhead camera and train the pose exemplars")
-    t.add_argument("--views", type=int, default=16, help="gripper views per face of each class (default 16)")
+    t.add_argument(
+        "--views", type=int, default=16, help="gripper views per face of each class (default 16)"
+    )
     t.add_argument("--seed", type=int, default=0, help="seed of the training views (default 0)")
-    t.add_argument("--json", action="store_true", default=argparse.SUPPRESS, help="print one JSON object")
-    s = sub.add_parser("show", help="locate the thrown parts and write the cameras' pictures as PNGs")
+    t.add_argument(
+        "--json", action="store_true", default=argparse.SUPPRESS, help="print one JSON object"
+    )
+    s = sub.add_parser(
+        "show", help="locate the thrown parts and write the cameras' pictures as PNGs"
+    )
     s.add_argument("--seed", type=int, required=True, help="seed of the throw")
     s.add_argument("--out", default=".", help="folder for the PNGs (default: current folder)")
-    s.add_argument("--json", action="store_true", default=argparse.SUPPRESS, help="print one JSON object")
+    s.add_argument(
+        "--json", action="store_true", default=argparse.SUPPRESS, help="print one JSON object"
+    )
 
 
 def run(args: argparse.Namespace) -> int:
@@ -41,7 +49,11 @@ def run(args: argparse.Namespace) -> int:
         return _train(args)
     if args.vision_command == "show":
         return _show(args)
-    raise InvalidValue("vision sub-command", args.vision_command, "use `iras vision train` or `iras vision show --seed N`")
+    raise InvalidValue(
+        "vision sub-command",
+        args.vision_command,
+        "use `iras vision train` or `iras vision show --seed N`",
+    )
 
 
 def _check_seed(seed: int) -> None:
@@ -57,7 +69,9 @@ def _out_dir(text: str) -> Path:
     try:
         out_dir.mkdir(parents=True, exist_ok=True)
     except OSError as exc:
-        raise InvalidValue("--out", text, f"cannot create the folder: {exc.strerror or exc}") from None
+        raise InvalidValue(
+            "--out", text, f"cannot create the folder: {exc.strerror or exc}"
+        ) from None
     if not os.access(out_dir, os.W_OK | os.X_OK):
         raise InvalidValue("--out", text, "the folder is not writable")
     return out_dir
@@ -67,7 +81,9 @@ def _write(path: Path, write, image) -> str:
     try:
         return str(write(path, image))
     except OSError as exc:
-        raise InvalidValue("--out", str(path.parent), f"cannot write {path.name}: {exc.strerror or exc}") from None
+        raise InvalidValue(
+            "--out", str(path.parent), f"cannot write {path.name}: {exc.strerror or exc}"
+        ) from None
 
 
 def _train(args) -> int:
@@ -84,16 +100,26 @@ def _train(args) -> int:
         "exemplars": str(EXEMPLAR_FILE),
         "calibration": str(CALIBRATION_FILE),
         "calibration_rms_px": list(calib.rms_px),
-        "classes": [{"pose_class": e.pose_class, "part": e.part, "features": e.mean.tolist(),
-                     "spread": e.spread.tolist(), "faces": [t.face for t in e.templates],
-                     "corners": len(e.templates[0].corners), "theta_period": e.theta_period}
-                    for e in ex.exemplars],
+        "classes": [
+            {
+                "pose_class": e.pose_class,
+                "part": e.part,
+                "features": e.mean.tolist(),
+                "spread": e.spread.tolist(),
+                "faces": [t.face for t in e.templates],
+                "corners": len(e.templates[0].corners),
+                "theta_period": e.theta_period,
+            }
+            for e in ex.exemplars
+        ],
     }
     if args.json:
         emit_json(out)
     else:
         say(f"stored {len(ex.exemplars)} exemplars in {EXEMPLAR_FILE}")
-        say(f"overhead calibration (RMS {calib.rms_px[0]:.3f}, {calib.rms_px[1]:.3f} px) in {CALIBRATION_FILE}")
+        say(
+            f"overhead calibration (RMS {calib.rms_px[0]:.3f}, {calib.rms_px[1]:.3f} px) in {CALIBRATION_FILE}"
+        )
     return 0
 
 
@@ -117,15 +143,26 @@ def _show(args) -> int:
         entry = {"part": part, "truth": {"pose_class": cls, "x": x, "y": y, "theta": theta}}
         try:
             d = vs.locate(part)
-            entry["detection"] = {"pose_class": d.pose_class, "x": d.x, "y": d.y, "theta": d.theta,
-                                  "ms": d.ms, "error_mm": 1000 * math.hypot(d.x - x, d.y - y),
-                                  "error_deg": abs(math.degrees(math.remainder(d.theta - theta, 2 * math.pi)))}
+            entry["detection"] = {
+                "pose_class": d.pose_class,
+                "x": d.x,
+                "y": d.y,
+                "theta": d.theta,
+                "ms": d.ms,
+                "error_mm": 1000 * math.hypot(d.x - x, d.y - y),
+                "error_deg": abs(math.degrees(math.remainder(d.theta - theta, 2 * math.pi))),
+            }
         except SensingFailure as e:
             entry["failure"] = {"reason": e.reason, "detail": e.detail}
         tr = vs.last_trace
         if part == sorted(truth)[0]:
-            files.append(_write(out_dir / "overhead.png", write_png,
-                                draw_overhead(tr.overhead_image.pixels, tr.blobs)))
+            files.append(
+                _write(
+                    out_dir / "overhead.png",
+                    write_png,
+                    draw_overhead(tr.overhead_image.pixels, tr.blobs),
+                )
+            )
         for i, look in enumerate(tr.looks):
             if look.image is None:
                 continue
@@ -145,10 +182,14 @@ def _show(args) -> int:
             t = e["truth"]
             if "detection" in e:
                 d = e["detection"]
-                say(f"{e['part']}: {d['pose_class']} at ({d['x']:.4f}, {d['y']:.4f}) m, theta {d['theta']:.4f} rad "
-                    f"[truth {t['pose_class']}; error {d['error_mm']:.2f} mm, {d['error_deg']:.3f} deg; {d['ms']:.1f} ms]")
+                say(
+                    f"{e['part']}: {d['pose_class']} at ({d['x']:.4f}, {d['y']:.4f}) m, theta {d['theta']:.4f} rad "
+                    f"[truth {t['pose_class']}; error {d['error_mm']:.2f} mm, {d['error_deg']:.3f} deg; {d['ms']:.1f} ms]"
+                )
             else:
-                say(f"{e['part']}: not located ({e['failure']['reason']}: {e['failure']['detail']}) [truth {t['pose_class']}]")
+                say(
+                    f"{e['part']}: not located ({e['failure']['reason']}: {e['failure']['detail']}) [truth {t['pose_class']}]"
+                )
         for f in files:
             say(f"wrote {f}")
     return 0

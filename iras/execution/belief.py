@@ -78,7 +78,8 @@ class Belief:
         theta = det.theta
         period = float((det.info or {}).get("theta_period", 2 * math.pi))
         if 0 < period < 2 * math.pi - 1e-9 and _period_is_symmetry(
-                self.models[det.part], cls, period):
+            self.models[det.part], cls, period
+        ):
             b = self.parts[det.part]
             prev = None
             if b.T_world_part is not None and b.pose_class == det.pose_class:
@@ -154,8 +155,9 @@ def canonical_theta(theta: float, period: float, near: float | None = None) -> f
     from iras.errors import InvalidValue
 
     if not (math.isfinite(theta) and math.isfinite(period) and period > 0):
-        raise InvalidValue("theta modulo theta_period", (theta, period),
-                           "must be finite, with a period > 0")
+        raise InvalidValue(
+            "theta modulo theta_period", (theta, period), "must be finite, with a period > 0"
+        )
     base = math.remainder(theta, period)
     if near is None:
         return base

@@ -91,8 +91,9 @@ class EpisodeRunner:
         sensor: ``"truth"`` (the simulator's truth with the scenario's noise) or ``"vision"``.
     """
 
-    def __init__(self, scenario: Scenario | str = "peg_in_block_clamp", sensor: str = "truth",
-                 plan=None):
+    def __init__(
+        self, scenario: Scenario | str = "peg_in_block_clamp", sensor: str = "truth", plan=None
+    ):
         from iras.planning import PlanInfo, plan_goal
 
         self.scenario = load_scenario(scenario) if isinstance(scenario, str) else scenario
@@ -113,9 +114,11 @@ class EpisodeRunner:
         self.cell_model = load_cell()
         self.robot = load_puma762()
         self.planner = ExecutionPlanner(self.robot, self.cell_model, self.scenario.regrasp_area)
-        self.slots = [str(f[2]) for f in self.plan.initial
-                      if isinstance(f, tuple) and f[0] == "slot_free"
-                      and f[1] == self.scenario.regrasp_area]
+        self.slots = [
+            str(f[2])
+            for f in self.plan.initial
+            if isinstance(f, tuple) and f[0] == "slot_free" and f[1] == self.scenario.regrasp_area
+        ]
         for p in self.scenario.parts:
             self.planner.regrasp_planner(p).gstar  # noqa: B018 (load G* once per process)
 
@@ -124,8 +127,9 @@ class EpisodeRunner:
         if self.sensor_kind == "truth":
             from iras.sim.truth_sensor import TruthSensor
 
-            return TruthSensor(cell, self.scenario.noise_xy_m, self.scenario.noise_theta_rad,
-                               seed=seed)
+            return TruthSensor(
+                cell, self.scenario.noise_xy_m, self.scenario.noise_theta_rad, seed=seed
+            )
         from iras.sensing import VisionSensor
         from iras.sim.cameras import gripper_camera, overhead_camera
 
@@ -141,10 +145,10 @@ class EpisodeRunner:
         t_start = time.perf_counter()
         res = EpisodeResult(seed=seed, scenario=self.scenario.name, sensor=self.sensor_kind)
         res.faults = {"rates": faults.as_spec(), "injected": {}}
-        cell = KinematicCell(self.cell_model, parts=self.scenario.parts, seed=seed,
-                             faults=faults)
+        cell = KinematicCell(self.cell_model, parts=self.scenario.parts, seed=seed, faults=faults)
         res.thrown = {e.kind: e.data for e in cell.events if e.kind == "throw"}.get(
-            "throw", {}).get("parts", {})
+            "throw", {}
+        ).get("parts", {})
         ep = _Episode(self, cell, res, seed)
         try:
             ep.loop()
@@ -156,8 +160,10 @@ class EpisodeRunner:
             import traceback
 
             tb = traceback.extract_tb(e.__traceback__)[-1]
-            res.reason = (f"internal error {type(e).__name__}: {e} "
-                          f"({tb.filename.rsplit('/', 1)[-1]}:{tb.lineno})")
+            res.reason = (
+                f"internal error {type(e).__name__}: {e} "
+                f"({tb.filename.rsplit('/', 1)[-1]}:{tb.lineno})"
+            )
         # the plan is computed once per runner: the first episode carries its time
         plan_ms, self.task_planning_ms = self.task_planning_ms, 0.0
         res.timings_ms.update(
@@ -214,8 +220,9 @@ class _Episode:
 
     def record(self, action, ms: float, note: str = "") -> None:
         args = [to_text(a) for a in action.args]
-        self.res.executed.append({"id": action.id, "name": action.name, "args": args,
-                                  "ms": round(ms, 3)})
+        self.res.executed.append(
+            {"id": action.id, "name": action.name, "args": args, "ms": round(ms, 3)}
+        )
         self.log(f"{action.id:>4} {action.text:<62} {ms:8.1f} ms{('  ' + note) if note else ''}")
 
     def recover(self, kind: str, **data) -> None:
@@ -269,14 +276,17 @@ class _Episode:
                 self.t_sensing += (time.perf_counter() - t0) * 1e3
                 self.res.sensing_requests += 1
         if det is None:
-            self.res.reason = (f"sensing: {failure.reason} ({part}, {len(tried)} look(s): "
-                               f"{failure.detail})")
+            self.res.reason = (
+                f"sensing: {failure.reason} ({part}, {len(tried)} look(s): {failure.detail})"
+            )
             raise failure
         if len(tried) > 1:
             self.recover("sensed_again", part=part, looks=len(tried), reason=failure.reason)
         b = self.belief.sensed(det)
-        self.log(f"     sensed {part}: {det.pose_class} at ({det.x:.4f}, {det.y:.4f}) m, "
-                 f"theta {math.degrees(det.theta):.1f} deg [{det.source}] -> {b.pose_id}")
+        self.log(
+            f"     sensed {part}: {det.pose_class} at ({det.x:.4f}, {det.y:.4f}) m, "
+            f"theta {math.degrees(det.theta):.1f} deg [{det.source}] -> {b.pose_id}"
+        )
 
     def available_slots(self) -> list[str]:
         """Slots of the regrasp area for the next chain's putdowns, in turn (each pickup
@@ -338,18 +348,21 @@ class _Episode:
         if a.id not in self.net.spliced and gvar not in self.net.bindings:
             t0 = time.perf_counter()
             try:
-                dec = self.r.planner.decide(self.net, a, self.belief, self.monitor.q(),
-                                            self.available_slots())
+                dec = self.r.planner.decide(
+                    self.net, a, self.belief, self.monitor.q(), self.available_slots()
+                )
             finally:
                 self.t_exec_planning += (time.perf_counter() - t0) * 1e3
             self.decided[a.id] = dec
             self.res.regrasps.setdefault(part, 0)
             if dec.chain is not None and dec.chain.regrasps:
                 n = dec.chain.regrasps
-                self.log(f"     regrasp for {part}: {n} step(s) "
-                         f"{[(g, pl.label) for g, pl, _ in dec.chain.steps]}, final "
-                         f"{dec.chain.final_grasp}; spliced "
-                         f"{', '.join(self.net.actions[i].text for i in dec.spliced)}")
+                self.log(
+                    f"     regrasp for {part}: {n} step(s) "
+                    f"{[(g, pl.label) for g, pl, _ in dec.chain.steps]}, final "
+                    f"{dec.chain.final_grasp}; spliced "
+                    f"{', '.join(self.net.actions[i].text for i in dec.spliced)}"
+                )
                 return None
             checked = self.r.planner.last_line
         grasp_id = str(self.net.bindings[gvar])
@@ -361,11 +374,16 @@ class _Episode:
             rr, clear = checked[2], True
         else:
             t0 = time.perf_counter()
-            rr = reachable(self.r.robot, self.scene, [grasp], b.T_world_part,
-                           q_ref=self.monitor.q(), check_line=True)
+            rr = reachable(
+                self.r.robot,
+                self.scene,
+                [grasp],
+                b.T_world_part,
+                q_ref=self.monitor.q(),
+                check_line=True,
+            )
             self.t_exec_planning += (time.perf_counter() - t0) * 1e3
-            clear = jaws_clear(self.belief, part, grasp, b.T_world_part,
-                               self.r.cell_model.gripper)
+            clear = jaws_clear(self.belief, part, grasp, b.T_world_part, self.r.cell_model.gripper)
         if not rr.feasible[0] or not clear:
             # the grasp chosen is not usable any more (the scene changed): plan anew
             why = rr.reason[0] if not rr.feasible[0] else "another part lies between the jaws"
@@ -383,8 +401,13 @@ class _Episode:
     def _reset_part(self, part: str, gvar: str, lost: bool = False) -> None:
         """Forget the decisions about ``part``: the chain is planned again from where it is."""
         self.net.unsplice_pending(part)
-        orig = [i for i in self.net.remaining() if self.net.actions[i].name == "pickup"
-                and self.net.actions[i].args[0] == part and i not in self.net.spliced]
+        orig = [
+            i
+            for i in self.net.remaining()
+            if self.net.actions[i].name == "pickup"
+            and self.net.actions[i].args[0] == part
+            and i not in self.net.spliced
+        ]
         for i in orig:
             self.net.bindings.pop(str(self.net.actions[i].args[1]), None)
         if lost:
@@ -407,21 +430,28 @@ class _Episode:
             T_release = np.array(T)
             T_release[2, 3] += SETDOWN_CLEARANCE * (1 + k)
             t0 = time.perf_counter()
-            rr = reachable(self.r.robot, self.scene, [grasp], T_release,
-                           q_ref=self.monitor.q(), check_line=True)
+            rr = reachable(
+                self.r.robot,
+                self.scene,
+                [grasp],
+                T_release,
+                q_ref=self.monitor.q(),
+                check_line=True,
+            )
             self.t_exec_planning += (time.perf_counter() - t0) * 1e3
             if not rr.feasible[0]:
-                raise IrasError(f"putdown of {part} at {pose_id} is not reachable: "
-                                f"{rr.reason[0]}")
+                raise IrasError(f"putdown of {part} at {pose_id} is not reachable: {rr.reason[0]}")
             try:
-                self.monitor.putdown(part, grasp, T, str(cls), rr.q_approach[0],
-                                     rr.q_target[0])
+                self.monitor.putdown(part, grasp, T, str(cls), rr.q_approach[0], rr.q_target[0])
                 break
             except PathRefused as e:
                 if not (str(e.link or "").startswith("held/") and e.obstacle == "table") or k == 2:
                     raise
-                self.recover("higher_release", part=part, clearance_mm=round(
-                    SETDOWN_CLEARANCE * (2 + k) * 1000, 2))
+                self.recover(
+                    "higher_release",
+                    part=part,
+                    clearance_mm=round(SETDOWN_CLEARANCE * (2 + k) * 1000, 2),
+                )
         self.net.bindings[pvar] = self.belief[part].pose_id
         self.res.regrasps[part] = self.res.regrasps.get(part, 0) + 1
         return f"{cls} in {slot}"
@@ -434,14 +464,28 @@ class _Episode:
         T_release = np.array(fp.T_world_placed)
         T_release[2, 3] += SETDOWN_CLEARANCE
         t0 = time.perf_counter()
-        rr = reachable(self.r.robot, self.scene, [grasp], T_release,
-                       approach=self.r.cell_model.fixture(fixture).approach_point_world,
-                       q_ref=self.monitor.q(), check_line=True)
+        rr = reachable(
+            self.r.robot,
+            self.scene,
+            [grasp],
+            T_release,
+            approach=self.r.cell_model.fixture(fixture).approach_point_world,
+            q_ref=self.monitor.q(),
+            check_line=True,
+        )
         self.t_exec_planning += (time.perf_counter() - t0) * 1e3
         if not rr.feasible[0]:
             raise IrasError(f"fixture of {part} with {grasp.id} not reachable: {rr.reason[0]}")
-        self.monitor.fixture(part, grasp, fixture, fp.T_world_placed, fp.T_world_fixtured,
-                             fp.width, rr.q_approach[0], rr.q_target[0])
+        self.monitor.fixture(
+            part,
+            grasp,
+            fixture,
+            fp.T_world_placed,
+            fp.T_world_fixtured,
+            fp.width,
+            rr.q_approach[0],
+            rr.q_target[0],
+        )
         self.net.bindings[str(a.args[3])] = str(self.r.plan.variables[str(a.args[3])][0])
         self.net.bindings[str(a.args[4])] = str(self.r.plan.variables[str(a.args[4])][0])
         return f"clamped in {fixture}"
@@ -454,9 +498,18 @@ class _Episode:
         mate = mated_pose(mate_id)
         T_fixed = self.belief[fixed].T_world_part
         t0 = time.perf_counter()
-        rr = mate_reachable(self.r.robot, self.scene, [grasp], T_fixed, mate.T_other_part,
-                            approach=-mate.insertion * MATE_APPROACH, fixed_name=fixed,
-                            held=(held, model.mesh), q_ref=self.monitor.q(), check_line=True)
+        rr = mate_reachable(
+            self.r.robot,
+            self.scene,
+            [grasp],
+            T_fixed,
+            mate.T_other_part,
+            approach=-mate.insertion * MATE_APPROACH,
+            fixed_name=fixed,
+            held=(held, model.mesh),
+            q_ref=self.monitor.q(),
+            check_line=True,
+        )
         self.t_exec_planning += (time.perf_counter() - t0) * 1e3
         if not rr.feasible[0]:
             raise IrasError(f"mate of {held} with {grasp.id} not reachable: {rr.reason[0]}")
@@ -476,22 +529,30 @@ class _Episode:
         try:
             m._move(m.line(T_tcp_stop, held_ignore=(f"part/{fixed}",)), held)
         except MatingJammed as jam:
-            self.res.faults["injected"]["jam_seen"] = self.res.faults["injected"].get(
-                "jam_seen", 0) + 1
-            self.recover("mate_jammed", depth_mm=round(jam.depth * 1000, 2),
-                         force_n=round(jam.force, 1))
+            self.res.faults["injected"]["jam_seen"] = (
+                self.res.faults["injected"].get("jam_seen", 0) + 1
+            )
+            self.recover(
+                "mate_jammed", depth_mm=round(jam.depth * 1000, 2), force_n=round(jam.force, 1)
+            )
             try:
-                search = insert_with_search(m, held, fixed, T_tcp_stop, axis_out, jam,
-                                            mate.peg.length - MATE_STOP_SHORT)
+                search = insert_with_search(
+                    m, held, fixed, T_tcp_stop, axis_out, jam, mate.peg.length - MATE_STOP_SHORT
+                )
             except IrasError as e:
                 raise ActionFailed(a.text, f"mating error not recovered: {e}") from None
-            self.res.recoveries[-1].update(tries=len(search.tried), jams=search.jams,
-                                           offset_mm=[round(v * 1000, 2) for v in search.found])
+            self.res.recoveries[-1].update(
+                tries=len(search.tried),
+                jams=search.jams,
+                offset_mm=[round(v * 1000, 2) for v in search.found],
+            )
             note = f"seated after a fine-motion search ({len(search.tried)} tries)"
         ok, wr = m.check_seated(axis_out)
         if not ok:
-            raise ActionFailed(a.text, f"force/torque reading {np.round(wr[:3], 1).tolist()} N "
-                               "does not show a seated peg")
+            raise ActionFailed(
+                a.text,
+                f"force/torque reading {np.round(wr[:3], 1).tolist()} N does not show a seated peg",
+            )
         m.open_to(min(grasp.pregrasp_opening, self.r.cell_model.gripper.max_opening))
         self.belief.fixed(held, T_mated, "mated")
         m.retreat(0.08, acting_on=held)
@@ -518,8 +579,10 @@ class _Episode:
         sc = self.r.scenario
         try:
             pe, ae = cell.mate_error(sc.held, sc.base)
-            res.final_error = {"position_mm": round(pe * 1000, 4),
-                               "angle_deg": round(math.degrees(ae), 4)}
+            res.final_error = {
+                "position_mm": round(pe * 1000, 4),
+                "angle_deg": round(math.degrees(ae), 4),
+            }
         except IrasError:
             pe, ae = math.inf, math.inf
             res.final_error = {"position_mm": None, "angle_deg": None}
@@ -531,8 +594,10 @@ class _Episode:
             if not mated:
                 problems.append(f"episode check: {sc.held} is not mated with {sc.base}")
             if not (pe <= FINAL_POSITION_TOL and ae <= FINAL_ANGLE_TOL):
-                problems.append(f"episode check: final error {pe * 1000:.2f} mm, "
-                                f"{math.degrees(ae):.2f} deg beyond tolerance")
+                problems.append(
+                    f"episode check: final error {pe * 1000:.2f} mm, "
+                    f"{math.degrees(ae):.2f} deg beyond tolerance"
+                )
             if res.plan_problems:
                 problems.append(f"plan validator: {res.plan_problems[0]}")
             if problems:

@@ -150,11 +150,13 @@ class Monitor:
         them one by one, which it falls back on when the batch does not give a continuous
         line).
         """
-        return self._timed_check(_fast_line, self.scene, self.q(), T_goal, self.opening,
-                                 ignore, held_ignore)
+        return self._timed_check(
+            _fast_line, self.scene, self.q(), T_goal, self.opening, ignore, held_ignore
+        )
 
-    def transfer(self, q_goal, ignore=(), held_ignore=(), acting_on: str | None = None,
-                 lifted: bool = False) -> None:
+    def transfer(
+        self, q_goal, ignore=(), held_ignore=(), acting_on: str | None = None, lifted: bool = False
+    ) -> None:
         """A collision-checked joint path from where the arm is to ``q_goal``.
 
         When the cell refuses the path because of a part the execution layer has not located
@@ -162,9 +164,16 @@ class Monitor:
         :class:`Replan` is raised: a transfer is always the first motion of an action, so
         the action can be planned again from the start.
         """
-        Q = self._timed_check(_direct_or_planned, self.scene, self.q(), q_goal, self.opening,
-                              ignore, held_ignore,
-                              lifted or self.lift_transfers or self.cautious())
+        Q = self._timed_check(
+            _direct_or_planned,
+            self.scene,
+            self.q(),
+            q_goal,
+            self.opening,
+            ignore,
+            held_ignore,
+            lifted or self.lift_transfers or self.cautious(),
+        )
         self._move_or_replan(Q, acting_on, "transfer")
 
     def _move_or_replan(self, Q, acting_on, what: str) -> None:
@@ -188,18 +197,26 @@ class Monitor:
             self.on_obstacle(part, str(e))
             raise Replan(f"the cell refused the {what} because of {part}") from None
 
-    def approach(self, q_approach, q_target, ignore=(), held_ignore=(),
-                 acting_on: str | None = None) -> None:
+    def approach(
+        self, q_approach, q_target, ignore=(), held_ignore=(), acting_on: str | None = None
+    ) -> None:
         T = self.robot.fk(np.asarray(q_target, dtype=float), "tcp")
         Q = self.line(T, ignore, held_ignore)
         if np.abs(Q[-1] - q_target).max() > 1e-6:
-            Q = self._timed_check(approach_path, self.scene, q_approach, q_target, self.opening,
-                                  ignore, held_ignore)
+            Q = self._timed_check(
+                approach_path, self.scene, q_approach, q_target, self.opening, ignore, held_ignore
+            )
         Q[-1] = q_target
         self._move_or_replan(Q, acting_on, "approach")
 
-    def retreat(self, distance: float, direction=None, ignore=(), held_ignore=(),
-                acting_on: str | None = None) -> None:
+    def retreat(
+        self,
+        distance: float,
+        direction=None,
+        ignore=(),
+        held_ignore=(),
+        acting_on: str | None = None,
+    ) -> None:
         T = self.robot.fk(self.q(), "tcp")
         d = -T[:3, 2] if direction is None else np.asarray(direction, dtype=float)
         goal = T.copy()
@@ -241,14 +258,17 @@ class Monitor:
         self.stats.motion_checks_ms += (time.perf_counter() - t0) * 1e3
 
     def _tool_points(self) -> np.ndarray:
-        pts = [box_corners(np.asarray(s), np.asarray(Tb))
-               for _, s, Tb in named_gripper_boxes(self.gripper, self.opening)]
+        pts = [
+            box_corners(np.asarray(s), np.asarray(Tb))
+            for _, s, Tb in named_gripper_boxes(self.gripper, self.opening)
+        ]
         held = self.scene.held
         if held is not None:
             _, mesh, T_tcp_part = held
             lo, hi = np.asarray(mesh.bounds[0]), np.asarray(mesh.bounds[1])
-            c = np.array([[x, y, z] for x in (lo[0], hi[0]) for y in (lo[1], hi[1])
-                          for z in (lo[2], hi[2])])
+            c = np.array(
+                [[x, y, z] for x in (lo[0], hi[0]) for y in (lo[1], hi[1]) for z in (lo[2], hi[2])]
+            )
             pts.append(c @ T_tcp_part[:3, :3].T + T_tcp_part[:3, 3])
         return np.vstack(pts)
 
@@ -268,8 +288,9 @@ class Monitor:
         if abs(width - grasp.width) > JAW_WIDTH_TOL:
             self._after_failed_pickup(part, action, width, grasp.width, "closing")
         self.belief.held(part, grasp.id, grasp.T_part_tcp)
-        self.retreat(LIFT_HEIGHT, direction=np.array([0.0, 0.0, 1.0]),
-                     held_ignore=("table",), acting_on=part)
+        self.retreat(
+            LIFT_HEIGHT, direction=np.array([0.0, 0.0, 1.0]), held_ignore=("table",), acting_on=part
+        )
         width = float(self.cell.gripper_opening())
         if abs(width - grasp.width) > JAW_WIDTH_TOL:
             self._after_failed_pickup(part, action, width, grasp.width, "lifting")
@@ -281,10 +302,16 @@ class Monitor:
         # if the arm cannot rise here it stays: the next transfer starts from where it is
         with contextlib.suppress(IrasError):
             self.retreat(LIFT_HEIGHT, direction=np.array([0.0, 0.0, 1.0]))
-        raise PickupFailed(action, f"jaw width {width * 1000:.1f} mm after {when}, expected "
-                           f"{expected * 1000:.1f} mm", width=width, expected=expected)
+        raise PickupFailed(
+            action,
+            f"jaw width {width * 1000:.1f} mm after {when}, expected {expected * 1000:.1f} mm",
+            width=width,
+            expected=expected,
+        )
 
-    def putdown(self, part: str, grasp, T_world_part, pose_class: str, q_approach, q_target) -> None:
+    def putdown(
+        self, part: str, grasp, T_world_part, pose_class: str, q_approach, q_target
+    ) -> None:
         """Put the held ``part`` down at ``T_world_part`` (a stable placement) and retreat."""
         self.transfer(q_approach, acting_on=part)
         self.approach(q_approach, q_target, acting_on=part)
@@ -292,8 +319,17 @@ class Monitor:
         self.belief.rest(part, T_world_part, pose_class)
         self.retreat(RETREAT_DISTANCE, acting_on=part)
 
-    def fixture(self, part: str, grasp, fixture: str, T_placed, T_fixtured, width: float,
-                q_approach, q_target) -> None:
+    def fixture(
+        self,
+        part: str,
+        grasp,
+        fixture: str,
+        T_placed,
+        T_fixtured,
+        width: float,
+        q_approach,
+        q_target,
+    ) -> None:
         """Set the held part into ``fixture`` at its placement pose, clamp, let go, retreat."""
         self.transfer(q_approach, acting_on=part)
         self.approach(q_approach, q_target, acting_on=part)
@@ -318,8 +354,9 @@ class Monitor:
         return abs(axial) < MATE_MAX_AXIAL_FORCE, wr
 
 
-def _direct_or_planned(scene, q_start, q_goal, opening, ignore, held_ignore,
-                       lifted: bool = False) -> np.ndarray:
+def _direct_or_planned(
+    scene, q_start, q_goal, opening, ignore, held_ignore, lifted: bool = False
+) -> np.ndarray:
     """The straight joint interpolation when it is free (one batch check), else the
     kinematics layer's :func:`~iras.kinematics.motion.joint_path` (lifted / upright vias).
     With ``lifted`` the TCP first rises to LIFT_Z, moves there and comes down vertically."""
@@ -334,8 +371,9 @@ def _direct_or_planned(scene, q_start, q_goal, opening, ignore, held_ignore,
         hits = scene.collisions(Q, opening, ignore, held_ignore)
         if not any(hits):
             return Q
-    return joint_path(scene, q_start, q_goal, opening, ignore, held_ignore,
-                      resolution=FINE_PATH_RESOLUTION).q
+    return joint_path(
+        scene, q_start, q_goal, opening, ignore, held_ignore, resolution=FINE_PATH_RESOLUTION
+    ).q
 
 
 def _lifted(scene, q_start, q_goal, opening, ignore, held_ignore) -> np.ndarray:
@@ -351,9 +389,10 @@ def _lifted(scene, q_start, q_goal, opening, ignore, held_ignore) -> np.ndarray:
         # the joint interpolation dips towards the table: go through the arm upright
         from iras.kinematics.motion import upright_configuration
 
-        mid = densify(np.array([A[-1], upright_configuration(A[-1]),
-                                               upright_configuration(B[0]), B[0]]),
-                                     FINE_PATH_RESOLUTION)
+        mid = densify(
+            np.array([A[-1], upright_configuration(A[-1]), upright_configuration(B[0]), B[0]]),
+            FINE_PATH_RESOLUTION,
+        )
     if not robot.within_limits(mid).all():
         raise DiscontinuousPath(0.5, "the lifted transfer leaves the joint limits")
     hits = scene.collisions(mid, opening, ignore, held_ignore)

@@ -143,8 +143,14 @@ def instantiate(name: str, args: Sequence[Term], anchors: Iterable[Term] = ()) -
             continue
         ok = True
         for anchor in anchors:
-            cands = [f for f in (*schema.pre, *schema.add) if isinstance(f, tuple)
-                     and isinstance(anchor, tuple) and f[0] == anchor[0] and len(f) == len(anchor)]
+            cands = [
+                f
+                for f in (*schema.pre, *schema.add)
+                if isinstance(f, tuple)
+                and isinstance(anchor, tuple)
+                and f[0] == anchor[0]
+                and len(f) == len(anchor)
+            ]
             if not any(unify(f, anchor, dict(subst)) for f in cands):
                 ok = False
                 break
@@ -159,8 +165,10 @@ def instantiate(name: str, args: Sequence[Term], anchors: Iterable[Term] = ()) -
         add = tuple(substitute(t, subst) for t in schema.add)
         dele = tuple(substitute(t, subst) for t in schema.delete)
         if any(_has_var(t) for t in (*pre, *add, *dele)):
-            raise SpliceError(f"template {name}/{len(args)} leaves a variable unbound "
-                              f"with anchors {list(anchors)}")
+            raise SpliceError(
+                f"template {name}/{len(args)} leaves a variable unbound "
+                f"with anchors {list(anchors)}"
+            )
         return PlannedAction(id="", name=name, args=tuple(args), pre=pre, add=add, delete=dele)
     raise SpliceError(f"no action template {name}/{len(args)} fits {list(args)}")
 
@@ -310,11 +318,16 @@ class ExecNetwork:
             self.variables[p] = (step.pose_class,)
             self.bindings.update({g: step.grasp, p: step.pose})
             pick = self._add(self._pickup(part, g, from_pos))
-            put = self._add(instantiate(
-                "putdown", (part, step.area, step.slot, p),
-                anchors=[("holding", part, g, from_pos),
-                         ("placed", part, step.area, step.pose_class, p)],
-            ))
+            put = self._add(
+                instantiate(
+                    "putdown",
+                    (part, step.area, step.slot, p),
+                    anchors=[
+                        ("holding", part, g, from_pos),
+                        ("placed", part, step.area, step.pose_class, p),
+                    ],
+                )
+            )
             for a in (pick, put):
                 new_ids.append(a.id)
             if prev is None:
@@ -372,9 +385,12 @@ class ExecNetwork:
         """The pickup taking the part from ``new_pos``; its consumer's holding fluent follows."""
         old_pos = pickup.args[2]
         new = self._pickup(pickup.args[0], pickup.args[1], new_pos)
-        new = replace(new, id=pickup.id, uncertainty_check=rename(
-            pickup.uncertainty_check, {old_pos: new_pos}),
-            geometric=tuple(rename(c, {old_pos: new_pos}) for c in pickup.geometric))
+        new = replace(
+            new,
+            id=pickup.id,
+            uncertainty_check=rename(pickup.uncertainty_check, {old_pos: new_pos}),
+            geometric=tuple(rename(c, {old_pos: new_pos}) for c in pickup.geometric),
+        )
         old_held = ("holding", *pickup.args)
         new_held = ("holding", *new.args)
         for i in self.remaining():
@@ -419,5 +435,15 @@ def _index(action_id: str) -> int:
     return int(m.group(1)) if m else 0
 
 
-__all__ = ["LIST", "ExecNetwork", "RegraspStep", "Schema", "SpliceError", "action_schemas",
-           "instantiate", "rename", "substitute", "unify"]
+__all__ = [
+    "LIST",
+    "ExecNetwork",
+    "RegraspStep",
+    "Schema",
+    "SpliceError",
+    "action_schemas",
+    "instantiate",
+    "rename",
+    "substitute",
+    "unify",
+]

@@ -119,8 +119,7 @@ class ExecutionPlanner:
         g = grasp_by_id(belief.models[part], grasp_id)
         if not jaws_clear(belief, part, g, b.T_world_part, self.cell.gripper):
             return False
-        rr = reachable(self.robot, belief.scene, [g], b.T_world_part, q_ref=q_ref,
-                       check_line=True)
+        rr = reachable(self.robot, belief.scene, [g], b.T_world_part, q_ref=q_ref, check_line=True)
         #: the line-checked result of the grasp a decision just chose: the pickup carried out
         #: at once (same scene, same arm configuration) uses it instead of solving it again
         self.last_line = (part, grasp_id, rr)
@@ -144,11 +143,19 @@ class ExecutionPlanner:
             hit = self._fixture_cache.get(key)
             if hit is None:
                 scene = belief.scene
-                res = reachable(self.robot, scene, gs, fp.T_world_placed,
-                                approach=self.cell.fixture(fixture).approach_point_world,
-                                ignore=(f"part/{part}",), check_line=True)
-                hit = {res.ids[i]: (res.q_approach[i], res.q_target[i])
-                       for i in np.flatnonzero(res.feasible)}
+                res = reachable(
+                    self.robot,
+                    scene,
+                    gs,
+                    fp.T_world_placed,
+                    approach=self.cell.fixture(fixture).approach_point_world,
+                    ignore=(f"part/{part}",),
+                    check_line=True,
+                )
+                hit = {
+                    res.ids[i]: (res.q_approach[i], res.q_target[i])
+                    for i in np.flatnonzero(res.feasible)
+                }
                 self._fixture_cache[key] = hit
             return Goal(consumer, "fixture", fp.T_world_placed, dict(hit), str(consumer.args[3]))
         if consumer.name == "assemble":
@@ -161,14 +168,30 @@ class ExecutionPlanner:
             key = (part, fixed, mate.mate.id, tuple(np.round(T_fixed[:3, :].ravel(), 4)))
             hit = self._mate_cache.get(key)
             if hit is None:
-                res = mate_reachable(self.robot, belief.scene, gs, T_fixed, mate.T_other_part,
-                                     approach=-mate.insertion * MATE_APPROACH, fixed_name=fixed,
-                                     held=(part, model.mesh), check_line=True)
-                hit = {res.ids[i]: (res.q_approach[i], res.q_target[i])
-                       for i in np.flatnonzero(res.feasible)}
+                res = mate_reachable(
+                    self.robot,
+                    belief.scene,
+                    gs,
+                    T_fixed,
+                    mate.T_other_part,
+                    approach=-mate.insertion * MATE_APPROACH,
+                    fixed_name=fixed,
+                    held=(part, model.mesh),
+                    check_line=True,
+                )
+                hit = {
+                    res.ids[i]: (res.q_approach[i], res.q_target[i])
+                    for i in np.flatnonzero(res.feasible)
+                }
                 self._mate_cache[key] = hit
-            fpos = next((str(t[5]) for t in consumer.pre if isinstance(t, tuple)
-                         and t[0] == "fixtured" and len(t) == 6 and t[1] == fixed), fixed)
+            fpos = next(
+                (
+                    str(t[5])
+                    for t in consumer.pre
+                    if isinstance(t, tuple) and t[0] == "fixtured" and len(t) == 6 and t[1] == fixed
+                ),
+                fixed,
+            )
             return Goal(consumer, "assemble", T_fixed @ mate.T_other_part, dict(hit), fpos)
         raise ExecutionPlanningError(f"{consumer.text} after a pickup is not supported")
 
@@ -185,8 +208,9 @@ class ExecutionPlanner:
                 return False
         return True
 
-    def decide(self, net: ExecNetwork, pickup: PlannedAction, belief: Belief, q_ref,
-               slots: list[str]) -> PickupDecision:
+    def decide(
+        self, net: ExecNetwork, pickup: PlannedAction, belief: Belief, q_ref, slots: list[str]
+    ) -> PickupDecision:
         """Instantiate ``pickup`` (and splice a regrasp chain when needed); see the module
         docstring. Binds the grasp variables and posts the arc constraints in ``net``.
 
@@ -203,8 +227,10 @@ class ExecutionPlanner:
         b = belief[part]
         self.last_line = None
         here = self.reach_at_pose(belief, part, q_ref)
-        at_pose = {here.ids[i]: (here.q_approach[i], here.q_target[i])
-                   for i in np.flatnonzero(here.feasible)}
+        at_pose = {
+            here.ids[i]: (here.q_approach[i], here.q_target[i])
+            for i in np.flatnonzero(here.feasible)
+        }
         # the approach lines are checked only for the grasps about to be used (below)
         line_checked: dict[str, bool] = {}
 
@@ -212,22 +238,26 @@ class ExecutionPlanner:
             if g not in line_checked:
                 line_checked[g] = self.line_ok(belief, part, g, q_ref)
             return line_checked[g]
+
         goal = self.goal_of(net, pickup, belief, q_ref)
         labels = set(net.variables.get(grasp_var) or ())
         net.constrain_arc(grasp_var, pos_var, {(g, b.pose_id) for g in at_pose if g in labels})
         target_labels = net.variables.get(goal.target_var) or (goal.target_var,)
-        net.constrain_arc(grasp_var, goal.target_var,
-                          {(g, target_labels[0]) for g in goal.grasps})
-        both = sorted((g for g in at_pose if g in goal.grasps),
-                      key=lambda x: _joint_cost(at_pose[x][0], q_ref))
+        net.constrain_arc(grasp_var, goal.target_var, {(g, target_labels[0]) for g in goal.grasps})
+        both = sorted(
+            (g for g in at_pose if g in goal.grasps),
+            key=lambda x: _joint_cost(at_pose[x][0], q_ref),
+        )
         for g in both:
             if usable(g):
                 net.bind(grasp_var, g)
                 return PickupDecision(g, at_pose[g][0], at_pose[g][1], goal)
             del at_pose[g]
         if not self.spot_is_free(belief, part):
-            raise ExecutionPlanningError(f"{part} needs a regrasp but another part lies on the "
-                                         f"putdown spot of {self.regrasp_area}")
+            raise ExecutionPlanningError(
+                f"{part} needs a regrasp but another part lies on the "
+                f"putdown spot of {self.regrasp_area}"
+            )
         rp = self.regrasp_planner(part)
         for _ in range(8):
             chain = rp.search(b.T_world_part, at_pose.keys(), goal.grasps.keys())
@@ -237,9 +267,15 @@ class ExecutionPlanner:
             del at_pose[first]
         steps = []
         for k, (g, pl, _alts) in enumerate(chain.steps):
-            pid = register_pose(pl.T_world_part, part=part, kind="placed",
-                                key=("regrasp", part, self.spot_xy, pl.label))
-            slot = slots[k] if k < len(slots) else (slots[0] if slots else f"{self.regrasp_area}_s1")
+            pid = register_pose(
+                pl.T_world_part,
+                part=part,
+                kind="placed",
+                key=("regrasp", part, self.spot_xy, pl.label),
+            )
+            slot = (
+                slots[k] if k < len(slots) else (slots[0] if slots else f"{self.regrasp_area}_s1")
+            )
             steps.append(RegraspStep(g, pid, pl.pose_class, self.regrasp_area, slot))
         new_ids = net.splice_regrasp(pickup.id, steps) if steps else []
         net.bind(grasp_var, chain.final_grasp)

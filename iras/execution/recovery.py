@@ -33,8 +33,9 @@ from iras.kinematics.motion import linear_path
 from iras.sim.errors import CommandRefused, MatingJammed
 
 
-def spiral_offsets(pitch: float = SPIRAL_PITCH, step: float = SPIRAL_STEP,
-                   max_radius: float = SPIRAL_MAX_RADIUS) -> Iterator[tuple[float, float]]:
+def spiral_offsets(
+    pitch: float = SPIRAL_PITCH, step: float = SPIRAL_STEP, max_radius: float = SPIRAL_MAX_RADIUS
+) -> Iterator[tuple[float, float]]:
     """Points ``(u, v)`` (m) of an Archimedean spiral r = pitch·φ/2π, about ``step`` apart
     along the curve, from the centre out to ``max_radius``."""
     phi = 0.0
@@ -66,9 +67,16 @@ def _basis(axis: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return u, np.cross(a, u)
 
 
-def insert_with_search(monitor, part: str, partner: str, T_tcp_mated: np.ndarray,
-                       axis_out: np.ndarray, first_jam: MatingJammed, depth_at_goal: float,
-                       max_tries: int = 40) -> MateSearch:
+def insert_with_search(
+    monitor,
+    part: str,
+    partner: str,
+    T_tcp_mated: np.ndarray,
+    axis_out: np.ndarray,
+    first_jam: MatingJammed,
+    depth_at_goal: float,
+    max_tries: int = 40,
+) -> MateSearch:
     """After ``first_jam``, search lateral offsets until the peg goes in (see the module
     docstring). The arm ends at the mated pose (shifted by the offset found).
 
@@ -105,8 +113,10 @@ def insert_with_search(monitor, part: str, partner: str, T_tcp_mated: np.ndarray
             try:
                 a, b = next(spiral)
             except StopIteration:
-                raise IrasError(f"the spiral search ran out after {len(search.tried)} tries "
-                                f"({search.jams} jams)") from None
+                raise IrasError(
+                    f"the spiral search ran out after {len(search.tried)} tries "
+                    f"({search.jams} jams)"
+                ) from None
             offset = a * u + b * v
         search.tried.append([float(x) for x in offset])
         T_goal = np.array(T_tcp_mated, dtype=float)
@@ -114,11 +124,13 @@ def insert_with_search(monitor, part: str, partner: str, T_tcp_mated: np.ndarray
         T_above = T_goal.copy()
         T_above[:3, 3] += axis_out * (depth_at_goal + SPIRAL_BACKOFF)
         try:
-            Q1 = monitor._timed_check(linear_path, monitor.scene, monitor.q(), T_above,
-                                      monitor.opening, (), held_ignore)
+            Q1 = monitor._timed_check(
+                linear_path, monitor.scene, monitor.q(), T_above, monitor.opening, (), held_ignore
+            )
             monitor._move(Q1, part)
-            Q2 = monitor._timed_check(linear_path, monitor.scene, monitor.q(), T_goal,
-                                      monitor.opening, (), held_ignore)
+            Q2 = monitor._timed_check(
+                linear_path, monitor.scene, monitor.q(), T_goal, monitor.opening, (), held_ignore
+            )
             monitor._move(Q2, part)
         except MatingJammed as e:
             jam = e
@@ -130,5 +142,7 @@ def insert_with_search(monitor, part: str, partner: str, T_tcp_mated: np.ndarray
             continue
         search.found = [float(x) for x in offset]
         return search
-    raise IrasError(f"the fine-motion search gave up after {len(search.tried)} tries "
-                    f"({search.jams} jams, {search.refused} refused)")
+    raise IrasError(
+        f"the fine-motion search gave up after {len(search.tried)} tries "
+        f"({search.jams} jams, {search.refused} refused)"
+    )

@@ -115,16 +115,18 @@ class RegraspPlanner:
     def gstar(self) -> GStar:
         """G* of the part, filtered by reach at the spot (built once, cached on disk)."""
         if self._gstar is None:
-            self._gstar = load_gstar(self.part_name, feasibility_filter=self._filter,
-                                     regrasp_xy=self.spot_xy)
+            self._gstar = load_gstar(
+                self.part_name, feasibility_filter=self._filter, regrasp_xy=self.spot_xy
+            )
         return self._gstar
 
     def placement(self, p: GPlacement) -> Placement:
         T = self.gstar.T_world_part(p, xy=self.spot_xy)
         return Placement(p.cls, float(p.yaw), p.label, T)
 
-    def search(self, T_world_part0: Mat4, start_grasps: Iterable[str],
-               goal_grasps: Iterable[str]) -> RegraspChain:
+    def search(
+        self, T_world_part0: Mat4, start_grasps: Iterable[str], goal_grasps: Iterable[str]
+    ) -> RegraspChain:
         """Shortest chain from P0 (the part at ``T_world_part0``, pickable with
         ``start_grasps``) to Pf (``goal_grasps``).
 
@@ -136,13 +138,14 @@ class RegraspPlanner:
         if not start:
             raise NoRegraspPath(self.part_name, "no grasp is reachable where it lies")
         if not goal:
-            raise NoRegraspPath(self.part_name, "no grasp the next action permits is "
-                                                "reachable at its target")
+            raise NoRegraspPath(
+                self.part_name, "no grasp the next action permits is reachable at its target"
+            )
         path = self.gstar.regrasp_path(T_world_part0, goal, start_grasps=start)
-        steps = tuple((s.grasp, self.placement(s.placement), tuple(s.alternatives))
-                      for s in path.steps)
-        return RegraspChain(self.part_name, steps, path.final_grasp,
-                            tuple(path.final_alternatives))
+        steps = tuple(
+            (s.grasp, self.placement(s.placement), tuple(s.alternatives)) for s in path.steps
+        )
+        return RegraspChain(self.part_name, steps, path.final_grasp, tuple(path.final_alternatives))
 
 
 __all__ = ["REACH_FILTER_ID", "Placement", "ReachFilter", "RegraspChain", "RegraspPlanner"]

@@ -61,8 +61,11 @@ def load_scenario(name: str = DEFAULT) -> Scenario:
     try:
         noise = d.get("sensor_noise", {})
         sc = Scenario(
-            name=str(d["name"]), goal=str(d["goal"]), parts=tuple(str(p) for p in d["parts"]),
-            held=str(d["held"]), base=str(d["base"]),
+            name=str(d["name"]),
+            goal=str(d["goal"]),
+            parts=tuple(str(p) for p in d["parts"]),
+            held=str(d["held"]),
+            base=str(d["base"]),
             regrasp_area=str(d.get("regrasp_area", "regrasp_area")),
             noise_xy_m=float(noise.get("xy_m", 0.0)),
             noise_theta_rad=float(noise.get("theta_rad", 0.0)),
@@ -74,6 +77,7 @@ def load_scenario(name: str = DEFAULT) -> Scenario:
         raise InvalidValue("scenario file", str(path), "held and base must be thrown parts")
     for key, v in (("xy_m", sc.noise_xy_m), ("theta_rad", sc.noise_theta_rad)):
         if not (math.isfinite(v) and v >= 0):
-            raise InvalidValue(f"sensor_noise.{key} in scenario file {path}", v,
-                               "must be a finite number >= 0")
+            raise InvalidValue(
+                f"sensor_noise.{key} in scenario file {path}", v, "must be a finite number >= 0"
+            )
     return sc

@@ -201,9 +201,11 @@ def _mv(M, v):
 def _mm(A, B):
     (a, b, c), (d, e, f), (g, h, i) = A
     (j, k, l), (m, n, o), (p, q, r) = B  # noqa: E741
-    return ((a * j + b * m + c * p, a * k + b * n + c * q, a * l + b * o + c * r),
-            (d * j + e * m + f * p, d * k + e * n + f * q, d * l + e * o + f * r),
-            (g * j + h * m + i * p, g * k + h * n + i * q, g * l + h * o + i * r))
+    return (
+        (a * j + b * m + c * p, a * k + b * n + c * q, a * l + b * o + c * r),
+        (d * j + e * m + f * p, d * k + e * n + f * q, d * l + e * o + f * r),
+        (g * j + h * m + i * p, g * k + h * n + i * q, g * l + h * o + i * r),
+    )
 
 
 def _tr(A):
@@ -272,8 +274,10 @@ def _unit_normals(vs: object, what: str) -> list[tuple[float, float, float]]:
         n = -1
     if n != 2:
         raise InvalidValue(what, vs, "two normals are needed")
-    return [_unit(tuple(check_vector(v, f"{what}[{i}]", nonzero=True).tolist()))
-            for i, v in enumerate(vs)]  # type: ignore[arg-type]
+    return [
+        _unit(tuple(check_vector(v, f"{what}[{i}]", nonzero=True).tolist()))
+        for i, v in enumerate(vs)
+    ]  # type: ignore[arg-type]
 
 
 def align_first_pair(xi1: Vec3, eta1: Vec3, method: str = "brent") -> Mat3:
@@ -361,8 +365,11 @@ def _rotation(x1, x2, e1, e2, root):
     else:  # about y (see _align_first)
         th = root(vx, vz, e1[0], 0 if -e1[2] <= 0.0 else 1)
         c, s = cos(th), sin(th)
-        R1 = ((c * h00 + s * h20, c * h01 + s * h21, c * h02 + s * h22), H[1],
-              (-s * h00 + c * h20, -s * h01 + c * h21, -s * h02 + c * h22))
+        R1 = (
+            (c * h00 + s * h20, c * h01 + s * h21, c * h02 + s * h22),
+            H[1],
+            (-s * h00 + c * h20, -s * h01 + c * h21, -s * h02 + c * h22),
+        )
     # R̂2 (see _to_z): η_1 to +z, about x, then about y
     _, ey, ez = e1
     if math.hypot(ey, ez) > TRIG_DOUBLE_ROOT_TOL:
@@ -381,29 +388,41 @@ def _rotation(x1, x2, e1, e2, root):
     return _mm(_mm(_mm(_tr(Q), _rz(psi)), Q), R1)
 
 
-def _check_pairs(x1, x2, e1, e2, part: str = "object", fixture: str = "fixture",
-                 pairs=None) -> None:
+def _check_pairs(
+    x1, x2, e1, e2, part: str = "object", fixture: str = "fixture", pairs=None
+) -> None:
     a0, a1, a2 = x1
     b0, b1, b2 = x2
     c0, c1, c2 = a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0
     if math.sqrt(c0 * c0 + c1 * c1 + c2 * c2) < PARALLEL_NORMALS_TOL:
-        raise CoplanarFacePairs(part, fixture, _listed(pairs),
-                                "the two object faces have parallel normals, so the rotation "
-                                "about them is not determined (coplanar pairs)")
+        raise CoplanarFacePairs(
+            part,
+            fixture,
+            _listed(pairs),
+            "the two object faces have parallel normals, so the rotation "
+            "about them is not determined (coplanar pairs)",
+        )
     a0, a1, a2 = e1
     b0, b1, b2 = e2
     c0, c1, c2 = a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0
     if math.sqrt(c0 * c0 + c1 * c1 + c2 * c2) < PARALLEL_NORMALS_TOL:
-        raise CoplanarFacePairs(part, fixture, _listed(pairs),
-                                "the two fixture faces have parallel normals, so the rotation "
-                                "about them is not determined (coplanar pairs)")
+        raise CoplanarFacePairs(
+            part,
+            fixture,
+            _listed(pairs),
+            "the two fixture faces have parallel normals, so the rotation "
+            "about them is not determined (coplanar pairs)",
+        )
     cx, ce = _dot(x1, x2), _dot(e1, e2)
     if abs(cx - ce) > FACE_ANGLE_TOL:
         raise ImpossibleFacePairs(
-            part, fixture, _listed(pairs),
+            part,
+            fixture,
+            _listed(pairs),
             f"the object faces meet at {math.degrees(math.acos(max(-1, min(1, cx)))):.3f} deg "
             f"but the fixture faces at {math.degrees(math.acos(max(-1, min(1, ce)))):.3f} deg, "
-            "so both pairs cannot touch at once")
+            "so both pairs cannot touch at once",
+        )
 
 
 def _listed(pairs):
@@ -437,10 +456,13 @@ class FixturePose:
     open_opening: float = 0.0
 
 
-def solve_fixture_pose(part: PartModel, fixture: FixtureInstance,
-                       pairs: Sequence[tuple[str, str]],
-                       R_world_part0: Mat3 | None = None, method: str = "brent"
-                       ) -> FixturePose:
+def solve_fixture_pose(
+    part: PartModel,
+    fixture: FixtureInstance,
+    pairs: Sequence[tuple[str, str]],
+    R_world_part0: Mat3 | None = None,
+    method: str = "brent",
+) -> FixturePose:
     """Placement and fixtured poses of ``part`` in ``fixture`` for two contact face pairs.
 
     Nothing is memoized: every call solves R of Sec. V, the translation and the checks
@@ -465,14 +487,26 @@ def solve_fixture_pose(part: PartModel, fixture: FixtureInstance,
         UnknownFace: a face id the part or fixture does not have.
     """
     root = _root_finder(method)
-    if not (type(pairs) is tuple and len(pairs) == 2 and type(pairs[0]) is tuple
-            and type(pairs[1]) is tuple and len(pairs[0]) == 2 and len(pairs[1]) == 2
-            and type(pairs[0][0]) is str and type(pairs[0][1]) is str
-            and type(pairs[1][0]) is str and type(pairs[1][1]) is str):
+    if not (
+        type(pairs) is tuple
+        and len(pairs) == 2
+        and type(pairs[0]) is tuple
+        and type(pairs[1]) is tuple
+        and len(pairs[0]) == 2
+        and len(pairs[1]) == 2
+        and type(pairs[0][0]) is str
+        and type(pairs[0][1]) is str
+        and type(pairs[1][0]) is str
+        and type(pairs[1][1]) is str
+    ):
         pairs = tuple((str(a), str(b)) for a, b in pairs)
     if len(pairs) != 2:
-        raise FixturePoseError(part.name, fixture.name, list(pairs),
-                               f"exactly two contact face pairs are needed, got {len(pairs)}")
+        raise FixturePoseError(
+            part.name,
+            fixture.name,
+            list(pairs),
+            f"exactly two contact face pairs are needed, got {len(pairs)}",
+        )
     (a1, b1), (a2, b2) = pairs
     pc = _part_constants(part)
     fc = _fixture_constants(fixture)
@@ -483,8 +517,9 @@ def solve_fixture_pose(part: PartModel, fixture: FixtureInstance,
     f2 = ffs[b2] if b2 in ffs else fixture.model.face(b2)
     for pf in (p1, p2):
         if pf.kind != "plane":
-            raise FixturePoseError(part.name, fixture.name, list(pairs),
-                                   f"part face {pf.id!r} is not planar")
+            raise FixturePoseError(
+                part.name, fixture.name, list(pairs), f"part face {pf.id!r} is not planar"
+            )
     R0 = _rotation_rows(R_world_part0, part, fixture)
     M = R0 if fc.upright_identity else _mm(fc.RwT, R0)  # R_fixture_part0
     x1, x2 = _unit(_mv(M, p1.normal_xyz)), _unit(_mv(M, p2.normal_xyz))
@@ -508,17 +543,80 @@ def solve_fixture_pose(part: PartModel, fixture: FixtureInstance,
     o0, o1, o2 = fc.off
     (w00, w01, w02), (w10, w11, w12), (w20, w21, w22) = R_wp
     (q00, q01, q02), (q10, q11, q12), (q20, q21, q22) = R
-    flat = np.array((r00, r01, r02, t0, r10, r11, r12, t1, r20, r21, r22, t2, 0.0, 0.0, 0.0, 1.0,
-                     w00, w01, w02, tw0 + FIXTURE_PLACEMENT_OFFSET * o0,
-                     w10, w11, w12, tw1 + FIXTURE_PLACEMENT_OFFSET * o1,
-                     w20, w21, w22, tw2 + FIXTURE_PLACEMENT_OFFSET * o2, 0.0, 0.0, 0.0, 1.0,
-                     w00, w01, w02, tw0, w10, w11, w12, tw1, w20, w21, w22, tw2,
-                     0.0, 0.0, 0.0, 1.0, q00, q01, q02, q10, q11, q12, q20, q21, q22))
+    flat = np.array(
+        (
+            r00,
+            r01,
+            r02,
+            t0,
+            r10,
+            r11,
+            r12,
+            t1,
+            r20,
+            r21,
+            r22,
+            t2,
+            0.0,
+            0.0,
+            0.0,
+            1.0,
+            w00,
+            w01,
+            w02,
+            tw0 + FIXTURE_PLACEMENT_OFFSET * o0,
+            w10,
+            w11,
+            w12,
+            tw1 + FIXTURE_PLACEMENT_OFFSET * o1,
+            w20,
+            w21,
+            w22,
+            tw2 + FIXTURE_PLACEMENT_OFFSET * o2,
+            0.0,
+            0.0,
+            0.0,
+            1.0,
+            w00,
+            w01,
+            w02,
+            tw0,
+            w10,
+            w11,
+            w12,
+            tw1,
+            w20,
+            w21,
+            w22,
+            tw2,
+            0.0,
+            0.0,
+            0.0,
+            1.0,
+            q00,
+            q01,
+            q02,
+            q10,
+            q11,
+            q12,
+            q20,
+            q21,
+            q22,
+        )
+    )
     flat.setflags(write=False)  # and so its views
     Ts = flat[:48].reshape(3, 4, 4)
-    return FixturePose(part=part.name, fixture=fixture.name, pairs=pairs,
-                       R=flat[48:].reshape(3, 3), T_fixture_part=Ts[0], T_world_placed=Ts[1],
-                       T_world_fixtured=Ts[2], width=width, open_opening=fc.max_opening)
+    return FixturePose(
+        part=part.name,
+        fixture=fixture.name,
+        pairs=pairs,
+        R=flat[48:].reshape(3, 3),
+        T_fixture_part=Ts[0],
+        T_world_placed=Ts[1],
+        T_world_fixtured=Ts[2],
+        width=width,
+        open_opening=fc.max_opening,
+    )
 
 
 @dataclass(frozen=True)
@@ -586,17 +684,28 @@ def _build_fixture_constants(fixture: FixtureInstance) -> _FixtureConstants:
         (moving if moves else static).append((lo, hi))
     return _FixtureConstants(
         faces=dict(model.faces),
-        unit_normals={k: _unit(f.normal_xyz) for k, f in model.faces.items()}, Rw_rows=Rw, RwT=_tr(Rw), tw=(Tw[0][3], Tw[1][3], Tw[2][3]),
+        unit_normals={k: _unit(f.normal_xyz) for k, f in model.faces.items()},
+        Rw_rows=Rw,
+        RwT=_tr(Rw),
+        tw=(Tw[0][3], Tw[1][3], Tw[2][3]),
         upright_identity=Rw == ((1.0, 0.0, 0.0), (0.0, 1.0, 0.0), (0.0, 0.0, 1.0)),
-        off=_mv(Rw, model.clamping_axis_xyz), up=Tw[2], axis=model.clamping_axis_xyz,
-        max_opening=model.max_opening, static_boxes=tuple(static), moving_boxes=tuple(moving))
+        off=_mv(Rw, model.clamping_axis_xyz),
+        up=Tw[2],
+        axis=model.clamping_axis_xyz,
+        max_opening=model.max_opening,
+        static_boxes=tuple(static),
+        moving_boxes=tuple(moving),
+    )
 
 
 def _static_bounds(model):
     """(lo, hi, moves) of each box shrunk by CONTACT_SHRINK at opening 0, as
     :meth:`FixtureModel.box_bounds` computes them."""
-    return [(tuple((b.center - h).tolist()), tuple((b.center + h).tolist()), b.moves)
-            for b in model.boxes for h in [np.maximum(b.size / 2.0 - CONTACT_SHRINK, 5e-7)]]
+    return [
+        (tuple((b.center - h).tolist()), tuple((b.center + h).tolist()), b.moves)
+        for b in model.boxes
+        for h in [np.maximum(b.size / 2.0 - CONTACT_SHRINK, 5e-7)]
+    ]
 
 
 def _part_constants(part: PartModel) -> _PartConstants:
@@ -616,11 +725,15 @@ def _rotation_rows(R: object, part: PartModel, fixture: FixtureInstance):
         rows = (a, b, c), (d, e, f), (g, h, i) = R.tolist()
         det = a * (e * i - f * h) - b * (d * i - f * g) + c * (d * h - e * g)
         # NaN or infinity fails a comparison and goes to check_rotation, which raises
-        if (abs(a * a + d * d + g * g - 1.0) <= _ROT_TOL and abs(b * b + e * e + h * h - 1.0)
-                <= _ROT_TOL and abs(c * c + f * f + i * i - 1.0) <= _ROT_TOL
-                and abs(a * b + d * e + g * h) <= _ROT_TOL
-                and abs(a * c + d * f + g * i) <= _ROT_TOL
-                and abs(b * c + e * f + h * i) <= _ROT_TOL and abs(det - 1.0) <= _ROT_TOL):
+        if (
+            abs(a * a + d * d + g * g - 1.0) <= _ROT_TOL
+            and abs(b * b + e * e + h * h - 1.0) <= _ROT_TOL
+            and abs(c * c + f * f + i * i - 1.0) <= _ROT_TOL
+            and abs(a * b + d * e + g * h) <= _ROT_TOL
+            and abs(a * c + d * f + g * i) <= _ROT_TOL
+            and abs(b * c + e * f + h * i) <= _ROT_TOL
+            and abs(det - 1.0) <= _ROT_TOL
+        ):
             return rows
     return _rows(_orientation(R, part, fixture))
 
@@ -632,8 +745,9 @@ def _orientation(R: object, part: PartModel, fixture: FixtureInstance) -> Mat3:
     try:
         return check_rotation(R, "R_world_part0")
     except InvalidValue as exc:  # name its owner (the message is built only on failure)
-        raise InvalidValue(f"R_world_part0 (orientation of {part.name} before "
-                           f"{fixture.name})", exc.value, exc.why) from None
+        raise InvalidValue(
+            f"R_world_part0 (orientation of {part.name} before {fixture.name})", exc.value, exc.why
+        ) from None
 
 
 def _rows4(R, t):
@@ -659,15 +773,23 @@ def _solve3(rows, rhs):
     bc, ca, ab = _cross(b, c), _cross(c, a), _cross(a, b)
     det = _dot(a, bc)
     r0, r1, r2 = rhs
-    return ((r0 * bc[0] + r1 * ca[0] + r2 * ab[0]) / det,
-            (r0 * bc[1] + r1 * ca[1] + r2 * ab[1]) / det,
-            (r0 * bc[2] + r1 * ca[2] + r2 * ab[2]) / det)
+    return (
+        (r0 * bc[0] + r1 * ca[0] + r2 * ab[0]) / det,
+        (r0 * bc[1] + r1 * ca[1] + r2 * ab[1]) / det,
+        (r0 * bc[2] + r1 * ca[2] + r2 * ab[2]) / det,
+    )
 
 
-def _placement(part: PartModel, fixture: FixtureInstance, pc: _PartConstants,
-               fc: _FixtureConstants, pairs: tuple[tuple[str, str], ...],
-               pfaces: tuple[Face, Face], ffaces: tuple[FixtureFace, FixtureFace], R_fp
-               ) -> tuple[tuple, float]:
+def _placement(
+    part: PartModel,
+    fixture: FixtureInstance,
+    pc: _PartConstants,
+    fc: _FixtureConstants,
+    pairs: tuple[tuple[str, str], ...],
+    pfaces: tuple[Face, Face],
+    ffaces: tuple[FixtureFace, FixtureFace],
+    R_fp,
+) -> tuple[tuple, float]:
     """The translation t (fixture frame, m) of the fixtured pose with orientation ``R_fp``
     (rows of floats) and the width Wo: each part face in its fixture face's plane, centred
     on the datum along the free direction; checked against the opening, the fixture boxes
@@ -678,19 +800,42 @@ def _placement(part: PartModel, fixture: FixtureInstance, pc: _PartConstants,
     # the fixture's axis d, and aᵀ·R_fp on a): the maxima give the bounding box and Wo
     a0, a1, a2 = fc.axis
     (r00, r01, r02), (r10, r11, r12), (r20, r21, r22) = R_fp
-    l0, l1, l2 = (a0 * r00 + a1 * r10 + a2 * r20, a0 * r01 + a1 * r11 + a2 * r21,
-                  a0 * r02 + a1 * r12 + a2 * r22)
-    ext = (np.array(((r00, r01, r02), (r10, r11, r12), (r20, r21, r22), (l0, l1, l2),
-                     (-r00, -r01, -r02), (-r10, -r11, -r12), (-r20, -r21, -r22),
-                     (-l0, -l1, -l2))) @ pc.hull_cols).max(axis=1).tolist()
+    l0, l1, l2 = (
+        a0 * r00 + a1 * r10 + a2 * r20,
+        a0 * r01 + a1 * r11 + a2 * r21,
+        a0 * r02 + a1 * r12 + a2 * r22,
+    )
+    ext = (
+        (
+            np.array(
+                (
+                    (r00, r01, r02),
+                    (r10, r11, r12),
+                    (r20, r21, r22),
+                    (l0, l1, l2),
+                    (-r00, -r01, -r02),
+                    (-r10, -r11, -r12),
+                    (-r20, -r21, -r22),
+                    (-l0, -l1, -l2),
+                )
+            )
+            @ pc.hull_cols
+        )
+        .max(axis=1)
+        .tolist()
+    )
     hx, hy, hz, ha = ext[0], ext[1], ext[2], ext[3]
     lx, ly, lz, la = -ext[4], -ext[5], -ext[6], -ext[7]
     width = ha - la
     if width > fc.max_opening - FIXTURE_PLACEMENT_OFFSET + 1e-12:
-        raise FixturePoseError(part.name, fixture.name, list(pairs),
-                               f"the part is {width * 1000:.1f} mm wide between the jaws; the "
-                               f"{fixture.name} opens to {model.max_opening * 1000:.1f} mm, "
-                               f"less the {FIXTURE_PLACEMENT_OFFSET * 1000:.1f} mm set-down gap")
+        raise FixturePoseError(
+            part.name,
+            fixture.name,
+            list(pairs),
+            f"the part is {width * 1000:.1f} mm wide between the jaws; the "
+            f"{fixture.name} opens to {model.max_opening * 1000:.1f} mm, "
+            f"less the {FIXTURE_PLACEMENT_OFFSET * 1000:.1f} mm set-down gap",
+        )
     # planes the part must lie in: a pair on the moving jaw is replaced by the fixed jaw,
     # onto which the moving jaw pushes the part
     rows, rhs = [], []
@@ -699,14 +844,22 @@ def _placement(part: PartModel, fixture: FixtureInstance, pc: _PartConstants,
         if ff.moves:
             jaw = model.fixed_jaw
             if jaw is None:
-                raise FixturePoseError(part.name, fixture.name, list(pairs),
-                                       "the fixture has no fixed jaw opposite its moving jaw")
+                raise FixturePoseError(
+                    part.name,
+                    fixture.name,
+                    list(pairs),
+                    "the fixture has no fixed jaw opposite its moving jaw",
+                )
             far = float(_project(R_fp, tuple(-v for v in ff.normal_xyz), pc).max())
             face_level = -_dot(ff.normal_xyz, _mv(R_fp, pf.point.tolist()))
             if abs(face_level - far) > 1e-6:  # the part's face towards the jaw is not pf
-                raise FixturePoseError(part.name, fixture.name, list(pairs),
-                                       f"part face {pf.id!r} is not the part's outermost face "
-                                       "towards the moving jaw, so the jaw cannot touch it")
+                raise FixturePoseError(
+                    part.name,
+                    fixture.name,
+                    list(pairs),
+                    f"part face {pf.id!r} is not the part's outermost face "
+                    "towards the moving jaw, so the jaw cannot touch it",
+                )
             rows.append(jaw.normal_xyz)
             rhs.append(offsets[jaw.id] - float(_project(R_fp, jaw.normal_xyz, pc).min()))
         else:
@@ -716,12 +869,13 @@ def _placement(part: PartModel, fixture: FixtureInstance, pc: _PartConstants,
     c0, c1, c2 = part.center_mass_xyz
     d0, d1, d2 = model.datum_xyz
     rows.append(free)
-    rhs.append(free[0] * (d0 - (r00 * c0 + r01 * c1 + r02 * c2))
-               + free[1] * (d1 - (r10 * c0 + r11 * c1 + r12 * c2))
-               + free[2] * (d2 - (r20 * c0 + r21 * c1 + r22 * c2)))
+    rhs.append(
+        free[0] * (d0 - (r00 * c0 + r01 * c1 + r02 * c2))
+        + free[1] * (d1 - (r10 * c0 + r11 * c1 + r12 * c2))
+        + free[2] * (d2 - (r20 * c0 + r21 * c1 + r22 * c2))
+    )
     t = _solve3(rows, rhs)
-    _check_no_penetration(part, fixture, fc, R_fp, t, (lx, ly, lz), (hx, hy, hz), width,
-                          pairs)
+    _check_no_penetration(part, fixture, fc, R_fp, t, (lx, ly, lz), (hx, hy, hz), width, pairs)
     return t, width
 
 
@@ -730,8 +884,17 @@ def _project(R_fp, n, pc: _PartConstants) -> np.ndarray:
     return np.array(_mv(_tr(R_fp), n)) @ pc.hull_cols
 
 
-def _check_no_penetration(part: PartModel, fixture: FixtureInstance, fc: _FixtureConstants,
-                          R_fp, t, lo, hi, width: float, pairs) -> None:
+def _check_no_penetration(
+    part: PartModel,
+    fixture: FixtureInstance,
+    fc: _FixtureConstants,
+    R_fp,
+    t,
+    lo,
+    hi,
+    width: float,
+    pairs,
+) -> None:
     """Raise when the part at (``R_fp``, ``t``) in the fixture frame reaches into a fixture
     box (each shrunk by :data:`CONTACT_SHRINK`, the jaws at ``width``) or below the table;
     ``lo``, ``hi`` bound its turned vertices before the translation ``t``.
@@ -749,21 +912,33 @@ def _check_no_penetration(part: PartModel, fixture: FixtureInstance, fc: _Fixtur
             if moves:
                 lo_b = (lo_b[0] + dx, lo_b[1] + dy, lo_b[2] + dz)
                 hi_b = (hi_b[0] + dx, hi_b[1] + dy, hi_b[2] + dz)
-            if (x1 > lo_b[0] and x0 < hi_b[0] and y1 > lo_b[1] and y0 < hi_b[1]
-                    and z1 > lo_b[2] and z0 < hi_b[2]):
+            if (
+                x1 > lo_b[0]
+                and x0 < hi_b[0]
+                and y1 > lo_b[1]
+                and y0 < hi_b[1]
+                and z1 > lo_b[2]
+                and z0 < hi_b[2]
+            ):
                 if boxes is None:
                     boxes = []
-                boxes.append((np.subtract(hi_b, lo_b),
-                              translation(np.add(hi_b, lo_b) / 2.0)))
+                boxes.append((np.subtract(hi_b, lo_b), translation(np.add(hi_b, lo_b) / 2.0)))
     if boxes and part_collider(part).collides_at(_transform(R_fp, t), boxes):
-        raise FixturePoseError(part.name, fixture.name, list(pairs),
-                               "in that orientation the part would penetrate the fixture")
+        raise FixturePoseError(
+            part.name,
+            fixture.name,
+            list(pairs),
+            "in that orientation the part would penetrate the fixture",
+        )
     up = fc.up  # world z of a fixture point p: up[:3]·p + up[3]
     if up[0] == 0.0 and up[1] == 0.0 and up[2] == 1.0:  # fixture upright on the table
         z_min = z0 + up[3]
     else:
-        z_min = (float(_project(R_fp, up[:3], _part_constants(part)).min())
-                 + _dot(up[:3], t) + up[3])
+        z_min = float(_project(R_fp, up[:3], _part_constants(part)).min()) + _dot(up[:3], t) + up[3]
     if z_min < -CONTACT_SHRINK:
-        raise FixturePoseError(part.name, fixture.name, list(pairs),
-                               "in that orientation the part would reach below the table")
+        raise FixturePoseError(
+            part.name,
+            fixture.name,
+            list(pairs),
+            "in that orientation the part would reach below the table",
+        )

@@ -110,8 +110,14 @@ class FixtureModel:
     def fixed_jaw(self) -> FixtureFace | None:
         """The fixed face whose normal is the clamping axis (the moving jaw pushes a part
         onto it), or None."""
-        return next((f for f in self.faces.values()
-                     if not f.moves and float(f.normal @ self.clamping_axis) > 1 - 1e-9), None)
+        return next(
+            (
+                f
+                for f in self.faces.values()
+                if not f.moves and float(f.normal @ self.clamping_axis) > 1 - 1e-9
+            ),
+            None,
+        )
 
     @functools.cached_property
     def datum_xyz(self) -> tuple[float, float, float]:
@@ -132,8 +138,9 @@ class FixtureModel:
     def _shrunk_bounds(self) -> dict[float, tuple[tuple[tuple[float, ...], ...], ...]]:
         return {}  # shrink -> per box (lower, upper, moves) at opening 0
 
-    def box_bounds(self, opening: float, shrink: float = 0.0
-                   ) -> list[tuple[tuple[float, ...], tuple[float, ...]]]:
+    def box_bounds(
+        self, opening: float, shrink: float = 0.0
+    ) -> list[tuple[tuple[float, ...], tuple[float, ...]]]:
         """``(lower, upper)`` corners of each box (fixture frame, m, float triples; the boxes
         are axis-aligned) with the jaws at ``opening``, each shrunk by ``shrink`` on every
         side (to half an edge of at least 0.5 µm)."""
@@ -141,10 +148,16 @@ class FixtureModel:
         if static is None:
             static = self._shrunk_bounds[shrink] = tuple(
                 (tuple((b.center - h).tolist()), tuple((b.center + h).tolist()), b.moves)
-                for b in self.boxes for h in [np.maximum(b.size / 2.0 - shrink, 5e-7)])
+                for b in self.boxes
+                for h in [np.maximum(b.size / 2.0 - shrink, 5e-7)]
+            )
         dx, dy, dz = (opening * self.clamping_axis).tolist()
-        return [((lo[0] + dx, lo[1] + dy, lo[2] + dz), (hi[0] + dx, hi[1] + dy, hi[2] + dz))
-                if moves else (lo, hi) for lo, hi, moves in static]
+        return [
+            ((lo[0] + dx, lo[1] + dy, lo[2] + dz), (hi[0] + dx, hi[1] + dy, hi[2] + dz))
+            if moves
+            else (lo, hi)
+            for lo, hi, moves in static
+        ]
 
     def boxes_at(self, opening: float) -> list[tuple[str, Vec3, Mat4]]:
         """The boxes as ``(id, size, T_fixture_box)`` with the jaws at ``opening`` (m)."""

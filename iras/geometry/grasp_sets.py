@@ -33,19 +33,24 @@ def fixture_ok_grasps(part: PartModel, pose: FixturePose) -> list[Grasp]:
     fixture = load_cell().fixture(pose.fixture)
     open_boxes = fixture_boxes_world(fixture, pose.open_opening)
     closed_boxes = fixture_boxes_world(fixture, pose.width)
-    return [g for g in grasps(part)
-            if grasp_is_free(g, pose.T_world_placed, boxes=open_boxes)
-            and grasp_is_free(g, pose.T_world_fixtured, boxes=closed_boxes)]
+    return [
+        g
+        for g in grasps(part)
+        if grasp_is_free(g, pose.T_world_placed, boxes=open_boxes)
+        and grasp_is_free(g, pose.T_world_fixtured, boxes=closed_boxes)
+    ]
 
 
 @functools.lru_cache(maxsize=64)
-def _fixture_pose(part_name: str, fixture_name: str, pairs: tuple[tuple[str, str], ...]
-                  ) -> FixturePose:
+def _fixture_pose(
+    part_name: str, fixture_name: str, pairs: tuple[tuple[str, str], ...]
+) -> FixturePose:
     return solve_fixture_pose(load_part(part_name), load_cell().fixture(fixture_name), pairs)
 
 
-def fixture_pose_for(part_name: str, fixture_name: str,
-                     pairs: Sequence[tuple[str, str]]) -> FixturePose:
+def fixture_pose_for(
+    part_name: str, fixture_name: str, pairs: Sequence[tuple[str, str]]
+) -> FixturePose:
     """The (cached) fixture pose of a part for contact pairs given by face ids (part faces may
     be given bare, ``"bottom"``, or prefixed, ``"block_bottom"``)."""
     part = load_part(part_name)
@@ -54,22 +59,25 @@ def fixture_pose_for(part_name: str, fixture_name: str,
 
 
 @functools.lru_cache(maxsize=64)
-def _fixture_grasp_ids(part_name: str, fixture_name: str,
-                       pairs: tuple[tuple[str, str], ...]) -> tuple[str, ...]:
+def _fixture_grasp_ids(
+    part_name: str, fixture_name: str, pairs: tuple[tuple[str, str], ...]
+) -> tuple[str, ...]:
     pose = _fixture_pose(part_name, fixture_name, pairs)
     return tuple(g.id for g in fixture_ok_grasps(load_part(part_name), pose))
 
 
-def fixture_grasps(part_name: str, fixture_name: str,
-                   pairs: Sequence[tuple[str, str]]) -> list[Grasp]:
+def fixture_grasps(
+    part_name: str, fixture_name: str, pairs: Sequence[tuple[str, str]]
+) -> list[Grasp]:
     """OkGrasps of Fig. 5 for ``part`` in ``fixture`` with the contact ``pairs`` (cached)."""
     pose = fixture_pose_for(part_name, fixture_name, pairs)
     ids = set(_fixture_grasp_ids(part_name, fixture_name, pose.pairs))
     return [g for g in grasps(load_part(part_name)) if g.id in ids]
 
 
-def mate_ok_grasps(part: PartModel, mate: MatedPose, fixture_pose: FixturePose | None = None
-                   ) -> list[Grasp]:
+def mate_ok_grasps(
+    part: PartModel, mate: MatedPose, fixture_pose: FixturePose | None = None
+) -> list[Grasp]:
     """Grasps of the held ``part`` free of the other part in the mated configuration.
 
     With ``fixture_pose`` (the other part fixtured), the gripper must also stay free of the
@@ -88,14 +96,22 @@ def mate_ok_grasps(part: PartModel, mate: MatedPose, fixture_pose: FixturePose |
         fixture = load_cell().fixture(fixture_pose.fixture)
         boxes = fixture_boxes_world(fixture, fixture_pose.width)
         table = True
-    return [g for g in grasps(part)
-            if grasp_is_free(g, T_world_part, table=table, boxes=boxes,
-                             parts=[(collider, T_world_other)])]
+    return [
+        g
+        for g in grasps(part)
+        if grasp_is_free(
+            g, T_world_part, table=table, boxes=boxes, parts=[(collider, T_world_other)]
+        )
+    ]
 
 
 @functools.lru_cache(maxsize=64)
-def _mate_grasp_ids(part_name: str, mate_id: str, fixture_name: str | None,
-                    pairs: tuple[tuple[str, str], ...] | None) -> tuple[str, ...]:
+def _mate_grasp_ids(
+    part_name: str,
+    mate_id: str,
+    fixture_name: str | None,
+    pairs: tuple[tuple[str, str], ...] | None,
+) -> tuple[str, ...]:
     mate = mated_pose(mate_id)
     fp = None
     if fixture_name is not None:
@@ -103,13 +119,18 @@ def _mate_grasp_ids(part_name: str, mate_id: str, fixture_name: str | None,
     return tuple(g.id for g in mate_ok_grasps(load_part(part_name), mate, fp))
 
 
-def mate_grasps(part_name: str, mate_id: str, fixture_name: str | None = None,
-                pairs: Sequence[tuple[str, str]] | None = None) -> list[Grasp]:
+def mate_grasps(
+    part_name: str,
+    mate_id: str,
+    fixture_name: str | None = None,
+    pairs: Sequence[tuple[str, str]] | None = None,
+) -> list[Grasp]:
     """Grasps of ``part`` free of its mate partner for mate ``mate_id`` (cached); with a
     fixture and contact pairs, the partner is fixtured and the fixture is checked too."""
     key_pairs = None
     if fixture_name is not None:
-        key_pairs = fixture_pose_for(mated_pose(mate_id).mate.other_part, fixture_name,
-                                     pairs or ()).pairs
+        key_pairs = fixture_pose_for(
+            mated_pose(mate_id).mate.other_part, fixture_name, pairs or ()
+        ).pairs
     ids = set(_mate_grasp_ids(part_name, mate_id, fixture_name, key_pairs))
     return [g for g in grasps(load_part(part_name)) if g.id in ids]

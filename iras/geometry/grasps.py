@@ -351,8 +351,10 @@ def world_tcp(grasp: Grasp, T_world_part: Mat4, retreat: float = 0.0) -> Mat4:
     Raises:
         InvalidValue: ``T_world_part`` has NaN/inf or is not 4x4; ``retreat`` not finite.
     """
-    T = check_finite_transform(T_world_part, f"pose T_world_part for grasp {grasp.id}"
-                               ) @ grasp.T_part_tcp
+    T = (
+        check_finite_transform(T_world_part, f"pose T_world_part for grasp {grasp.id}")
+        @ grasp.T_part_tcp
+    )
     if retreat:
         T[:3, 3] -= check_finite(retreat, f"retreat from grasp {grasp.id}") * T[:3, 2]
     return T

@@ -354,8 +354,9 @@ class GStar:
         """
         m = np.zeros(len(self.grasp_ids), dtype=bool)
         if not callable(grasps) and not isinstance(grasps, Iterable):
-            raise InvalidValue(f"grasps of {self.part}", grasps,
-                               "must be grasp ids or a predicate on them")
+            raise InvalidValue(
+                f"grasps of {self.part}", grasps, "must be grasp ids or a predicate on them"
+            )
         if callable(grasps):
             m[:] = [bool(grasps(g)) for g in self.grasp_ids]
             return m

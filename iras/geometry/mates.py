@@ -83,20 +83,32 @@ def mated_pose(mate_id: str) -> MatedPose:
     peg = part.mate_features[mate.feature]
     hole = other.mate_features.get(mate.other_feature)
     if hole is None or hole.kind != "round_hole":
-        raise ModelFileError(part.path, f"mate {mate_id!r}: {other.name} has no round_hole "
-                                        f"feature {mate.other_feature!r}")
+        raise ModelFileError(
+            part.path,
+            f"mate {mate_id!r}: {other.name} has no round_hole feature {mate.other_feature!r}",
+        )
     if peg.radius >= hole.radius:
-        raise ModelFileError(part.path, f"mate {mate_id!r}: peg radius {peg.radius} m does "
-                                        f"not fit hole radius {hole.radius} m")
+        raise ModelFileError(
+            part.path,
+            f"mate {mate_id!r}: peg radius {peg.radius} m does not fit hole radius {hole.radius} m",
+        )
     if peg.length > hole.length + 1e-12:
-        raise ModelFileError(part.path, f"mate {mate_id!r}: shaft length {peg.length} m "
-                                        f"exceeds hole depth {hole.length} m")
+        raise ModelFileError(
+            part.path,
+            f"mate {mate_id!r}: shaft length {peg.length} m exceeds hole depth {hole.length} m",
+        )
     F_peg = _frame(peg.axis)
     F_hole = _frame(-hole.axis)
     R = rot_axis(-hole.axis, mate.angle) @ F_hole @ F_peg.T
     t = hole.point - R @ peg.point
-    return MatedPose(mate=mate, peg=peg, hole=hole, T_other_part=make_transform(R, t),
-                     insertion=-unit(hole.axis), clearance=hole.radius - peg.radius)
+    return MatedPose(
+        mate=mate,
+        peg=peg,
+        hole=hole,
+        T_other_part=make_transform(R, t),
+        insertion=-unit(hole.axis),
+        clearance=hole.radius - peg.radius,
+    )
 
 
 def mated_world_pose(mate: MatedPose, T_world_other: Mat4, retreat: float = 0.0) -> Mat4:
@@ -112,5 +124,6 @@ def mated_world_pose(mate: MatedPose, T_world_other: Mat4, retreat: float = 0.0)
     T = T_other @ mate.T_other_part
     if retreat:
         T[:3, 3] -= check_finite(retreat, f"retreat from mate {mate.mate.id}") * (
-            T_other[:3, :3] @ mate.insertion)
+            T_other[:3, :3] @ mate.insertion
+        )
     return T

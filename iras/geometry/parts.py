@@ -273,8 +273,12 @@ def winding_inside(triangles: np.ndarray, points: np.ndarray) -> np.ndarray:
         a, b, c = (triangles[None, :, k, :] - p[:, None, :] for k in range(3))
         la, lb, lc = (np.linalg.norm(v, axis=2) for v in (a, b, c))
         det = np.einsum("nmi,nmi->nm", a, np.cross(b, c))
-        den = (la * lb * lc + np.einsum("nmi,nmi->nm", a, b) * lc
-               + np.einsum("nmi,nmi->nm", b, c) * la + np.einsum("nmi,nmi->nm", c, a) * lb)
+        den = (
+            la * lb * lc
+            + np.einsum("nmi,nmi->nm", a, b) * lc
+            + np.einsum("nmi,nmi->nm", b, c) * la
+            + np.einsum("nmi,nmi->nm", c, a) * lb
+        )
         w = np.arctan2(det, den).sum(axis=1) / (2.0 * np.pi)
         out[start : start + 256] = w > 0.5
     return out
@@ -286,8 +290,9 @@ def surface_distance(mesh: trimesh.Trimesh, points: np.ndarray) -> np.ndarray:
 
     model = fcl.BVHModel()
     model.beginModel(len(mesh.vertices), len(mesh.faces))
-    model.addSubModel(np.asarray(mesh.vertices, dtype=float),
-                      np.asarray(mesh.faces, dtype=np.int32))
+    model.addSubModel(
+        np.asarray(mesh.vertices, dtype=float), np.asarray(mesh.faces, dtype=np.int32)
+    )
     model.endModel()
     surface = fcl.CollisionObject(model, fcl.Transform())
     out = []
@@ -518,8 +523,11 @@ def _read_grasp_features(r: Reader, faces: dict[str, Face]) -> dict[str, GraspFe
         kind = gr.str("kind")
         if kind == "parallel_faces":
             ids = gr.raw("faces")
-            if (not isinstance(ids, list) or len(ids) != 2
-                    or not all(isinstance(i, str) for i in ids)):
+            if (
+                not isinstance(ids, list)
+                or len(ids) != 2
+                or not all(isinstance(i, str) for i in ids)
+            ):
                 gr.fail(f"{gr.where}.faces must name two faces (strings), got {ids!r}")
             f = [faces.get(i) for i in ids]
             if any(x is None or x.kind != "plane" for x in f):

@@ -47,8 +47,13 @@ def _new_id(prefix: str) -> str:
     return f"{prefix}_{_counters[prefix]}"
 
 
-def register_pose(T_world_part, part: str | None = None, kind: str = "pose",
-                  prefix: str = "pose", key: tuple | None = None) -> str:
+def register_pose(
+    T_world_part,
+    part: str | None = None,
+    kind: str = "pose",
+    prefix: str = "pose",
+    key: tuple | None = None,
+) -> str:
     """Register a world pose and return its id; the same ``key`` returns the same id.
 
     Args:
@@ -102,8 +107,10 @@ def poses_equal(T_a: Mat4, T_b: Mat4, symmetries=(), center=None) -> bool:
     c = np.zeros(3) if center is None else np.asarray(center, dtype=float)
     for S in candidates:
         Tb = T_a @ make_transform(S, c - S @ c)
-        if (np.linalg.norm(Tb[:3, 3] - T_b[:3, 3]) <= SAME_POSE_POS_TOL
-                and rotation_angle(Tb[:3, :3].T @ T_b[:3, :3]) <= SAME_POSE_ROT_TOL):
+        if (
+            np.linalg.norm(Tb[:3, 3] - T_b[:3, 3]) <= SAME_POSE_POS_TOL
+            and rotation_angle(Tb[:3, :3].T @ T_b[:3, :3]) <= SAME_POSE_ROT_TOL
+        ):
             return True
     return False
 
@@ -116,5 +123,12 @@ def clear() -> None:
         _counters.clear()
 
 
-__all__ = ["PoseEntry", "clear", "pose_entry", "pose_matrix", "poses_equal", "register_pose",
-           "resolve_pose"]
+__all__ = [
+    "PoseEntry",
+    "clear",
+    "pose_entry",
+    "pose_matrix",
+    "poses_equal",
+    "register_pose",
+    "resolve_pose",
+]

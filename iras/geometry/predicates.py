@@ -65,8 +65,11 @@ def _pairs(pairs: Any) -> list[tuple[str, str]]:
         raise InvalidValue("contact face pairs", pairs, "must be a list of PartFace-FixtureFace")
     out = []
     for p in pairs:
-        if (isinstance(p, (tuple, list)) and len(p) == 2
-                and all(isinstance(x, str) and x for x in p)):
+        if (
+            isinstance(p, (tuple, list))
+            and len(p) == 2
+            and all(isinstance(x, str) and x for x in p)
+        ):
             out.append((p[0], p[1]))
         else:
             raise InvalidValue("contact face pair", p, "must be PartFace-FixtureFace (atoms)")
@@ -92,8 +95,9 @@ def pose_classes(part: str) -> list[str]:
 
 def pose_class_probabilities(part: str) -> list[tuple[str, float]]:
     """``Class-Probability`` pairs of ``part``."""
-    return [(c.name, float(c.probability))
-            for c in stable_pose_classes(load_part(_name(part, "part")))]
+    return [
+        (c.name, float(c.probability)) for c in stable_pose_classes(load_part(_name(part, "part")))
+    ]
 
 
 def part_grasps(part: str) -> list[str]:
@@ -113,18 +117,29 @@ def fixture_poses(part: str, fixture: str, pairs: Any) -> list[Any]:
     part, fixture = _name(part, "part"), _name(fixture, "fixture")
     fp = fixture_pose_for(part, fixture, _pairs(pairs))
     key = (part, fixture, fp.pairs)
-    ptm = register_pose(fp.T_world_placed, part=part, kind="placed",
-                        prefix=f"tm_{part}_{fixture}", key=("placed", *key))
-    ftm = register_pose(fp.T_world_fixtured, part=part, kind="fixtured",
-                        prefix=f"ftm_{part}_{fixture}", key=("fixtured", *key))
+    ptm = register_pose(
+        fp.T_world_placed,
+        part=part,
+        kind="placed",
+        prefix=f"tm_{part}_{fixture}",
+        key=("placed", *key),
+    )
+    ftm = register_pose(
+        fp.T_world_fixtured,
+        part=part,
+        kind="fixtured",
+        prefix=f"ftm_{part}_{fixture}",
+        key=("fixtured", *key),
+    )
     return [ptm, ftm, float(fp.width)]
 
 
 def fixture_grasps(part: str, fixture: str, pairs: Any) -> list[str]:
     """OkGrasps of Fig. 5: ids of the grasps free of the table and the fixture at PTm (jaws
     open) and at FTm (jaws closed)."""
-    return [g.id for g in _fixture_grasps(_name(part, "part"), _name(fixture, "fixture"),
-                                          _pairs(pairs))]
+    return [
+        g.id for g in _fixture_grasps(_name(part, "part"), _name(fixture, "fixture"), _pairs(pairs))
+    ]
 
 
 def mate_grasps(part: str, mate: str, fixture: str, pairs: Any) -> list[str]:
@@ -206,16 +221,25 @@ def placement_pose(part: str, cls: str, x: Any, y: Any, theta: Any) -> str:
     model = load_part(_name(part, "part"))
     c = pose_class(model, _name(cls, "pose class"))
     T = placement_transform(c, vals[2], vals[:2])
-    return register_pose(T, part=model.name, kind="placed", prefix=f"pos_{model.name}",
-                         key=("placement", model.name, c.name, *(round(v, 12) for v in vals)))
+    return register_pose(
+        T,
+        part=model.name,
+        kind="placed",
+        prefix=f"pos_{model.name}",
+        key=("placement", model.name, c.name, *(round(v, 12) for v in vals)),
+    )
 
 
 def grasp_info(part: str, grasp: str) -> dict[str, Any]:
     """Grasp ``grasp`` of ``part`` as a dict: ``t_part_tcp`` (4 rows), ``width`` (m),
     ``approach`` (unit, part frame), ``feature``."""
     g = grasp_by_id(load_part(_name(part, "part")), _name(grasp, "grasp id"))
-    return {"t_part_tcp": matrix_rows(g.T_part_tcp), "width": float(g.width),
-            "approach": [float(v) for v in g.approach], "feature": g.feature}
+    return {
+        "t_part_tcp": matrix_rows(g.T_part_tcp),
+        "width": float(g.width),
+        "approach": [float(v) for v in g.approach],
+        "feature": g.feature,
+    }
 
 
 def _spec(func, args, doc):
@@ -223,54 +247,92 @@ def _spec(func, args, doc):
 
 
 PREDICATES = {
-    "pose_classes": _spec(pose_classes, ("+Part:atom", "-Classes:list"),
-                          "Classes are the stable pose class names of Part, most probable "
-                          "first."),
+    "pose_classes": _spec(
+        pose_classes,
+        ("+Part:atom", "-Classes:list"),
+        "Classes are the stable pose class names of Part, most probable first.",
+    ),
     "pose_class_probabilities": _spec(
-        pose_class_probabilities, ("+Part:atom", "-Pairs:list"),
-        "Pairs are Class-Probability for each stable pose class of Part (they sum to 1)."),
-    "part_grasps": _spec(part_grasps, ("+Part:atom", "-Grasps:list"),
-                         "Grasps are the ids of every grasp of Part (free of the part)."),
-    "pickup_grasps": _spec(pickup_grasps, ("+Part:atom", "+Class:atom", "-Grasps:list"),
-                           "Grasps are the grasp ids of Part free of the table and the part "
-                           "in stable pose class Class (pickup, putdown)."),
+        pose_class_probabilities,
+        ("+Part:atom", "-Pairs:list"),
+        "Pairs are Class-Probability for each stable pose class of Part (they sum to 1).",
+    ),
+    "part_grasps": _spec(
+        part_grasps,
+        ("+Part:atom", "-Grasps:list"),
+        "Grasps are the ids of every grasp of Part (free of the part).",
+    ),
+    "pickup_grasps": _spec(
+        pickup_grasps,
+        ("+Part:atom", "+Class:atom", "-Grasps:list"),
+        "Grasps are the grasp ids of Part free of the table and the part "
+        "in stable pose class Class (pickup, putdown).",
+    ),
     "fixture_poses": _spec(
-        fixture_poses, ("+Part:atom", "+Fixture:atom", "+Pairs:list", "-PTmFTmWo:list"),
+        fixture_poses,
+        ("+Part:atom", "+Fixture:atom", "+Pairs:list", "-PTmFTmWo:list"),
         "[PTm, FTm, Wo]: pose ids of Part set down in Fixture (jaws open) and fixtured (jaws "
         "closed) for the contact face pairs PartFace-FixtureFace (Sec. V), and its width "
-        "between the jaws (m)."),
+        "between the jaws (m).",
+    ),
     "fixture_grasps": _spec(
-        fixture_grasps, ("+Part:atom", "+Fixture:atom", "+Pairs:list", "-OkGrasps:list"),
-        "OkGrasps (Fig. 5): grasp ids of Part free of table and fixture at PTm and FTm."),
+        fixture_grasps,
+        ("+Part:atom", "+Fixture:atom", "+Pairs:list", "-OkGrasps:list"),
+        "OkGrasps (Fig. 5): grasp ids of Part free of table and fixture at PTm and FTm.",
+    ),
     "mate_grasps": _spec(
-        mate_grasps, ("+Part:atom", "+Mate:atom", "+Fixture:atom", "+Pairs:list",
-                      "-Grasps:list"),
+        mate_grasps,
+        ("+Part:atom", "+Mate:atom", "+Fixture:atom", "+Pairs:list", "-Grasps:list"),
         "Grasps are the grasp ids of the held Part free of its partner in Mate; Fixture "
-        "`none`: partner alone, otherwise fixtured there with Pairs (fixture, table checked)."),
-    "mate_transform": _spec(mate_transform, ("+Mate:atom", "-MateTm:list"),
-                            "MateTm: the held part's pose in the other part's frame (4 rows)."),
-    "mate_vector": _spec(mate_vector, ("+Mate:atom", "-Vector:list"),
-                         "Vector: the unit insertion direction of Mate, other part's frame."),
-    "approach_point": _spec(approach_point, ("+Fixture:atom", "-Point:list"),
-                            "Point: world [x, y, z] (m) above Fixture from which the gripper "
-                            "approaches it."),
-    "in_pose_class": _spec(in_pose_class, ("+Pose", "+Classes:list", "-True:bool"),
-                           "True when Pose (pose id or 4 rows) has the orientation of one of "
-                           "the stable pose Classes."),
-    "pose_class_of": _spec(pose_class_of, ("+Part:atom", "+Pose", "-Class:atom"),
-                           "Class is the stable pose class Part rests in at Pose."),
-    "same_pose": _spec(same_pose, ("+PoseA", "+PoseB", "-True:bool"),
-                       "True when the two poses (ids or 4 rows) are the same within the "
-                       "same-pose tolerances, up to a symmetry of the part."),
-    "pose_matrix": _spec(pose_matrix, ("+Pose:atom", "-Matrix:list"),
-                         "Matrix: the world 4x4 pose (4 rows, m) of pose id Pose."),
+        "`none`: partner alone, otherwise fixtured there with Pairs (fixture, table checked).",
+    ),
+    "mate_transform": _spec(
+        mate_transform,
+        ("+Mate:atom", "-MateTm:list"),
+        "MateTm: the held part's pose in the other part's frame (4 rows).",
+    ),
+    "mate_vector": _spec(
+        mate_vector,
+        ("+Mate:atom", "-Vector:list"),
+        "Vector: the unit insertion direction of Mate, other part's frame.",
+    ),
+    "approach_point": _spec(
+        approach_point,
+        ("+Fixture:atom", "-Point:list"),
+        "Point: world [x, y, z] (m) above Fixture from which the gripper approaches it.",
+    ),
+    "in_pose_class": _spec(
+        in_pose_class,
+        ("+Pose", "+Classes:list", "-True:bool"),
+        "True when Pose (pose id or 4 rows) has the orientation of one of the stable pose Classes.",
+    ),
+    "pose_class_of": _spec(
+        pose_class_of,
+        ("+Part:atom", "+Pose", "-Class:atom"),
+        "Class is the stable pose class Part rests in at Pose.",
+    ),
+    "same_pose": _spec(
+        same_pose,
+        ("+PoseA", "+PoseB", "-True:bool"),
+        "True when the two poses (ids or 4 rows) are the same within the "
+        "same-pose tolerances, up to a symmetry of the part.",
+    ),
+    "pose_matrix": _spec(
+        pose_matrix,
+        ("+Pose:atom", "-Matrix:list"),
+        "Matrix: the world 4x4 pose (4 rows, m) of pose id Pose.",
+    ),
     "placement_pose": _spec(
-        placement_pose, ("+Part:atom", "+Class:atom", "+X:number", "+Y:number",
-                         "+Theta:number", "-Pose:atom"),
+        placement_pose,
+        ("+Part:atom", "+Class:atom", "+X:number", "+Y:number", "+Theta:number", "-Pose:atom"),
         "Pose: id of the placement of Part in Class with centre of mass above (X, Y) (m), "
-        "turned Theta (rad) about world Z."),
-    "grasp_info": _spec(grasp_info, ("+Part:atom", "+Grasp:atom", "-Info:dict"),
-                        "Info: t_part_tcp (4 rows), width (m), approach, feature of a grasp."),
+        "turned Theta (rad) about world Z.",
+    ),
+    "grasp_info": _spec(
+        grasp_info,
+        ("+Part:atom", "+Grasp:atom", "-Info:dict"),
+        "Info: t_part_tcp (4 rows), width (m), approach, feature of a grasp.",
+    ),
 }
 
 __all__ = ["PREDICATES", "GeometryPredicate"]

@@ -179,8 +179,7 @@ def classify_orientation(
         down direction ``d`` seen in the part frame, or None when the part does not rest on
         a stable face (within :data:`POSE_CLASS_ANGLE_TOL`).
     """
-    d = check_rotation(R_world_part, f"orientation R_world_part of {part.name}",
-                       tol=1e-4).T @ DOWN
+    d = check_rotation(R_world_part, f"orientation R_world_part of {part.name}", tol=1e-4).T @ DOWN
     best = None
     for c in _classes(part):
         for S in _symmetries(part):
@@ -250,12 +249,15 @@ def same_class_normal(part: PartModel, n_a: Vec3, n_b: Vec3) -> bool:
 def yaw_symmetry_order(part: PartModel, cls: StablePoseClass) -> int:
     """How many part symmetries turn the part about the vertical in class ``cls`` (1 if
     none): yaws that differ by 2π / order are the same placement."""
-    return max(1, sum(1 for S in _symmetries(part) if np.dot(S @ cls.normal, cls.normal)
-                      > 1 - DIRECTION_TOL))
+    return max(
+        1,
+        sum(1 for S in _symmetries(part) if np.dot(S @ cls.normal, cls.normal) > 1 - DIRECTION_TOL),
+    )
 
 
-def placement_yaws(part: PartModel, cls: StablePoseClass, step: float = PLACEMENT_YAW_STEP
-                   ) -> np.ndarray:
+def placement_yaws(
+    part: PartModel, cls: StablePoseClass, step: float = PLACEMENT_YAW_STEP
+) -> np.ndarray:
     """The quantized placement orientations of class ``cls`` (rad): ``0, step, 2·step, …``
     below ``2π / yaw_symmetry_order`` (the yaws a symmetry about the vertical does not
     repeat).

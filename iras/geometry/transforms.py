@@ -161,9 +161,14 @@ def check_rotation(R: object, what: str, tol: float = 1e-6) -> Mat3:
     (a, b, c), (d, e, f), (g, h, i) = A.tolist()
     if not all(map(math.isfinite, (a, b, c, d, e, f, g, h, i))):
         raise InvalidValue(what, _shown(R), "contains NaN or infinity")
-    gram = (a * a + d * d + g * g - 1.0, b * b + e * e + h * h - 1.0,
-            c * c + f * f + i * i - 1.0, a * b + d * e + g * h, a * c + d * f + g * i,
-            b * c + e * f + h * i)
+    gram = (
+        a * a + d * d + g * g - 1.0,
+        b * b + e * e + h * h - 1.0,
+        c * c + f * f + i * i - 1.0,
+        a * b + d * e + g * h,
+        a * c + d * f + g * i,
+        b * c + e * f + h * i,
+    )
     det = a * (e * i - f * h) - b * (d * i - f * g) + c * (d * h - e * g)
     if max(map(abs, gram)) > tol or abs(det - 1.0) > tol:
         raise InvalidValue(what, _shown(R), "not orthonormal with det +1")

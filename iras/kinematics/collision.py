@@ -424,9 +424,7 @@ class CollisionScene:
         if isinstance(opening, (int, float, np.floating)):
             v = float(opening)
             if not (-1e-12 <= v <= self.max_opening + 1e-12):
-                raise InvalidValue(
-                    "gripper opening", v, f"must be in [0, {self.max_opening}] m"
-                )
+                raise InvalidValue("gripper opening", v, f"must be in [0, {self.max_opening}] m")
             return np.full(K, v)
         openings = np.broadcast_to(np.asarray(opening, dtype=float), (K,))
         if openings.min() < -1e-12 or openings.max() > self.max_opening + 1e-12:
@@ -501,9 +499,7 @@ class CollisionScene:
             T, self._is_tool, False, ignore, held_ignore, first_only, held_ignore_rows
         )
 
-    def _bounds(
-        self, T: FloatArray, mask: FloatArray | None
-    ) -> tuple[FloatArray, FloatArray]:
+    def _bounds(self, T: FloatArray, mask: FloatArray | None) -> tuple[FloatArray, FloatArray]:
         """Exact world AABBs ``(lo, hi)`` (K, S, 3) of the shapes at poses ``T`` (K, S, 4, 4)
         (conservative for the held mesh); with ``mask`` only those shapes are bounded, the
         others get an empty box (+inf, -inf) that overlaps nothing."""
@@ -516,8 +512,14 @@ class CollisionScene:
             if meta is None:
                 sel = np.flatnonzero(mask)
                 c = self._is_cyl[sel]
-                meta = (sel, np.flatnonzero(c), np.flatnonzero(~c), self._cyl[sel][c, 1],
-                        self._cyl[sel][c, 0], self._half[sel][~c])
+                meta = (
+                    sel,
+                    np.flatnonzero(c),
+                    np.flatnonzero(~c),
+                    self._cyl[sel][c, 1],
+                    self._cyl[sel][c, 0],
+                    self._half[sel][~c],
+                )
                 self._bounds_cache[key] = meta
             sel, ci, bi, cyl_h, cyl_r, half = meta
         Ts = T if sel is None else T[:, sel]
@@ -569,9 +571,7 @@ class CollisionScene:
         if world_mask is not None:
             allowed = allowed & world_mask[:, None]
         # per axis (numpy reduces a short last axis slowly): (K, S, 1) against (O,)
-        ov = [
-            (lo[:, :, None, d] <= ohi[:, d]) & (hi[:, :, None, d] >= olo[:, d]) for d in range(3)
-        ]
+        ov = [(lo[:, :, None, d] <= ohi[:, d]) & (hi[:, :, None, d] >= olo[:, d]) for d in range(3)]
         cand_world = ov[0] & ov[1] & ov[2] & allowed  # (K, S, O): bounding boxes overlap
         if held_obs:  # the held part may touch these only in the rows flagged
             rows = np.flatnonzero(np.asarray(held_ignore_rows, dtype=bool))
@@ -591,9 +591,12 @@ class CollisionScene:
         sp = self._self_pairs if with_self else self._self_pairs[:0]
         la, ha, lb, hb = lo[:, sp[:, 0]], hi[:, sp[:, 0]], lo[:, sp[:, 1]], hi[:, sp[:, 1]]
         cand_self = (
-            (la[..., 0] <= hb[..., 0]) & (ha[..., 0] >= lb[..., 0])
-            & (la[..., 1] <= hb[..., 1]) & (ha[..., 1] >= lb[..., 1])
-            & (la[..., 2] <= hb[..., 2]) & (ha[..., 2] >= lb[..., 2])
+            (la[..., 0] <= hb[..., 0])
+            & (ha[..., 0] >= lb[..., 0])
+            & (la[..., 1] <= hb[..., 1])
+            & (ha[..., 1] >= lb[..., 1])
+            & (la[..., 2] <= hb[..., 2])
+            & (ha[..., 2] >= lb[..., 2])
         )  # (K, P)
         results: list[list[tuple[str, str]]] = [[] for _ in range(K)]
         req = self._request

@@ -43,7 +43,9 @@ class BatchFK:
 
     def __init__(self, model, frame_ids: Sequence[int]):
         self.nq = int(model.nq)
-        self._joints: list[tuple[int, FloatArray, int, tuple[int, int] | None, FloatArray | None]] = []
+        self._joints: list[
+            tuple[int, FloatArray, int, tuple[int, int] | None, FloatArray | None]
+        ] = []
         for j in range(1, model.njoints):
             jm = model.joints[j]
             kind = jm.shortname()
@@ -61,7 +63,9 @@ class BatchFK:
             identity = np.array_equal(placement, np.eye(4))
             self._frames.append((int(model.frames[f].parentJoint), None if identity else placement))
 
-    def joint_poses(self, Q: FloatArray, T_world_model: FloatArray | None = None) -> list[FloatArray]:
+    def joint_poses(
+        self, Q: FloatArray, T_world_model: FloatArray | None = None
+    ) -> list[FloatArray]:
         """Poses ``oMi`` (K, 4, 4) of every joint (index 0 the universe), in the model frame,
         or in the world when the model's pose ``T_world_model`` (4, 4) is given."""
         Q = np.asarray(Q, dtype=float)

@@ -126,9 +126,7 @@ def _nearest(x: FloatArray, ref: float) -> FloatArray:
     return x - TWO_PI * np.rint((x - ref) / TWO_PI)
 
 
-def _into_limits(
-    y: FloatArray, lo: float, hi: float, ref: float
-) -> tuple[FloatArray, FloatArray]:
+def _into_limits(y: FloatArray, lo: float, hi: float, ref: float) -> tuple[FloatArray, FloatArray]:
     """Angles within half a turn of ``ref`` moved by a turn into [lo, hi] where needed, and
     ok flags (the tail of :func:`_nearest_in_range`); nothing to do when a whole turn about
     the reference fits in the limits."""
@@ -331,7 +329,12 @@ def _scalar_consts(arm: ArmGeometry) -> tuple:
     e = JOINT_LIMIT_EPS
     short = [hi - lo < _TURN_MINUS for lo, hi in zip(arm.lower, arm.upper, strict=True)]
     fast = (
-        short[0] and short[1] and short[2] and short[4] and not short[3] and not short[5]
+        short[0]
+        and short[1]
+        and short[2]
+        and short[4]
+        and not short[3]
+        and not short[5]
         and arm.lower[4] == -arm.upper[4]
     )
     L3 = math.hypot(arm.a3, arm.d4)
@@ -393,7 +396,14 @@ def solve_single(
     if r2 <= 0.0:
         r2 = 1.0
     out: list[tuple[int, tuple[float, ...]]] = []
-    atan2, cos, sin, hypot, floor, pi = math.atan2, math.cos, math.sin, math.hypot, math.floor, math.pi
+    atan2, cos, sin, hypot, floor, pi = (
+        math.atan2,
+        math.cos,
+        math.sin,
+        math.hypot,
+        math.floor,
+        math.pi,
+    )
     TP = _TWO_PI_F
     INV_TP = _INV_TWO_PI
     (l0, h0, l0e, h0e), (l1, h1, l1e, h1e), (l2, h2, l2e, h2e) = lim[0], lim[1], lim[2]

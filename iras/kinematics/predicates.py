@@ -133,8 +133,9 @@ def _candidates(model, candidates: Any) -> list:
     return [grasp_by_id(model, _name(g, "grasp id")) for g in candidates]
 
 
-def _run_reachable(part: Any, candidates: Any, pose: Any, approach: Any,
-                   obstacles: Any) -> ReachResult:
+def _run_reachable(
+    part: Any, candidates: Any, pose: Any, approach: Any, obstacles: Any
+) -> ReachResult:
     T, pose_part = _pose(pose, "pose")
     name = _part_of(part, pose_part, candidates)
     model = load_part(name)
@@ -153,8 +154,9 @@ def _run_reachable(part: Any, candidates: Any, pose: Any, approach: Any,
         return reachable(scene.robot, scene, gs, T, app, q_ref=Q_READY)
 
 
-def _run_mate(mate: Any, candidates: Any, fix_pos: Any, approach: Any,
-              obstacles: Any) -> ReachResult:
+def _run_mate(
+    mate: Any, candidates: Any, fix_pos: Any, approach: Any, obstacles: Any
+) -> ReachResult:
     m = mated_pose(_name(mate, "mate id"))
     held = load_part(m.mate.part)
     T_fixed, _ = _pose(fix_pos, "fixed part pose")
@@ -171,30 +173,43 @@ def _run_mate(mate: Any, candidates: Any, fix_pos: Any, approach: Any,
         _reset(scene, obstacles)
         other = m.mate.other_part
         scene.set_part(other, load_part(other).mesh, T_fixed)
-        return mate_reachable(scene.robot, scene, gs, T_fixed, m.T_other_part, disp,
-                              fixed_name=other, held=(held.name, held.mesh), q_ref=Q_READY)
+        return mate_reachable(
+            scene.robot,
+            scene,
+            gs,
+            T_fixed,
+            m.T_other_part,
+            disp,
+            fixed_name=other,
+            held=(held.name, held.mesh),
+            q_ref=Q_READY,
+        )
 
 
-def reachable_grasps(part: Any, candidates: Any, pose: Any, approach: Any,
-                     obstacles: Any) -> list[str]:
+def reachable_grasps(
+    part: Any, candidates: Any, pose: Any, approach: Any, obstacles: Any
+) -> list[str]:
     """Ids of the candidate grasps of ``part`` that satisfy ``reachable`` at ``pose``."""
     return _run_reachable(part, candidates, pose, approach, obstacles).feasible_ids()
 
 
-def reachable_configs(part: Any, candidates: Any, pose: Any, approach: Any,
-                      obstacles: Any) -> list[dict[str, Any]]:
+def reachable_configs(
+    part: Any, candidates: Any, pose: Any, approach: Any, obstacles: Any
+) -> list[dict[str, Any]]:
     """The feasible candidates as dicts: grasp, config, q_approach, q_target (rad)."""
     return _run_reachable(part, candidates, pose, approach, obstacles).rows()
 
 
-def mate_reachable_grasps(mate: Any, candidates: Any, fix_pos: Any, approach: Any,
-                          obstacles: Any) -> list[str]:
+def mate_reachable_grasps(
+    mate: Any, candidates: Any, fix_pos: Any, approach: Any, obstacles: Any
+) -> list[str]:
     """Ids of the candidate grasps of the mate's held part satisfying ``mate_reachable``."""
     return _run_mate(mate, candidates, fix_pos, approach, obstacles).feasible_ids()
 
 
-def mate_reachable_configs(mate: Any, candidates: Any, fix_pos: Any, approach: Any,
-                           obstacles: Any) -> list[dict[str, Any]]:
+def mate_reachable_configs(
+    mate: Any, candidates: Any, fix_pos: Any, approach: Any, obstacles: Any
+) -> list[dict[str, Any]]:
     """The feasible candidates of ``mate_reachable`` as dicts (see :func:`reachable_configs`)."""
     return _run_mate(mate, candidates, fix_pos, approach, obstacles).rows()
 
@@ -208,23 +223,31 @@ _MATE_ARGS = ("+Mate:atom", "+Candidates", "+FixPos", "+Approach", "+Obstacles:l
 
 PREDICATES = {
     "reachable_grasps": _spec(
-        reachable_grasps, (*_REACH_ARGS, "-Grasps:list"),
+        reachable_grasps,
+        (*_REACH_ARGS, "-Grasps:list"),
         "Grasps: the Candidates (ids or `all`) of Part (`auto`: the pose's part) the arm "
         "reaches at Pose and at Approach (distance m, world point or fixture) in one "
-        "configuration family, within limits, collision-free among Obstacles (Fig. 6 a, b)."),
+        "configuration family, within limits, collision-free among Obstacles (Fig. 6 a, b).",
+    ),
     "reachable_configs": _spec(
-        reachable_configs, (*_REACH_ARGS, "-Configs:list"),
+        reachable_configs,
+        (*_REACH_ARGS, "-Configs:list"),
         "Configs: for each grasp of reachable_grasps a dict of grasp, config (family name), "
-        "q_approach and q_target (rad)."),
+        "q_approach and q_target (rad).",
+    ),
     "mate_reachable_grasps": _spec(
-        mate_reachable_grasps, (*_MATE_ARGS, "-Grasps:list"),
+        mate_reachable_grasps,
+        (*_MATE_ARGS, "-Grasps:list"),
         "Grasps: the Candidates of Mate's held part with which the arm reaches the mated pose "
         "at FixPos and its Approach (distance m against the insertion, or [dx,dy,dz] in the "
-        "fixed part's frame), held part included, collision-free (Fig. 6 c)."),
+        "fixed part's frame), held part included, collision-free (Fig. 6 c).",
+    ),
     "mate_reachable_configs": _spec(
-        mate_reachable_configs, (*_MATE_ARGS, "-Configs:list"),
+        mate_reachable_configs,
+        (*_MATE_ARGS, "-Configs:list"),
         "Configs: for each grasp of mate_reachable_grasps a dict of grasp, config, "
-        "q_approach and q_target (rad)."),
+        "q_approach and q_target (rad).",
+    ),
 }
 
 __all__ = [

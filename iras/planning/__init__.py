@@ -17,5 +17,15 @@ from iras.planning.plan import Plan, PlannedAction
 from iras.planning.planner import PlanInfo, plan_goal
 from iras.planning.validate import Problem, validate, validate_or_raise
 
-__all__ = ["BadGoal", "InvalidPlan", "Plan", "PlanInfo", "PlannedAction", "PlanningFailed",
-           "Problem", "plan_goal", "validate", "validate_or_raise"]
+__all__ = [
+    "BadGoal",
+    "InvalidPlan",
+    "Plan",
+    "PlanInfo",
+    "PlannedAction",
+    "PlanningFailed",
+    "Problem",
+    "plan_goal",
+    "validate",
+    "validate_or_raise",
+]

@@ -18,8 +18,14 @@ from pathlib import Path
 from typing import Any
 
 _ROOT = Path(__file__).resolve().parents[2]
-_SOURCES = ("prolog/actions.pl", "prolog/planner.pl", "prolog/cell.pl", "prolog/goals.pl",
-            "prolog/plan_export.pl", "iras/geometry/predicates.py")
+_SOURCES = (
+    "prolog/actions.pl",
+    "prolog/planner.pl",
+    "prolog/cell.pl",
+    "prolog/goals.pl",
+    "prolog/plan_export.pl",
+    "iras/geometry/predicates.py",
+)
 #: Bump when the stored form changes.
 FORMAT = 1
 
@@ -43,8 +49,16 @@ def _digest_files(h: Any, paths: Sequence[Path]) -> None:
 def plan_key(goal: str, cell_signature: str, rule_files: Sequence[str], options: dict) -> str:
     """The cache key of a plan."""
     h = hashlib.sha256()
-    h.update(json.dumps({"format": FORMAT, "goal": goal, "cell": cell_signature,
-                         "options": sorted(options.items())}).encode())
+    h.update(
+        json.dumps(
+            {
+                "format": FORMAT,
+                "goal": goal,
+                "cell": cell_signature,
+                "options": sorted(options.items()),
+            }
+        ).encode()
+    )
     data = sorted((_ROOT / "iras" / "data").rglob("*.json"))
     data += sorted((_ROOT / "iras" / "geometry").glob("*.py"))
     _digest_files(h, [_ROOT / s for s in _SOURCES] + data)

@@ -93,9 +93,16 @@ class Plan:
     poses: Mapping[str, tuple[tuple[float, ...], ...]] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "poses", MappingProxyType(
-            {str(k): tuple(tuple(float(x) for x in row) for row in v)
-             for k, v in dict(self.poses).items()}))
+        object.__setattr__(
+            self,
+            "poses",
+            MappingProxyType(
+                {
+                    str(k): tuple(tuple(float(x) for x in row) for row in v)
+                    for k, v in dict(self.poses).items()
+                }
+            ),
+        )
         object.__setattr__(self, "variables", MappingProxyType(dict(self.variables)))
         object.__setattr__(self, "stats", MappingProxyType(dict(self.stats)))
 
@@ -121,7 +128,8 @@ class Plan:
             for k, v in d["variables"].items()
         }
         kin = tuple(
-            (str(k["action"]), from_json(k["constraint"])) for k in d.get("kinematic_constraints", ())
+            (str(k["action"]), from_json(k["constraint"]))
+            for k in d.get("kinematic_constraints", ())
         )
         links = tuple(
             (str(link["establisher"]), from_json(link["condition"]), str(link["consumer"]))
@@ -137,7 +145,9 @@ class Plan:
             initial=tuple(from_json(f) for f in d.get("initial", ())),
             stats=dict(d.get("stats", {})),
             links=links,
-            declobbered=tuple((str(x["clobberer"]), str(x["kind"])) for x in d.get("declobbered", ())),
+            declobbered=tuple(
+                (str(x["clobberer"]), str(x["kind"])) for x in d.get("declobbered", ())
+            ),
             poses=dict(d.get("poses", {})),
         )
 
@@ -147,8 +157,10 @@ class Plan:
             "goal": [to_json(g) for g in self.goal],
             "actions": [a.to_dict() for a in self.actions],
             "prior_to": [list(p) for p in self.prior_to],
-            "variables": {k: (None if v is None else [to_json(x) for x in v])
-                          for k, v in self.variables.items()},
+            "variables": {
+                k: (None if v is None else [to_json(x) for x in v])
+                for k, v in self.variables.items()
+            },
             "neq": [[to_json(a), to_json(b)] for a, b in self.neq],
             "kinematic_constraints": [
                 {"action": a, "constraint": to_json(c), "text": to_text(c)}
@@ -156,8 +168,9 @@ class Plan:
             ],
             "initial": [to_json(f) for f in self.initial],
             "stats": dict(self.stats),
-            "links": [{"establisher": e, "condition": to_json(c), "consumer": s}
-                      for e, c, s in self.links],
+            "links": [
+                {"establisher": e, "condition": to_json(c), "consumer": s} for e, c, s in self.links
+            ],
             "declobbered": [{"clobberer": k, "kind": kind} for k, kind in self.declobbered],
             "poses": {k: [list(row) for row in v] for k, v in self.poses.items()},
         }
@@ -221,8 +234,10 @@ class Plan:
         lines = ["actions:"]
         lines += [f"  {a.id}: {a.text}" for a in self.actions]
         lines.append("prior_to:")
-        lines += [f"  {a} -> {b}   ({self.action(a).name} before {self.action(b).name})"
-                  for a, b in self.prior_to]
+        lines += [
+            f"  {a} -> {b}   ({self.action(a).name} before {self.action(b).name})"
+            for a, b in self.prior_to
+        ]
         lines.append("variables (label sets):")
         for name, labels in self.variables.items():
             shown = "any" if labels is None else "{" + ", ".join(to_text(x) for x in labels) + "}"

@@ -22,8 +22,11 @@ from iras.planning.errors import BadGoal, PlanningFailed
 from iras.planning.plan import Plan
 
 #: Goal aliases accepted besides the names of ``prolog/goals.pl``.
-ALIASES = {"paper": "peg_in_block_clamp", "table": "peg_in_block_table",
-           "two_pegs": "two_pegs_two_holes"}
+ALIASES = {
+    "paper": "peg_in_block_clamp",
+    "table": "peg_in_block_table",
+    "two_pegs": "two_pegs_two_holes",
+}
 
 _loaded_rules: dict[Path, float] = {}
 
@@ -94,7 +97,9 @@ def load_rules(paths: Sequence[str | Path]) -> tuple[str, ...]:
             _loaded_rules[path] = mtime
         problems = eng.query_once(
             "atom_string(_A, F), actions:check_rule_file(_A, _Ps0), "
-            "findall([_L, _M], member(problem(_, _L, _M), _Ps0), Ps)", F=str(path))["Ps"]
+            "findall([_L, _M], member(problem(_, _L, _M), _Ps0), Ps)",
+            F=str(path),
+        )["Ps"]
         if problems:
             line, message = int(problems[0][0]), str(problems[0][1])
             more = f" (and {len(problems) - 1} more)" if len(problems) > 1 else ""
@@ -133,8 +138,11 @@ def _check_goal_name(text: str) -> None:
     names = goal_names()
     if text not in names and not m:
         known = sorted(names + list(ALIASES))
-        raise BadGoal(text, f"unknown goal name (known names: {', '.join(known)}; or give a "
-                      "goal term such as \"[holding(peg, G, P)]\")")
+        raise BadGoal(
+            text,
+            f"unknown goal name (known names: {', '.join(known)}; or give a "
+            'goal term such as "[holding(peg, G, P)]")',
+        )
 
 
 def _tidy(exc: RuleFileError, path: Path) -> RuleFileError:
@@ -144,8 +152,9 @@ def _tidy(exc: RuleFileError, path: Path) -> RuleFileError:
     m = re.search(re.escape(str(exc.file or path)) + r":(\d+):(\d+): (.*)$", text, re.S)
     if not m:
         return exc
-    return RuleFileError(exc.file or path, int(m.group(1)), f"column {m.group(2)}: {m.group(3)}",
-                         term=exc.term)
+    return RuleFileError(
+        exc.file or path, int(m.group(1)), f"column {m.group(2)}: {m.group(3)}", term=exc.term
+    )
 
 
 def unload_rules(paths: Sequence[str | Path]) -> None:
@@ -162,9 +171,13 @@ def cell_signature() -> str:
     return str(engine().query_once("cell:cell_signature(_S), format(string(T), '~q', [_S])")["T"])
 
 
-def plan_goal(goal: str = "paper", rules: Sequence[str | Path] | None = None,
-              use_cache: bool = True, options: dict[str, int] | None = None,
-              cache_dir: str | Path | None = None) -> tuple[Plan, PlanInfo]:
+def plan_goal(
+    goal: str = "paper",
+    rules: Sequence[str | Path] | None = None,
+    use_cache: bool = True,
+    options: dict[str, int] | None = None,
+    cache_dir: str | Path | None = None,
+) -> tuple[Plan, PlanInfo]:
     """Plan ``goal`` and return ``(plan, info)``.
 
     Args:
@@ -199,8 +212,9 @@ def plan_goal(goal: str = "paper", rules: Sequence[str | Path] | None = None,
             plan = Plan.from_dict(hit["plan"])
             if _restore_poses(plan, hit.get("pose_sources", [])):
                 ms = (time.perf_counter() - t0) * 1000
-                return plan, PlanInfo(text, "hit", ms, float(hit.get("search_ms", 0.0)), key,
-                                      rule_paths)
+                return plan, PlanInfo(
+                    text, "hit", ms, float(hit.get("search_ms", 0.0)), key, rule_paths
+                )
             # the pose ids cannot be made the same in this process: plan afresh (a miss)
     if not rule_paths:  # (after the cache: a hit needs no Prolog)
         _check_goal_name(text)
@@ -214,8 +228,11 @@ def plan_goal(goal: str = "paper", rules: Sequence[str | Path] | None = None,
         d = eng.query_once(f"plan_export:goal_plan_dict(G, {prolog_opts}, D)", G=text)["D"]
     except PrologError as exc:
         if "syntax_error" in (exc.term or "") or "syntax" in str(exc).lower():
-            raise BadGoal(text, "neither a goal name nor a well-formed goal term "
-                          f"(known names: {', '.join(goal_names())})") from None
+            raise BadGoal(
+                text,
+                "neither a goal name nor a well-formed goal term "
+                f"(known names: {', '.join(goal_names())})",
+            ) from None
         raise BadGoal(text, str(exc)) from None
     search_ms = (time.perf_counter() - t1) * 1000
     if _false(d.get("ok")):
@@ -223,8 +240,16 @@ def plan_goal(goal: str = "paper", rules: Sequence[str | Path] | None = None,
     plan = Plan.from_dict(d)
     plan = _with_poses(plan)
     if use_cache:
-        plan_cache.store(key, {"goal": text, "search_ms": search_ms, "plan": plan.to_dict(),
-                               "pose_sources": _pose_sources(plan)}, cache_dir)
+        plan_cache.store(
+            key,
+            {
+                "goal": text,
+                "search_ms": search_ms,
+                "plan": plan.to_dict(),
+                "pose_sources": _pose_sources(plan),
+            },
+            cache_dir,
+        )
     ms = (time.perf_counter() - t0) * 1000
     return plan, PlanInfo(text, "miss" if use_cache else "off", ms, search_ms, key, rule_paths)
 
@@ -247,8 +272,9 @@ def _pose_sources(plan: Plan) -> list[list[Any]]:
                 model = pose_entry(lab).part
             except IrasError:
                 continue
-        pairs = [[str(p[1]), str(p[2])] for p in (a.args[2][1:] if isinstance(a.args[2], tuple)
-                                                 else ())]
+        pairs = [
+            [str(p[1]), str(p[2])] for p in (a.args[2][1:] if isinstance(a.args[2], tuple) else ())
+        ]
         if model:
             out.append([model, str(a.args[1]), pairs])
     return out
@@ -266,8 +292,10 @@ def _restore_poses(plan: Plan, sources: list[list[Any]]) -> bool:
 
     def agree() -> bool:
         try:
-            return all(np.allclose(pose_entry(k).T_world_part, np.array(v), atol=1e-9)
-                       for k, v in plan.poses.items())
+            return all(
+                np.allclose(pose_entry(k).T_world_part, np.array(v), atol=1e-9)
+                for k, v in plan.poses.items()
+            )
         except IrasError:
             return False
 
@@ -288,8 +316,12 @@ def _with_poses(plan: Plan) -> Plan:
     plan read from the cache keeps them."""
     from iras.geometry.poses import pose_entry
 
-    ids = {c[2] for a in plan.actions for c in a.geometric
-           if isinstance(c, tuple) and len(c) == 3 and c[0] == "same_pose"}
+    ids = {
+        c[2]
+        for a in plan.actions
+        for c in a.geometric
+        if isinstance(c, tuple) and len(c) == 3 and c[0] == "same_pose"
+    }
     for name, labels in plan.variables.items():  # the fixture's poses are posted by its rule
         if name.startswith("fpos") and labels:
             ids.update(labels)

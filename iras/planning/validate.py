@@ -65,6 +65,7 @@ def _as_plan(plan: Plan | Mapping[str, Any]) -> Plan:
 
 # -- 1. structure -------------------------------------------------------------------------------
 
+
 def _structure(plan: Plan) -> list[Problem]:
     out: list[Problem] = []
     ids = [a.id for a in plan.actions]
@@ -98,7 +99,7 @@ def _cycle(ids: list[str], pairs) -> list[str]:
         stack_path.append(n)
         for m in succ[n]:
             if colour[m] == 1:
-                return [*stack_path[stack_path.index(m):], m]
+                return [*stack_path[stack_path.index(m) :], m]
             if colour[m] == 0:
                 c = visit(m)
                 if c:
@@ -116,6 +117,7 @@ def _cycle(ids: list[str], pairs) -> list[str]:
 
 
 # -- 2. label sets ------------------------------------------------------------------------------
+
 
 def _items(t: Term) -> list[Term] | None:
     if isinstance(t, tuple) and t and t[0] == LIST:
@@ -154,17 +156,28 @@ def _label_problems(plan: Plan) -> list[Problem]:
                 continue
             have = _labels(plan, var)
             if have is None:
-                out.append(Problem("labels", f"{to_text(c)}: {to_text(var)} is unconstrained",
-                                   a.id))
+                out.append(
+                    Problem("labels", f"{to_text(c)}: {to_text(var)} is unconstrained", a.id)
+                )
             elif not have <= set(allowed):
                 extra = sorted(map(to_text, have - set(allowed)))
-                out.append(Problem("labels", f"{to_text(c)} excludes labels of {to_text(var)}: "
-                                   + ", ".join(extra[:5]), a.id))
+                out.append(
+                    Problem(
+                        "labels",
+                        f"{to_text(c)} excludes labels of {to_text(var)}: " + ", ".join(extra[:5]),
+                        a.id,
+                    )
+                )
     for x, y in plan.neq:
         lx, ly = _labels(plan, x), _labels(plan, y)
         if lx is not None and ly is not None and len(lx) == 1 and lx == ly:
-            out.append(Problem("labels", f"{to_text(x)} and {to_text(y)} must differ but both "
-                               f"can only be {to_text(next(iter(lx)))}"))
+            out.append(
+                Problem(
+                    "labels",
+                    f"{to_text(x)} and {to_text(y)} must differ but both "
+                    f"can only be {to_text(next(iter(lx)))}",
+                )
+            )
     return out
 
 
@@ -186,15 +199,21 @@ _EFFECTS: dict[str, dict[str, list[tuple]]] = {
     },
     "fixture": {
         "pre": [("available", "$1", "yes"), ("holding", "$0", "?", "?")],
-        "add": [("fixtured", "$0", "$1", "$2", "$3", "$4"), ("gripper", "open"),
-                ("available", "$1", "no")],
+        "add": [
+            ("fixtured", "$0", "$1", "$2", "$3", "$4"),
+            ("gripper", "open"),
+            ("available", "$1", "no"),
+        ],
         "del": [("holding", "$0", "?", "?"), ("gripper", "closed"), ("available", "$1", "yes")],
     },
     "unfixture": {
         "pre": [("fixtured", "$0", "$1", "?", "?", "$3"), ("gripper", "open")],
         "add": [("holding", "$0", "$2", "$3"), ("gripper", "closed"), ("available", "$1", "yes")],
-        "del": [("fixtured", "$0", "$1", "?", "?", "$3"), ("gripper", "open"),
-                ("available", "$1", "no")],
+        "del": [
+            ("fixtured", "$0", "$1", "?", "?", "$3"),
+            ("gripper", "open"),
+            ("available", "$1", "no"),
+        ],
     },
     "assemble": {
         "pre": [("holding", "$0", "?", "?")],
@@ -210,8 +229,11 @@ def _match(pattern: Any, term: Term, args: tuple) -> bool:
     if isinstance(pattern, str) and pattern.startswith("$"):
         return term == args[int(pattern[1:])]
     if isinstance(pattern, tuple):
-        return (isinstance(term, tuple) and len(term) == len(pattern)
-                and all(_match(p, t, args) for p, t in zip(pattern, term, strict=True)))
+        return (
+            isinstance(term, tuple)
+            and len(term) == len(pattern)
+            and all(_match(p, t, args) for p, t in zip(pattern, term, strict=True))
+        )
     return pattern == term
 
 
@@ -221,8 +243,16 @@ def _effect_problems(plan: Plan) -> list[Problem]:
         spec = _EFFECTS.get(a.name)
         if spec is None:
             continue  # a user's action: only its STRIPS lists are checked (item 4)
-        need_args = max((int(p[1:]) for lst in spec.values() for pat in lst
-                         for p in pat if isinstance(p, str) and p.startswith("$")), default=-1)
+        need_args = max(
+            (
+                int(p[1:])
+                for lst in spec.values()
+                for pat in lst
+                for p in pat
+                if isinstance(p, str) and p.startswith("$")
+            ),
+            default=-1,
+        )
         if len(a.args) <= need_args:
             out.append(Problem("effects", f"{a.text} has too few arguments", a.id))
             continue
@@ -230,15 +260,22 @@ def _effect_problems(plan: Plan) -> list[Problem]:
         for which, patterns in spec.items():
             for pat in patterns:
                 if not any(_match(pat, t, a.args) for t in lists[which]):
-                    shown = to_text(tuple(a.args[int(p[1:])] if isinstance(p, str)
-                                          and p.startswith("$") else ("_" if p == "?" else p)
-                                          for p in pat))
-                    out.append(Problem("effects", f"{a.name} must have {shown} in its "
-                                       f"{which} list", a.id))
+                    shown = to_text(
+                        tuple(
+                            a.args[int(p[1:])]
+                            if isinstance(p, str) and p.startswith("$")
+                            else ("_" if p == "?" else p)
+                            for p in pat
+                        )
+                    )
+                    out.append(
+                        Problem("effects", f"{a.name} must have {shown} in its {which} list", a.id)
+                    )
     return out
 
 
 # -- 4. every linearization -------------------------------------------------------------------
+
 
 def _gripper_problem(state: frozenset) -> str | None:
     held = [f for f in state if isinstance(f, tuple) and f[0] == "holding"]
@@ -267,15 +304,23 @@ def _executions(plan: Plan, max_states: int) -> list[Problem]:
         if (done, state) in seen:
             return True
         if len(seen) >= max_states:
-            problems.append(Problem("structure", f"more than {max_states} states: too many "
-                                    "interleavings to check"))
+            problems.append(
+                Problem(
+                    "structure", f"more than {max_states} states: too many interleavings to check"
+                )
+            )
             return False
         seen.add((done, state))
         if len(done) == len(acts):
             missing = [g for g in goal if g not in state]
             if missing:
-                problems.append(Problem("goal", "goal not achieved: "
-                                        + ", ".join(map(to_text, missing)), order=tuple(order)))
+                problems.append(
+                    Problem(
+                        "goal",
+                        "goal not achieved: " + ", ".join(map(to_text, missing)),
+                        order=tuple(order),
+                    )
+                )
                 return False
             return True
         for i in sorted(acts):
@@ -284,15 +329,19 @@ def _executions(plan: Plan, max_states: int) -> list[Problem]:
             a = acts[i]
             missing = [p for p in a.pre if p not in state]
             if missing:
-                problems.append(Problem("precondition", f"{a.text} runs without "
-                                        + ", ".join(map(to_text, missing)), i,
-                                        (*tuple(order), i)))
+                problems.append(
+                    Problem(
+                        "precondition",
+                        f"{a.text} runs without " + ", ".join(map(to_text, missing)),
+                        i,
+                        (*tuple(order), i),
+                    )
+                )
                 return False
             nxt = (state - frozenset(a.delete)) | frozenset(a.add)
             bad = _gripper_problem(nxt)
             if bad:
-                problems.append(Problem("gripper", f"after {a.text}: {bad}", i,
-                                        (*tuple(order), i)))
+                problems.append(Problem("gripper", f"after {a.text}: {bad}", i, (*tuple(order), i)))
                 return False
             order.append(i)
             ok = rec(done | {i}, nxt)

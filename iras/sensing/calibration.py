@@ -81,7 +81,10 @@ class TwoPlaneCalibration:
         p1 = apply_homography(self.H1, uv)
         p2 = apply_homography(self.H2, uv)
         n = len(uv)
-        return (np.column_stack([p1, np.full(n, self.z1)]), np.column_stack([p2, np.full(n, self.z2)]))
+        return (
+            np.column_stack([p1, np.full(n, self.z1)]),
+            np.column_stack([p2, np.full(n, self.z2)]),
+        )
 
     def to_plane(self, uv: np.ndarray, z: float | np.ndarray = 0.0) -> np.ndarray:
         """The inverse perspective transform: world (x, y) ``(N, 2)`` where the rays of
@@ -92,14 +95,25 @@ class TwoPlaneCalibration:
 
     def to_dict(self) -> dict:
         """JSON-ready form."""
-        return {"format": "iras-two-plane-calibration/1", "z1": self.z1, "z2": self.z2,
-                "H1": self.H1.tolist(), "H2": self.H2.tolist(), "rms_px": list(self.rms_px)}
+        return {
+            "format": "iras-two-plane-calibration/1",
+            "z1": self.z1,
+            "z2": self.z2,
+            "H1": self.H1.tolist(),
+            "H2": self.H2.tolist(),
+            "rms_px": list(self.rms_px),
+        }
 
     @classmethod
     def from_dict(cls, d: dict) -> TwoPlaneCalibration:
         """Inverse of :meth:`to_dict`."""
-        return cls(float(d["z1"]), float(d["z2"]), np.array(d["H1"], dtype=float),
-                   np.array(d["H2"], dtype=float), tuple(d.get("rms_px", (0.0, 0.0))))
+        return cls(
+            float(d["z1"]),
+            float(d["z2"]),
+            np.array(d["H1"], dtype=float),
+            np.array(d["H2"], dtype=float),
+            tuple(d.get("rms_px", (0.0, 0.0))),
+        )
 
     def save(self, path: str | Path) -> None:
         """Write as JSON."""
@@ -137,13 +151,17 @@ def match_to_grid(detected_uv: np.ndarray, predicted_uv: np.ndarray, max_px: flo
     idx = np.argmin(d, axis=1)
     if np.any(d[np.arange(len(idx)), idx] > max_px):
         k = int(np.argmax(d[np.arange(len(idx)), idx]))
-        raise CalibrationError(f"calibration marker {k} not found within {max_px:.0f} px of where the nominal camera puts it")
+        raise CalibrationError(
+            f"calibration marker {k} not found within {max_px:.0f} px of where the nominal camera puts it"
+        )
     if len(set(idx.tolist())) != len(idx):
         raise CalibrationError("two calibration markers matched one detected blob")
     return idx
 
 
-def calibrate_two_plane(views: list[tuple[float, np.ndarray, np.ndarray, np.ndarray]], max_px: float = 15.0) -> TwoPlaneCalibration:
+def calibrate_two_plane(
+    views: list[tuple[float, np.ndarray, np.ndarray, np.ndarray]], max_px: float = 15.0
+) -> TwoPlaneCalibration:
     """Fit the two-plane calibration.
 
     Args:

@@ -95,6 +95,7 @@ def _march(f: np.ndarray, level: float) -> np.ndarray:
     b = f > level
     case = (b[:-1, :-1] * 1 + b[:-1, 1:] * 2 + b[1:, 1:] * 4 + b[1:, :-1] * 8).astype(np.int8)
     ci, cj = np.nonzero((case > 0) & (case < 15))
+
     # Crossing point of every grid edge: horizontal (i, j)-(i, j+1), vertical (i, j)-(i+1, j).
     def hpoint(i, j):
         a, c = f[i, j], f[i, j + 1]
@@ -242,7 +243,9 @@ def _fit_edges(contour: np.ndarray, peaks: list[int]) -> list[Line]:
     lines = []
     for k in range(m):
         a, b = peaks[k], peaks[(k + 1) % m]
-        idx = np.arange(a, b + 1) if b > a else np.concatenate([np.arange(a, n), np.arange(0, b + 1)])
+        idx = (
+            np.arange(a, b + 1) if b > a else np.concatenate([np.arange(a, n), np.arange(0, b + 1)])
+        )
         pts = contour[idx]
         cum = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(pts, axis=0), axis=1))])
         trim = min(FIT_TRIM_PX, 0.2 * cum[-1])
@@ -311,8 +314,13 @@ def split_segments(contour: np.ndarray) -> Polygon | None:
         lines = _fit_edges(contour, peaks)
         m = len(peaks)
         dirs = np.array([ln.direction for ln in lines])
-        bend = np.abs(np.arctan2(np.roll(dirs, 1, axis=0)[:, 0] * dirs[:, 1] - np.roll(dirs, 1, axis=0)[:, 1] * dirs[:, 0],
-                                 np.einsum("ij,ij->i", np.roll(dirs, 1, axis=0), dirs)))
+        bend = np.abs(
+            np.arctan2(
+                np.roll(dirs, 1, axis=0)[:, 0] * dirs[:, 1]
+                - np.roll(dirs, 1, axis=0)[:, 1] * dirs[:, 0],
+                np.einsum("ij,ij->i", np.roll(dirs, 1, axis=0), dirs),
+            )
+        )
         k = int(np.argmin(bend))
         if bend[k] < MERGE_ANGLE:
             del peaks[k]

@@ -7,7 +7,14 @@ import numpy as np
 
 from iras.sensing.gripper import GripperObservation
 
-RED, GREEN, BLUE, YELLOW, CYAN, MAGENTA = (255, 40, 40), (40, 220, 40), (60, 120, 255), (255, 220, 0), (0, 220, 220), (230, 60, 230)
+RED, GREEN, BLUE, YELLOW, CYAN, MAGENTA = (
+    (255, 40, 40),
+    (40, 220, 40),
+    (60, 120, 255),
+    (255, 220, 0),
+    (0, 220, 220),
+    (230, 60, 230),
+)
 
 
 def to_rgb(pixels: np.ndarray) -> np.ndarray:
@@ -15,7 +22,9 @@ def to_rgb(pixels: np.ndarray) -> np.ndarray:
     return np.repeat(np.asarray(pixels, dtype=np.uint8)[:, :, None], 3, axis=2).copy()
 
 
-def line(img: np.ndarray, p: tuple[float, float], q: tuple[float, float], colour, width: int = 1) -> None:
+def line(
+    img: np.ndarray, p: tuple[float, float], q: tuple[float, float], colour, width: int = 1
+) -> None:
     """Draw the segment p–q."""
     n = int(max(abs(q[0] - p[0]), abs(q[1] - p[1])) * 2) + 2
     t = np.linspace(0.0, 1.0, n)

@@ -116,13 +116,21 @@ class ExemplarSet:
             "meta": self.meta,
             "exemplars": [
                 {
-                    "pose_class": e.pose_class, "part": e.part, "mean": e.mean.tolist(),
-                    "spread": e.spread.tolist(), "height": e.height,
-                    "overhead_area": list(e.overhead_area), "n_views": e.n_views,
+                    "pose_class": e.pose_class,
+                    "part": e.part,
+                    "mean": e.mean.tolist(),
+                    "spread": e.spread.tolist(),
+                    "height": e.height,
+                    "overhead_area": list(e.overhead_area),
+                    "n_views": e.n_views,
                     "templates": [
-                        {"face": t.face, "corners": np.round(t.corners, 7).tolist(),
-                         "heights": np.round(t.heights, 6).tolist(), "convex": t.convex.astype(bool).tolist(),
-                         "fiducial_xy": np.round(t.fiducial_xy, 7).tolist()}
+                        {
+                            "face": t.face,
+                            "corners": np.round(t.corners, 7).tolist(),
+                            "heights": np.round(t.heights, 6).tolist(),
+                            "convex": t.convex.astype(bool).tolist(),
+                            "fiducial_xy": np.round(t.fiducial_xy, 7).tolist(),
+                        }
                         for t in e.templates
                     ],
                 }
@@ -138,14 +146,28 @@ class ExemplarSet:
         ex = []
         for e in d["exemplars"]:
             ts = tuple(
-                Template(t["face"], np.array(t["corners"], dtype=float), np.array(t["heights"], dtype=float),
-                         np.array(t["convex"], dtype=bool), np.array(t["fiducial_xy"], dtype=float))
+                Template(
+                    t["face"],
+                    np.array(t["corners"], dtype=float),
+                    np.array(t["heights"], dtype=float),
+                    np.array(t["convex"], dtype=bool),
+                    np.array(t["fiducial_xy"], dtype=float),
+                )
                 for t in e["templates"]
             )
-            ex.append(Exemplar(e["pose_class"], e["part"], np.array(e["mean"], dtype=float),
-                               np.array(e["spread"], dtype=float), float(e["height"]), ts,
-                               tuple(e.get("overhead_area", (0.0, 0.0, 0.0))), int(e.get("n_views", 0)),
-                               theta_period(ts)))
+            ex.append(
+                Exemplar(
+                    e["pose_class"],
+                    e["part"],
+                    np.array(e["mean"], dtype=float),
+                    np.array(e["spread"], dtype=float),
+                    float(e["height"]),
+                    ts,
+                    tuple(e.get("overhead_area", (0.0, 0.0, 0.0))),
+                    int(e.get("n_views", 0)),
+                    theta_period(ts),
+                )
+            )
         return cls(tuple(ex), float(d["camera_height"]), dict(d.get("meta", {})))
 
     def save(self, path: str | Path = EXEMPLAR_FILE) -> Path:
@@ -159,8 +181,6 @@ class ExemplarSet:
     def load(cls, path: str | Path = EXEMPLAR_FILE) -> ExemplarSet:
         """Read what :meth:`save` wrote."""
         return cls.from_dict(json.loads(Path(path).read_text(encoding="utf-8")))
-
-
 
 
 def _rot(a: float) -> np.ndarray:
@@ -193,12 +213,20 @@ def spread_of(values: np.ndarray, mean: np.ndarray) -> np.ndarray:
     """Per-feature classifier scale: the standard deviation, floored (relative for area and
     perimeter, absolute for the counts)."""
     sd = values.std(axis=0) if len(values) > 1 else np.zeros(4)
-    floor = np.array([FEATURE_SPREAD_FLOOR[0] * mean[0], FEATURE_SPREAD_FLOOR[1] * mean[1],
-                      FEATURE_SPREAD_FLOOR[2], FEATURE_SPREAD_FLOOR[3]])
+    floor = np.array(
+        [
+            FEATURE_SPREAD_FLOOR[0] * mean[0],
+            FEATURE_SPREAD_FLOOR[1] * mean[1],
+            FEATURE_SPREAD_FLOOR[2],
+            FEATURE_SPREAD_FLOOR[3],
+        ]
+    )
     return np.maximum(sd, floor)
 
 
-def classify(features: np.ndarray, exemplars: ExemplarSet) -> tuple[Exemplar | None, float, list[tuple[str, float]]]:
+def classify(
+    features: np.ndarray, exemplars: ExemplarSet
+) -> tuple[Exemplar | None, float, list[tuple[str, float]]]:
     """Nearest exemplar by the scaled least-squares distance.
 
     Returns:
@@ -245,7 +273,9 @@ def _circ_mean(angles: list[float], weights: list[float]) -> float:
     return math.atan2(s, c)
 
 
-def world_polygon(obs: GripperObservation, camera, heights: np.ndarray | float) -> tuple[np.ndarray, np.ndarray, np.ndarray, int, np.ndarray]:
+def world_polygon(
+    obs: GripperObservation, camera, heights: np.ndarray | float
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, int, np.ndarray]:
     """The observed polygon on the table planes, counter-clockwise seen from above.
 
     Args:
@@ -300,8 +330,10 @@ def estimate_pose(obs: GripperObservation, camera, exemplar: Exemplar) -> PoseEs
         ang_model = np.arctan2(E[:, 1], E[:, 0])
         ang_obs = np.arctan2(D[:, 1], D[:, 0])
         # The two edges adjacent to the fiducial corner: template edges n-1 and 0.
-        th = _circ_mean([ang_obs[order[n - 1]] - ang_model[n - 1], ang_obs[order[0]] - ang_model[0]],
-                        [E_len[n - 1], E_len[0]])
+        th = _circ_mean(
+            [ang_obs[order[n - 1]] - ang_model[n - 1], ang_obs[order[0]] - ang_model[0]],
+            [E_len[n - 1], E_len[0]],
+        )
         th_all = _circ_mean([ang_obs[order[k]] - ang_model[k] for k in range(n)], list(E_len))
         # Corners on the planes of their template heights.
         h_img = np.empty(n)

@@ -93,9 +93,9 @@ class GripperObservation:
         return np.array([self.area, self.perimeter, float(self.n_corners), float(self.n_holes)])
 
 
-
-
-def _pick_component(comps: list[Component], labels: np.ndarray, centre: tuple[int, int]) -> Component:
+def _pick_component(
+    comps: list[Component], labels: np.ndarray, centre: tuple[int, int]
+) -> Component:
     lab = labels[centre[1] // SEGMENT_STEP, centre[0] // SEGMENT_STEP]
     for c in comps:
         if c.label == lab:
@@ -122,8 +122,9 @@ def segment(pixels: np.ndarray) -> Segmentation:
     return Segmentation(t, labels, comps)
 
 
-def analyse_gripper_image(pixels: np.ndarray, seg: Segmentation | None = None,
-                          component: Component | None = None) -> GripperObservation:
+def analyse_gripper_image(
+    pixels: np.ndarray, seg: Segmentation | None = None, component: Component | None = None
+) -> GripperObservation:
     """Run the gripper-camera pipeline on a grey image ``(H, W)`` uint8.
 
     Args:
@@ -149,7 +150,9 @@ def analyse_gripper_image(pixels: np.ndarray, seg: Segmentation | None = None,
     # (Specks of a few pixels along a dim edge of this object are not objects.)
     box_sizes = np.bincount(lab_box.ravel(), minlength=n_box + 1)
     others = (lab_box > 0) & ~sub & (box_sizes[lab_box] >= MIN_NEIGHBOUR_PX)
-    crowded = bool(others.any()) and bool((ndimage.binary_dilation(sub, iterations=NEAR_PX) & others).any())
+    crowded = bool(others.any()) and bool(
+        (ndimage.binary_dilation(sub, iterations=NEAR_PX) & others).any()
+    )
     # Background inside the component (4-connected regions of the box's background that do
     # not reach the box border): its holes and fiducial marks. Filling them gives the
     # filled component.
@@ -233,7 +236,9 @@ def analyse_gripper_image(pixels: np.ndarray, seg: Segmentation | None = None,
         contour=contour,
         polygon=poly,
         area=area,
-        perimeter=perimeter if poly is None else float(np.linalg.norm(np.roll(poly.corners, -1, axis=0) - poly.corners, axis=1).sum()),
+        perimeter=perimeter
+        if poly is None
+        else float(np.linalg.norm(np.roll(poly.corners, -1, axis=0) - poly.corners, axis=1).sum()),
         n_corners=0 if poly is None else len(poly.corners),
         n_holes=len(holes),
         fiducial_corner=fid_corner,

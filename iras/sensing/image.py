@@ -58,7 +58,9 @@ class Component:
     seed: tuple[int, int] = (0, 0)
 
 
-def label_components(mask: np.ndarray, min_area: int = 1, step: int = 1) -> tuple[np.ndarray, list[Component]]:
+def label_components(
+    mask: np.ndarray, min_area: int = 1, step: int = 1
+) -> tuple[np.ndarray, list[Component]]:
     """Label the 8-connected components of ``mask``; return the label image and the
     components of at least ``min_area`` (full-resolution) pixels, largest first.
 
@@ -81,9 +83,14 @@ def label_components(mask: np.ndarray, min_area: int = 1, step: int = 1) -> tupl
         rr, cc = np.nonzero(sub)
         k = step
         out.append(
-            Component(i, area * k * k, (k * (float(cc.mean()) + c0), k * (float(rr.mean()) + r0)),
-                      (k * r0, k * r1, k * c0, k * c1), r0 == 0 or c0 == 0 or r1 == H or c1 == W,
-                      (k * (int(rr[0]) + r0), k * (int(cc[0]) + c0)))
+            Component(
+                i,
+                area * k * k,
+                (k * (float(cc.mean()) + c0), k * (float(rr.mean()) + r0)),
+                (k * r0, k * r1, k * c0, k * c1),
+                r0 == 0 or c0 == 0 or r1 == H or c1 == W,
+                (k * (int(rr[0]) + r0), k * (int(cc[0]) + c0)),
+            )
         )
     out.sort(key=lambda c: -c.area)
     return labels, out

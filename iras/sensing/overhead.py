@@ -45,9 +45,12 @@ class Blob:
     overlap: bool
 
 
-def analyse_overhead_image(pixels: np.ndarray, calibration: TwoPlaneCalibration,
-                           max_part_area: float | None = None,
-                           plane_z: float = OVERHEAD_PLANE_Z) -> tuple[int, list[Blob]]:
+def analyse_overhead_image(
+    pixels: np.ndarray,
+    calibration: TwoPlaneCalibration,
+    max_part_area: float | None = None,
+    plane_z: float = OVERHEAD_PLANE_Z,
+) -> tuple[int, list[Blob]]:
     """Blobs of the overhead image, largest first, and the threshold used.
 
     Args:
@@ -66,8 +69,14 @@ def analyse_overhead_image(pixels: np.ndarray, calibration: TwoPlaneCalibration,
     xy = calibration.to_plane(uv, plane_z)
     limit = None if max_part_area is None else OVERHEAD_OVERLAP_FACTOR * max_part_area
     blobs = [
-        Blob((float(u), float(v)), (float(x), float(y)), c.area, c.bbox, c.touches_border,
-             bool(limit is not None and c.area > limit))
+        Blob(
+            (float(u), float(v)),
+            (float(x), float(y)),
+            c.area,
+            c.bbox,
+            c.touches_border,
+            bool(limit is not None and c.area > limit),
+        )
         for c, (u, v), (x, y) in zip(comps, uv, xy, strict=True)
     ]
     return t, blobs

@@ -119,18 +119,27 @@ class VisionSensor:
 
     source = "vision"
 
-    def __init__(self, cell, exemplars: ExemplarSet | None = None,
-                 calibration: TwoPlaneCalibration | None = None,
-                 fixtures_xy: list[tuple[float, float]] | None = None, max_looks: int = 6):
+    def __init__(
+        self,
+        cell,
+        exemplars: ExemplarSet | None = None,
+        calibration: TwoPlaneCalibration | None = None,
+        fixtures_xy: list[tuple[float, float]] | None = None,
+        max_looks: int = 6,
+    ):
         self.cell = cell
         try:
             self.exemplars = exemplars or ExemplarSet.load(EXEMPLAR_FILE)
             self.calibration = calibration or TwoPlaneCalibration.load(CALIBRATION_FILE)
         except (OSError, ValueError, KeyError) as exc:
-            raise IrasError(f"vision exemplars or calibration unusable ({exc}); run `iras vision train`") from None
+            raise IrasError(
+                f"vision exemplars or calibration unusable ({exc}); run `iras vision train`"
+            ) from None
         if fixtures_xy is None:
             cell_json = json.loads(CELL_FILE.read_text(encoding="utf-8"))
-            fixtures_xy = [tuple(f["T_world_fixture"]["xyz"][:2]) for f in cell_json.get("fixtures", [])]
+            fixtures_xy = [
+                tuple(f["T_world_fixture"]["xyz"][:2]) for f in cell_json.get("fixtures", [])
+            ]
         self.fixtures_xy = [tuple(map(float, xy)) for xy in fixtures_xy]
         self.max_looks = int(max_looks)
         self.parts = sorted({e.part for e in self.exemplars.exemplars})
@@ -156,9 +165,19 @@ class VisionSensor:
         reasons: list[tuple[str, str]] = []
         for b in blobs:
             if b.overlap:
-                reasons.append(("overlap", f"overhead blob of {b.area} px at ({b.xy[0]:.3f}, {b.xy[1]:.3f}) is larger than one part"))
+                reasons.append(
+                    (
+                        "overlap",
+                        f"overhead blob of {b.area} px at ({b.xy[0]:.3f}, {b.xy[1]:.3f}) is larger than one part",
+                    )
+                )
             elif b.touches_border:
-                reasons.append(("out_of_view", f"overhead blob at ({b.xy[0]:.3f}, {b.xy[1]:.3f}) is cut by the image border"))
+                reasons.append(
+                    (
+                        "out_of_view",
+                        f"overhead blob at ({b.xy[0]:.3f}, {b.xy[1]:.3f}) is cut by the image border",
+                    )
+                )
         # Merged (overlap-flagged) blobs are looked at too: the gripper camera resolves
         # parts that the overhead camera cannot tell apart; it decides about overlap.
         candidates = self._order([b for b in blobs if not b.touches_border], part, hint_xy)
@@ -173,11 +192,15 @@ class VisionSensor:
                     reasons.append(look.failure)
                 reasons.extend(r.failure for r in look.results if r.failure is not None)
         if not blobs:
-            raise SensingFailure(part, "not_found", "the overhead image shows no object on the table")
+            raise SensingFailure(
+                part, "not_found", "the overhead image shows no object on the table"
+            )
         if reasons:
             reasons.sort(key=lambda r: _REASON_RANK.index(r[0]))
             raise SensingFailure(part, reasons[0][0], reasons[0][1])
-        raise SensingFailure(part, "not_found", f"{len(trace.looks)} object(s) looked at, none is {part!r}")
+        raise SensingFailure(
+            part, "not_found", f"{len(trace.looks)} object(s) looked at, none is {part!r}"
+        )
 
     # -- the two pipelines on the cell's images ---------------------------------------------
 
@@ -185,15 +208,29 @@ class VisionSensor:
         """Take and analyse an overhead image; blobs of fixtures are left out."""
         img = self.cell.take_image("overhead")
         t0 = time.perf_counter()
-        thr, blobs = analyse_overhead_image(np.asarray(img.pixels), self.calibration, self.max_part_area)
-        blobs = [b for b in blobs if all(math.dist(b.xy, f) > FIXTURE_RADIUS for f in self.fixtures_xy)]
+        thr, blobs = analyse_overhead_image(
+            np.asarray(img.pixels), self.calibration, self.max_part_area
+        )
+        blobs = [
+            b for b in blobs if all(math.dist(b.xy, f) > FIXTURE_RADIUS for f in self.fixtures_xy)
+        ]
         ms = (time.perf_counter() - t0) * 1e3
         if trace is not None:
-            trace.overhead_image, trace.overhead_threshold, trace.blobs, trace.overhead_ms = img, thr, blobs, ms
+            trace.overhead_image, trace.overhead_threshold, trace.blobs, trace.overhead_ms = (
+                img,
+                thr,
+                blobs,
+                ms,
+            )
         return blobs
 
-    def look(self, xy: tuple[float, float], want: str | None = None,
-             trace: LocateTrace | None = None, recentre: bool = True) -> list[GripperLook]:
+    def look(
+        self,
+        xy: tuple[float, float],
+        want: str | None = None,
+        trace: LocateTrace | None = None,
+        recentre: bool = True,
+    ) -> list[GripperLook]:
         """Put the gripper camera above ``xy`` and analyse its image: the components fully
         in view, nearest the image centre first, until one is ``want`` (all when None).
         When ``want`` was found far from the image centre, or not found while a component
@@ -213,22 +250,39 @@ class VisionSensor:
         t0 = time.perf_counter()
         cam_z = float(img.camera.T_world_camera[2, 3])
         if abs(cam_z - self.exemplars.camera_height) > CAMERA_HEIGHT_TOL:
-            look = GripperLook(tuple(xy), img, failure=("no_match", (
-                f"the gripper camera is {cam_z:.3f} m above the table; the exemplars were trained "
-                f"at {self.exemplars.camera_height:.3f} m (run `iras vision train`)")))
+            look = GripperLook(
+                tuple(xy),
+                img,
+                failure=(
+                    "no_match",
+                    (
+                        f"the gripper camera is {cam_z:.3f} m above the table; the exemplars were trained "
+                        f"at {self.exemplars.camera_height:.3f} m (run `iras vision train`)"
+                    ),
+                ),
+            )
             if trace is not None:
                 trace.looks.append(look)
             return [look]
         pixels = np.asarray(img.pixels)
         seg = segment(pixels)
         H, W = pixels.shape
-        comps = sorted(seg.components, key=lambda c: math.hypot(c.centroid[0] - W / 2, c.centroid[1] - H / 2))
+        comps = sorted(
+            seg.components, key=lambda c: math.hypot(c.centroid[0] - W / 2, c.centroid[1] - H / 2)
+        )
         results, cut = [], []
         for comp in comps:
             if comp.touches_border:
                 cut.append(comp)
-                results.append(ComponentResult(GripperObservation(seg.threshold, comp), failure=(
-                    "out_of_view", f"an object in the gripper camera's view at ({xy[0]:.3f}, {xy[1]:.3f}) is cut by the image border")))
+                results.append(
+                    ComponentResult(
+                        GripperObservation(seg.threshold, comp),
+                        failure=(
+                            "out_of_view",
+                            f"an object in the gripper camera's view at ({xy[0]:.3f}, {xy[1]:.3f}) is cut by the image border",
+                        ),
+                    )
+                )
                 continue
             obs = analyse_gripper_image(pixels, seg, comp)
             r = self._judge(tuple(xy), img, obs)
@@ -236,8 +290,15 @@ class VisionSensor:
             if want is not None and r.failure is None and r.part == want:
                 break
         if not comps:
-            results.append(ComponentResult(GripperObservation(seg.threshold, None), failure=(
-                "not_found", f"nothing in the gripper camera's view at ({xy[0]:.3f}, {xy[1]:.3f})")))
+            results.append(
+                ComponentResult(
+                    GripperObservation(seg.threshold, None),
+                    failure=(
+                        "not_found",
+                        f"nothing in the gripper camera's view at ({xy[0]:.3f}, {xy[1]:.3f})",
+                    ),
+                )
+            )
         look = GripperLook(tuple(xy), img, tuple(results), ms=(time.perf_counter() - t0) * 1e3)
         if trace is not None:
             trace.looks.append(look)
@@ -248,47 +309,107 @@ class VisionSensor:
         # that was cut by the border or refused (it may be the part, seen askew).
         cx, cy = W / 2, H / 2
         found = [r for r in results if r.failure is None and r.part == want]
-        pool = found or [r for r in results if r.failure is not None and r.obs.component is not None]
-        far = [r for r in pool if math.hypot(r.obs.component.centroid[0] - cx, r.obs.component.centroid[1] - cy) > RECENTRE_PX]
+        pool = found or [
+            r for r in results if r.failure is not None and r.obs.component is not None
+        ]
+        far = [
+            r
+            for r in pool
+            if math.hypot(r.obs.component.centroid[0] - cx, r.obs.component.centroid[1] - cy)
+            > RECENTRE_PX
+        ]
         if not far or (found and len(far) < len(found)):
             return [look]
         u, v = far[0].obs.component.centroid
-        new_xy = tuple(float(c) for c in img.camera.backproject_to_plane(np.array([[u, v]]), 0.03)[0, :2])
+        new_xy = tuple(
+            float(c) for c in img.camera.backproject_to_plane(np.array([[u, v]]), 0.03)[0, :2]
+        )
         return [look, *self.look(new_xy, want, trace, recentre=False)]
 
     def _judge(self, xy, img, obs: GripperObservation) -> ComponentResult:
         ex, d2, ranking = classify(obs.features, self.exemplars)
         if obs.crowded:
-            return ComponentResult(obs, d2=d2, failure=(
-                "overlap", f"at ({xy[0]:.3f}, {xy[1]:.3f}): another object touches this one, too close to measure its outline"))
+            return ComponentResult(
+                obs,
+                d2=d2,
+                failure=(
+                    "overlap",
+                    f"at ({xy[0]:.3f}, {xy[1]:.3f}): another object touches this one, too close to measure its outline",
+                ),
+            )
         if ex is None or obs.n_fiducials > 1:
             big = obs.area >= OVERLAP_AREA_FRACTION * self.min_gripper_area
             reason = "overlap" if (big or obs.n_fiducials > 1) else "no_match"
-            why = (f"{obs.n_fiducials} fiducial marks in one component" if obs.n_fiducials > 1
-                   else f"features {np.round(obs.features, 1).tolist()} match no exemplar (nearest {ranking[0][0]}, d2 = {d2:.1f})")
-            return ComponentResult(obs, d2=d2, failure=(reason, f"at ({xy[0]:.3f}, {xy[1]:.3f}): {why}"))
+            why = (
+                f"{obs.n_fiducials} fiducial marks in one component"
+                if obs.n_fiducials > 1
+                else f"features {np.round(obs.features, 1).tolist()} match no exemplar (nearest {ranking[0][0]}, d2 = {d2:.1f})"
+            )
+            return ComponentResult(
+                obs, d2=d2, failure=(reason, f"at ({xy[0]:.3f}, {xy[1]:.3f}): {why}")
+            )
         if obs.fiducial_corner is None:
             # Every stable pose shows a fiducial from above: something covers it.
-            return ComponentResult(obs, ex.pose_class, ex.part, d2, None, (
-                "overlap", f"at ({xy[0]:.3f}, {xy[1]:.3f}): looks like {ex.pose_class} but shows no fiducial mark near a corner (covered by another part?)"))
+            return ComponentResult(
+                obs,
+                ex.pose_class,
+                ex.part,
+                d2,
+                None,
+                (
+                    "overlap",
+                    f"at ({xy[0]:.3f}, {xy[1]:.3f}): looks like {ex.pose_class} but shows no fiducial mark near a corner (covered by another part?)",
+                ),
+            )
         if obs.n_marks > obs.n_holes + 1:
-            return ComponentResult(obs, ex.pose_class, ex.part, d2, None, (
-                "overlap", f"at ({xy[0]:.3f}, {xy[1]:.3f}): looks like {ex.pose_class} but shows {obs.n_marks} dark marks where one part shows {obs.n_holes + 1} (another part on it?)"))
+            return ComponentResult(
+                obs,
+                ex.pose_class,
+                ex.part,
+                d2,
+                None,
+                (
+                    "overlap",
+                    f"at ({xy[0]:.3f}, {xy[1]:.3f}): looks like {ex.pose_class} but shows {obs.n_marks} dark marks where one part shows {obs.n_holes + 1} (another part on it?)",
+                ),
+            )
         pose = estimate_pose(obs, img.camera, ex)
         if pose is None:
-            return ComponentResult(obs, ex.pose_class, ex.part, d2, None,
-                                   ("no_match", f"{ex.pose_class}: no outline template with {obs.n_corners} corners"))
+            return ComponentResult(
+                obs,
+                ex.pose_class,
+                ex.part,
+                d2,
+                None,
+                ("no_match", f"{ex.pose_class}: no outline template with {obs.n_corners} corners"),
+            )
         if pose.rms > MAX_CORNER_RMS:
-            return ComponentResult(obs, ex.pose_class, ex.part, d2, pose,
-                                   ("no_match", f"{ex.pose_class}: corners off its outline by {pose.rms * 1000:.2f} mm RMS"))
+            return ComponentResult(
+                obs,
+                ex.pose_class,
+                ex.part,
+                d2,
+                pose,
+                (
+                    "no_match",
+                    f"{ex.pose_class}: corners off its outline by {pose.rms * 1000:.2f} mm RMS",
+                ),
+            )
         return ComponentResult(obs, ex.pose_class, ex.part, d2, pose)
 
-    def _detection(self, part: str, r: ComponentResult, b: Blob, trace: LocateTrace, t_start: float) -> PartDetection:
+    def _detection(
+        self, part: str, r: ComponentResult, b: Blob, trace: LocateTrace, t_start: float
+    ) -> PartDetection:
         pose = r.pose
         gripper_ms = sum(lk.ms for lk in trace.looks)
         return PartDetection(
-            part, r.pose_class, float(pose.xy[0]), float(pose.xy[1]), float(pose.theta),
-            source=self.source, ms=trace.overhead_ms + gripper_ms,
+            part,
+            r.pose_class,
+            float(pose.xy[0]),
+            float(pose.xy[1]),
+            float(pose.theta),
+            source=self.source,
+            ms=trace.overhead_ms + gripper_ms,
             info={
                 "overhead_ms": trace.overhead_ms,
                 "gripper_ms": gripper_ms,

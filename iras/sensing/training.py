@@ -63,10 +63,14 @@ class TrainingError(IrasError):
 
 def gripper_camera_height() -> float:
     """``cell.json`` ``cameras.gripper_camera_height`` (m)."""
-    return float(json.loads(Path(CELL_PATH).read_text())["cameras"].get("gripper_camera_height", 0.45))
+    return float(
+        json.loads(Path(CELL_PATH).read_text())["cameras"].get("gripper_camera_height", 0.45)
+    )
 
 
-def calibrate_overhead(renderer: CameraRenderer | None = None, seed: int = 0) -> TwoPlaneCalibration:
+def calibrate_overhead(
+    renderer: CameraRenderer | None = None, seed: int = 0
+) -> TwoPlaneCalibration:
     """Render the two calibration planes of ``cameras.json`` with the overhead camera and fit
     the two-plane calibration; marker detections are matched to the grid through the
     camera's *nominal* pose (the design, without its tilt)."""
@@ -77,7 +81,14 @@ def calibrate_overhead(renderer: CameraRenderer | None = None, seed: int = 0) ->
     rng = np.random.default_rng(seed)
     views = []
     for plane in cfg["planes"]:
-        obj, xy = calibration_targets(plane["z"], plane["rows"], plane["cols"], plane["pitch"], plane["center"], cfg["marker_size"])
+        obj, xy = calibration_targets(
+            plane["z"],
+            plane["rows"],
+            plane["cols"],
+            plane["pitch"],
+            plane["center"],
+            cfg["marker_size"],
+        )
         img = r.render([obj], None, rng)
         pred, _ = nominal.project(np.column_stack([xy, np.full(len(xy), plane["z"])]))
         views.append((float(plane["z"]), img.pixels, xy, pred))
@@ -104,9 +115,14 @@ def _view(part, cls, S_hat, yaw, xy, cam_xy, cam_yaw, height):
     return obj, gripper_camera_pose(cam_xy[0], cam_xy[1], height, cam_yaw)
 
 
-def train_exemplars(views_per_face: int = 16, template_views: int = 6, overhead_views: int = 8,
-                    seed: int = 0, parts: tuple[str, ...] = ("block", "peg"),
-                    progress: Callable[[str], None] | None = None) -> ExemplarSet:
+def train_exemplars(
+    views_per_face: int = 16,
+    template_views: int = 6,
+    overhead_views: int = 8,
+    seed: int = 0,
+    parts: tuple[str, ...] = ("block", "peg"),
+    progress: Callable[[str], None] | None = None,
+) -> ExemplarSet:
     """Render training views of every stable pose class and average them into exemplars.
 
     Args:
@@ -138,16 +154,29 @@ def train_exemplars(views_per_face: int = 16, template_views: int = 6, overhead_
                     xy = np.array([rng.uniform(0.6, 0.9), rng.uniform(-0.2, 0.2)])
                     r, a = TRAIN_OFFSET * math.sqrt(rng.uniform()), rng.uniform(0, 2 * math.pi)
                     cam_xy = xy + r * np.array([math.cos(a), math.sin(a)])
-                    cam_yaw = float(rng.choice([0.0, math.pi / 2, -math.pi / 2, math.pi])) + float(rng.normal(0, 0.02))
+                    cam_yaw = float(rng.choice([0.0, math.pi / 2, -math.pi / 2, math.pi])) + float(
+                        rng.normal(0, 0.02)
+                    )
                     obj, Tc = _view(part, cls, S_hat, yaw, xy, cam_xy, cam_yaw, height)
                     T = obj.T_world_object
                     got_cls, got_yaw, _ = canonicalize(part, T)
-                    if got_cls.name != cls.name or abs(math.remainder(got_yaw - yaw, 2 * math.pi)) > 1e-6:
-                        raise TrainingError(f"{cls.name}/{face}: the view does not canonicalize to its class and yaw")
+                    if (
+                        got_cls.name != cls.name
+                        or abs(math.remainder(got_yaw - yaw, 2 * math.pi)) > 1e-6
+                    ):
+                        raise TrainingError(
+                            f"{cls.name}/{face}: the view does not canonicalize to its class and yaw"
+                        )
                     img = gr.render([obj], Tc, rng)
                     obs = analyse_gripper_image(img.pixels)
-                    if obs.polygon is None or obs.fiducial_corner is None or obs.component.touches_border:
-                        raise TrainingError(f"{cls.name}/{face}: view {k} shows no polygon, fiducial or is cut off")
+                    if (
+                        obs.polygon is None
+                        or obs.fiducial_corner is None
+                        or obs.component.touches_border
+                    ):
+                        raise TrainingError(
+                            f"{cls.name}/{face}: view {k} shows no polygon, fiducial or is cut off"
+                        )
                     feats.append(obs.features)
                     if k < template_views:
                         _, depth = gr.render_depth([obj], Tc)
@@ -155,7 +184,9 @@ def train_exemplars(views_per_face: int = 16, template_views: int = 6, overhead_
                 n_mode = int(np.bincount([len(a[0]) for a in acc]).argmax())
                 good = [a for a in acc if len(a[0]) == n_mode]
                 if len(good) < max(2, len(acc) // 2):
-                    raise TrainingError(f"{cls.name}/{face}: corner counts vary across views: {[len(a[0]) for a in acc]}")
+                    raise TrainingError(
+                        f"{cls.name}/{face}: corner counts vary across views: {[len(a[0]) for a in acc]}"
+                    )
                 corners = np.mean([g[0] for g in good], axis=0)
                 heights = np.mean([g[1] for g in good], axis=0)
                 convex = np.mean([g[2] for g in good], axis=0) > 0.5
@@ -167,19 +198,37 @@ def train_exemplars(views_per_face: int = 16, template_views: int = 6, overhead_
             areas = []
             for _ in range(overhead_views):
                 yaw = float(rng.uniform(-math.pi, math.pi))
-                xy = (rng.uniform(region["x_min"], region["x_max"]), rng.uniform(region["y_min"], region["y_max"]))
+                xy = (
+                    rng.uniform(region["x_min"], region["x_max"]),
+                    rng.uniform(region["y_min"], region["y_max"]),
+                )
                 obj = SceneObject(name, part.mesh, placement_transform(cls, yaw, xy), part)
                 _, blobs = analyse_overhead_image(oh.render([obj], None, rng).pixels, calib)
                 areas.append(blobs[0].area)
-            ex = Exemplar(cls.name, name, mean, spread_of(F, mean), float(cls.height), tuple(templates),
-                          (float(min(areas)), float(np.mean(areas)), float(max(areas))), len(F))
+            ex = Exemplar(
+                cls.name,
+                name,
+                mean,
+                spread_of(F, mean),
+                float(cls.height),
+                tuple(templates),
+                (float(min(areas)), float(np.mean(areas)), float(max(areas))),
+                len(F),
+            )
             out.append(ex)
             if progress:
-                progress(f"{cls.name}: faces {','.join(faces_done)}, features {np.round(mean, 1).tolist()} "
-                         f"± {np.round(ex.spread, 2).tolist()}, corners {len(templates[0].corners)}, "
-                         f"overhead area {ex.overhead_area[1]:.0f} px")
-    meta = {"views_per_face": views_per_face, "template_views": template_views, "seed": seed,
-            "overhead_views": overhead_views, "train_offset_m": TRAIN_OFFSET}
+                progress(
+                    f"{cls.name}: faces {','.join(faces_done)}, features {np.round(mean, 1).tolist()} "
+                    f"± {np.round(ex.spread, 2).tolist()}, corners {len(templates[0].corners)}, "
+                    f"overhead area {ex.overhead_area[1]:.0f} px"
+                )
+    meta = {
+        "views_per_face": views_per_face,
+        "template_views": template_views,
+        "seed": seed,
+        "overhead_views": overhead_views,
+        "train_offset_m": TRAIN_OFFSET,
+    }
     return ExemplarSet(tuple(out), height, meta), calib
 
 
@@ -204,9 +253,13 @@ def _template_sample(obs, camera, depth, xy, yaw):
     return M[order], h_img[perm][order], poly.convex[perm][order].astype(float), (fid_w - xy) @ R.T
 
 
-def train(views_per_face: int = 16, seed: int = 0, exemplar_path: str | Path = EXEMPLAR_FILE,
-          calibration_path: str | Path = CALIBRATION_FILE, progress: Callable[[str], None] | None = None
-          ) -> tuple[ExemplarSet, TwoPlaneCalibration]:
+def train(
+    views_per_face: int = 16,
+    seed: int = 0,
+    exemplar_path: str | Path = EXEMPLAR_FILE,
+    calibration_path: str | Path = CALIBRATION_FILE,
+    progress: Callable[[str], None] | None = None,
+) -> tuple[ExemplarSet, TwoPlaneCalibration]:
     """Calibrate, train and store both results (``iras/data/exemplars/`` by default)."""
     ex, calib = train_exemplars(views_per_face=views_per_face, seed=seed, progress=progress)
     ex.save(exemplar_path)

@@ -156,7 +156,14 @@ def look_down_rotation(yaw: float = 0.0) -> Mat3:
 
 
 def _rpy(r: float, p: float, y: float) -> Mat3:
-    cr, sr, cp, sp, cy, sy = math.cos(r), math.sin(r), math.cos(p), math.sin(p), math.cos(y), math.sin(y)
+    cr, sr, cp, sp, cy, sy = (
+        math.cos(r),
+        math.sin(r),
+        math.cos(p),
+        math.sin(p),
+        math.cos(y),
+        math.sin(y),
+    )
     Rx = np.array([[1, 0, 0], [0, cr, -sr], [0, sr, cr]])
     Ry = np.array([[cp, 0, sp], [0, 1, 0], [-sp, 0, cp]])
     Rz = np.array([[cy, -sy, 0], [sy, cy, 0], [0, 0, 1]])
@@ -302,10 +309,19 @@ def _raster_triangles(buf: _Buffers, uv: np.ndarray, z: np.ndarray, values: np.n
         # w_k = a_k * col + b_k * row + c_k, the barycentric weight of vertex k.
         a = np.array([y[1] - y[2], y[2] - y[0], y[0] - y[1]]) / area[t]
         b = np.array([x[2] - x[1], x[0] - x[2], x[1] - x[0]]) / area[t]
-        c = np.array([x[1] * y[2] - x[2] * y[1], x[2] * y[0] - x[0] * y[2], x[0] * y[1] - x[1] * y[0]]) / area[t]
+        c = (
+            np.array(
+                [x[1] * y[2] - x[2] * y[1], x[2] * y[0] - x[0] * y[2], x[0] * y[1] - x[1] * y[0]]
+            )
+            / area[t]
+        )
         xs = np.arange(jmin[t], jmax[t] + 1, dtype=float)
         ys = np.arange(imin[t], imax[t] + 1, dtype=float)[:, None]
-        inside = (a[0] * xs + (b[0] * ys + c[0]) >= 0) & (a[1] * xs + (b[1] * ys + c[1]) >= 0) & (a[2] * xs + (b[2] * ys + c[2]) >= 0)
+        inside = (
+            (a[0] * xs + (b[0] * ys + c[0]) >= 0)
+            & (a[1] * xs + (b[1] * ys + c[1]) >= 0)
+            & (a[2] * xs + (b[2] * ys + c[2]) >= 0)
+        )
         sl = (slice(imin[t], imax[t] + 1), slice(jmin[t], jmax[t] + 1))
         inv = (a @ iz[t]) * xs + ((b @ iz[t]) * ys + c @ iz[t])
         win = inside & (inv > buf.inv_z[sl])
@@ -334,7 +350,9 @@ def _background(cam: PinholeCamera, settings: RenderSettings) -> np.ndarray:
     x0, x1, y0, y1 = settings.table
     corners = np.array([[-0.5, -0.5], [W - 0.5, -0.5], [-0.5, H - 0.5], [W - 0.5, H - 0.5]])
     cxy = _table_plane_xy(cam, corners)
-    if np.all(np.isfinite(cxy)) and np.all((cxy[:, 0] >= x0) & (cxy[:, 0] <= x1) & (cxy[:, 1] >= y0) & (cxy[:, 1] <= y1)):
+    if np.all(np.isfinite(cxy)) and np.all(
+        (cxy[:, 0] >= x0) & (cxy[:, 0] <= x1) & (cxy[:, 1] >= y0) & (cxy[:, 1] <= y1)
+    ):
         return np.full((H, W), table_value)  # the table fills the view (a convex region)
     vv, uu = np.mgrid[0:H, 0:W]
     xy = _table_plane_xy(cam, np.column_stack([uu.ravel(), vv.ravel()]).astype(float))
@@ -359,15 +377,20 @@ class CameraRenderer:
             the cell passes the TCP pose to every ``render``).
     """
 
-    def __init__(self, name: str, settings: RenderSettings | None = None,
-                 T_world_camera: Mat4 | None = None):
+    def __init__(
+        self, name: str, settings: RenderSettings | None = None, T_world_camera: Mat4 | None = None
+    ):
         spec = camera_spec(name)
         self.name = name
         self.K = spec.K
         self.width, self.height = spec.width, spec.height
         self.supersample = spec.supersample
         self.settings = settings or render_settings()
-        self.T_world_camera = spec.T_world_camera if T_world_camera is None else np.asarray(T_world_camera, dtype=float)
+        self.T_world_camera = (
+            spec.T_world_camera
+            if T_world_camera is None
+            else np.asarray(T_world_camera, dtype=float)
+        )
         self._bg_cache: dict[bytes, np.ndarray] = {}
         yy, xx = np.mgrid[0 : self.height, 0 : self.width]
         self._xn = (xx - self.width / 2) / (self.width / 2)
@@ -375,21 +398,34 @@ class CameraRenderer:
 
     def camera(self, T_world_camera: Mat4 | None = None) -> PinholeCamera:
         """The camera model at ``T_world_camera`` (the fixed pose when None)."""
-        T = self.T_world_camera if T_world_camera is None else np.asarray(T_world_camera, dtype=float)
+        T = (
+            self.T_world_camera
+            if T_world_camera is None
+            else np.asarray(T_world_camera, dtype=float)
+        )
         if T is None:
-            raise InvalidValue(f"pose of the {self.name} camera", None, "this camera has no fixed pose; pass T_world_camera")
+            raise InvalidValue(
+                f"pose of the {self.name} camera",
+                None,
+                "this camera has no fixed pose; pass T_world_camera",
+            )
         if T.shape != (4, 4) or not np.all(np.isfinite(T)):
-            raise InvalidValue(f"pose of the {self.name} camera", T.tolist(), "must be a finite 4x4 transform")
+            raise InvalidValue(
+                f"pose of the {self.name} camera", T.tolist(), "must be a finite 4x4 transform"
+            )
         return PinholeCamera(self.K.copy(), self.width, self.height, T.copy())
 
-    def render(self, objects: Sequence[SceneObject], T_world_camera: Mat4 | None,
-               rng: np.random.Generator) -> CameraImage:
+    def render(
+        self, objects: Sequence[SceneObject], T_world_camera: Mat4 | None, rng: np.random.Generator
+    ) -> CameraImage:
         """Render the objects as seen from ``T_world_camera`` (the fixed pose when None)."""
         cam = self.camera(T_world_camera)
         radiance, _ = self._radiance(objects, cam)
         return CameraImage(self._sensor(radiance, rng), cam, self.name)
 
-    def render_depth(self, objects: Sequence[SceneObject], T_world_camera: Mat4 | None = None) -> tuple[CameraImage, np.ndarray]:
+    def render_depth(
+        self, objects: Sequence[SceneObject], T_world_camera: Mat4 | None = None
+    ) -> tuple[CameraImage, np.ndarray]:
         """Noise-free image and the depth map (camera z, m; inf where only the table/floor
         is seen). For training and tests: the run-time pipelines never get depth."""
         cam = self.camera(T_world_camera)
@@ -399,7 +435,9 @@ class CameraRenderer:
 
     # -- internals -------------------------------------------------------------------------
 
-    def _radiance(self, objects: Sequence[SceneObject], cam: PinholeCamera) -> tuple[np.ndarray, np.ndarray]:
+    def _radiance(
+        self, objects: Sequence[SceneObject], cam: PinholeCamera
+    ) -> tuple[np.ndarray, np.ndarray]:
         st = self.settings
         H, W = self.height, self.width
         key = cam.T_world_camera.tobytes()
@@ -425,7 +463,11 @@ class CameraRenderer:
                 albedo, occl = st.target_albedo, np.ones(len(tri_w))
             else:
                 albedo = st.part_albedo if obj.part is not None else st.fixture_albedo
-                occl = triangle_occlusion(mesh, st.occlusion_rays) if obj.part is not None else np.ones(len(tri_w))
+                occl = (
+                    triangle_occlusion(mesh, st.occlusion_rays)
+                    if obj.part is not None
+                    else np.ones(len(tri_w))
+                )
             vals = albedo * occl * _light_value(st, n_w)
             uv, z = cam.project(tri_w.reshape(-1, 3))
             ok = front & np.all(z.reshape(-1, 3) > 1e-3, axis=1)
@@ -456,7 +498,13 @@ class CameraRenderer:
             return radiance, depth
         s = self.supersample
         h, w = r1 - r0 + 1, c1 - c0 + 1
-        buf = _Buffers(r0, c0, s, np.zeros((h * s, w * s)), np.repeat(np.repeat(radiance[r0 : r1 + 1, c0 : c1 + 1], s, 0), s, 1))
+        buf = _Buffers(
+            r0,
+            c0,
+            s,
+            np.zeros((h * s, w * s)),
+            np.repeat(np.repeat(radiance[r0 : r1 + 1, c0 : c1 + 1], s, 0), s, 1),
+        )
         _raster_triangles(buf, uv, z, vals)
         if decals:
             duv = np.stack([d[0] for d in decals])
@@ -466,7 +514,9 @@ class CameraRenderer:
         radiance[r0 : r1 + 1, c0 : c1 + 1] = buf.value.reshape(h, s, w, s).mean(axis=(1, 3))
         inv = buf.inv_z.reshape(h, s, w, s).max(axis=(1, 3))
         with np.errstate(divide="ignore"):
-            depth[r0 : r1 + 1, c0 : c1 + 1] = np.where(inv > 0, 1.0 / np.where(inv > 0, inv, 1.0), np.inf)
+            depth[r0 : r1 + 1, c0 : c1 + 1] = np.where(
+                inv > 0, 1.0 / np.where(inv > 0, inv, 1.0), np.inf
+            )
         return radiance, depth
 
     def _sensor(self, radiance: np.ndarray, rng: np.random.Generator) -> np.ndarray:
@@ -474,7 +524,9 @@ class CameraRenderer:
         gain = 1.0 + st.gain_jitter * rng.uniform(-1.0, 1.0)
         gx, gy = st.gradient_jitter * rng.uniform(-1.0, 1.0, size=2)
         xn, yn = self._xn, self._yn
-        field_ = gain * (1.0 + gx * xn + gy * yn) * (1.0 - st.vignetting * 0.5 * (xn * xn + yn * yn))
+        field_ = (
+            gain * (1.0 + gx * xn + gy * yn) * (1.0 - st.vignetting * 0.5 * (xn * xn + yn * yn))
+        )
         img = radiance * field_ * 255.0
         if st.blur_sigma > 0:
             img = ndimage.gaussian_filter(img, st.blur_sigma, mode="nearest")
@@ -503,8 +555,9 @@ def gripper_camera_pose(x: float, y: float, height: float, yaw: float = 0.0) -> 
     return T
 
 
-def calibration_targets(z: float, rows: int, cols: int, pitch: float, center: Sequence[float],
-                        marker_size: float) -> tuple[SceneObject, np.ndarray]:
+def calibration_targets(
+    z: float, rows: int, cols: int, pitch: float, center: Sequence[float], marker_size: float
+) -> tuple[SceneObject, np.ndarray]:
     """A planar grid of square markers at height ``z`` (m), as one scene object, and the
     world (x, y) of the marker centres ``(rows * cols, 2)``, row-major (rows along world x).
     """

@@ -32,13 +32,20 @@ class CameraRig:
         camera_height: gripper camera height above the table (m; cell.json's when None).
     """
 
-    def __init__(self, objects: Sequence[SceneObject], seed: int = 0,
-                 overhead: CameraRenderer | None = None, gripper: CameraRenderer | None = None,
-                 camera_height: float | None = None):
+    def __init__(
+        self,
+        objects: Sequence[SceneObject],
+        seed: int = 0,
+        overhead: CameraRenderer | None = None,
+        gripper: CameraRenderer | None = None,
+        camera_height: float | None = None,
+    ):
         self.objects = list(objects)
         self.rng = np.random.default_rng(seed)
-        self.renderers = {"overhead": overhead or CameraRenderer("overhead"),
-                          "gripper": gripper or CameraRenderer("gripper")}
+        self.renderers = {
+            "overhead": overhead or CameraRenderer("overhead"),
+            "gripper": gripper or CameraRenderer("gripper"),
+        }
         if camera_height is None:
             with open(CELL_PATH, encoding="utf-8") as fh:
                 camera_height = float(json.load(fh)["cameras"].get("gripper_camera_height", 0.45))

@@ -405,8 +405,7 @@ class KinematicCell(CellInterface):
         sc = self._scene
         _update_scene(sc, self.parts, self._obstacle_parts(), self._fixture_open, self._placed)
         held = self._w.held
-        _update_held(sc, held, self._held_mesh() if held is not None else None,
-                     self._w.T_tcp_held)
+        _update_held(sc, held, self._held_mesh() if held is not None else None, self._w.T_tcp_held)
 
     # -- scenario commands -----------------------------------------------------------------
     def throw(self, seed: int | None = None) -> dict[str, tuple[str, float, float, float]]:
@@ -1536,8 +1535,13 @@ def densify(Q: FloatArray, resolution: float) -> FloatArray:
     return interpolate_joint_path(Q, resolution)
 
 
-def _update_scene(scene: CollisionScene, parts: dict[str, PartModel], poses: dict[str, Mat4],
-                  openings: dict[str, float], placed: dict[str, Any]) -> None:
+def _update_scene(
+    scene: CollisionScene,
+    parts: dict[str, PartModel],
+    poses: dict[str, Mat4],
+    openings: dict[str, float],
+    placed: dict[str, Any],
+) -> None:
     """Make ``scene``'s parts and fixture openings those given; ``placed`` records what was
     given last (part -> pose, fixture -> opening) and is updated."""
     for n in list(placed):

@@ -61,8 +61,7 @@ class TruthSensor:
 
     source = "truth"
 
-    def __init__(self, cell, noise_xy_m: float = 0.0, noise_theta_rad: float = 0.0,
-                 seed: int = 0):
+    def __init__(self, cell, noise_xy_m: float = 0.0, noise_theta_rad: float = 0.0, seed: int = 0):
         for what, v in (("noise_xy_m", noise_xy_m), ("noise_theta_rad", noise_theta_rad)):
             if not (isinstance(v, (int, float)) and math.isfinite(v) and v >= 0):
                 raise InvalidValue(what, v, "must be a finite number >= 0")
@@ -97,9 +96,16 @@ class TruthSensor:
             theta += float(self.rng.normal(0.0, self.noise_theta_rad))
             theta = math.atan2(math.sin(theta), math.cos(theta))
         ms = (time.perf_counter() - t0) * 1e3
-        return PartDetection(part, cls, x, y, theta, source=self.source, ms=ms,
-                             info={"noise_xy_m": self.noise_xy_m,
-                                   "noise_theta_rad": self.noise_theta_rad})
+        return PartDetection(
+            part,
+            cls,
+            x,
+            y,
+            theta,
+            source=self.source,
+            ms=ms,
+            info={"noise_xy_m": self.noise_xy_m, "noise_theta_rad": self.noise_theta_rad},
+        )
 
 
 def _clamped(world) -> set[str]:

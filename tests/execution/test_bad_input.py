@@ -21,8 +21,14 @@ IRAS = Path(sys.executable).with_name("iras")
 def _iras(*args: str, env: dict[str, str]) -> subprocess.CompletedProcess:
     full = {**os.environ, **env}
     full.pop("IRAS_DEBUG", None)
-    return subprocess.run([str(IRAS), *args], capture_output=True, text=True, timeout=120,
-                          env=full, stdin=subprocess.DEVNULL)
+    return subprocess.run(
+        [str(IRAS), *args],
+        capture_output=True,
+        text=True,
+        timeout=120,
+        env=full,
+        stdin=subprocess.DEVNULL,
+    )
 
 
 def test_huge_trials_is_refused_at_once(capsys):
@@ -42,7 +48,7 @@ def test_too_many_jobs_is_refused(capsys):
 @pytest.fixture(scope="module")
 def old_swipl(tmp_path_factory) -> Path:
     p = tmp_path_factory.mktemp("swipl") / "swipl"
-    p.write_text('#!/bin/sh\necho \'PLVERSION="80402";\'\necho \'PLBASE="/nowhere";\'\n')
+    p.write_text("#!/bin/sh\necho 'PLVERSION=\"80402\";'\necho 'PLBASE=\"/nowhere\";'\n")
     p.chmod(0o755)
     return p
 
@@ -64,9 +70,11 @@ def test_batch_with_too_old_swipl_is_a_setup_error(old_swipl):
 
 def test_nan_noise_names_the_file_and_key(tmp_path):
     f = tmp_path / "nan.json"
-    f.write_text('{"format": "iras-scenario/1", "name": "x", "goal": "peg_in_block_clamp", '
-                 '"parts": ["peg", "block"], "held": "peg", "base": "block", '
-                 '"sensor_noise": {"xy_m": 0.001, "theta_rad": NaN}}')
+    f.write_text(
+        '{"format": "iras-scenario/1", "name": "x", "goal": "peg_in_block_clamp", '
+        '"parts": ["peg", "block"], "held": "peg", "base": "block", '
+        '"sensor_noise": {"xy_m": 0.001, "theta_rad": NaN}}'
+    )
     with pytest.raises(InvalidValue) as e:
         load_scenario(str(f))
     assert str(f) in str(e.value) and "sensor_noise.theta_rad" in str(e.value)

@@ -16,13 +16,22 @@ def _json(capsys) -> dict:
 def test_run_json_has_the_issue_keys(capsys):
     assert main(["run", "--seed", "0", "--sensor", "truth", "--json"]) == 0
     d = _json(capsys)
-    for k in ("success", "executed", "regrasps", "sensing_requests", "timings_ms",
-              "final_error", "faults", "recoveries"):
+    for k in (
+        "success",
+        "executed",
+        "regrasps",
+        "sensing_requests",
+        "timings_ms",
+        "final_error",
+        "faults",
+        "recoveries",
+    ):
         assert k in d
     assert d["success"] is True
     assert set(d["executed"][0]) == {"name", "args", "ms"}
-    assert {"task_planning", "execution_planning", "sensing", "motion_checks",
-            "total"} <= set(d["timings_ms"])
+    assert {"task_planning", "execution_planning", "sensing", "motion_checks", "total"} <= set(
+        d["timings_ms"]
+    )
     assert set(d["final_error"]) == {"position_mm", "angle_deg"}
 
 

@@ -45,8 +45,9 @@ def test_truth_sensor_reports_the_pose_placement_transform_takes():
     cell = KinematicCell(parts=("block", "peg"), seed=5)
     w = cell.world
     det = TruthSensor(cell).locate("block")
-    T = placement_transform(pose_class(load_part("block"), det.pose_class), det.theta,
-                            (det.x, det.y))
+    T = placement_transform(
+        pose_class(load_part("block"), det.pose_class), det.theta, (det.x, det.y)
+    )
     # the same solid (up to a symmetry of the block): same centre of mass and support
     com_true = w.T_world_part["block"][:3, :3] @ load_part("block").center_mass
     com_true = com_true + w.T_world_part["block"][:3, 3]

@@ -22,8 +22,13 @@ def test_two_regrasps_then_one_are_valid_and_scheduled_in_chain_order(plan):
     net = ExecNetwork(plan)
     block_pick = next(a.id for a in plan.actions if a.name == "pickup" and a.args[0] == "block")
     peg_pick = next(a.id for a in plan.actions if a.name == "pickup" and a.args[0] == "peg")
-    new = net.splice_regrasp(block_pick, [_step("block_g90", "block_xneg", "regrasp_area_s1"),
-                                          _step("block_g144", "block_bottom", "regrasp_area_s2")])
+    new = net.splice_regrasp(
+        block_pick,
+        [
+            _step("block_g90", "block_xneg", "regrasp_area_s1"),
+            _step("block_g144", "block_bottom", "regrasp_area_s2"),
+        ],
+    )
     assert [net.actions[i].name for i in new] == ["pickup", "putdown", "pickup", "putdown"]
     net.splice_regrasp(peg_pick, [_step("peg_g1", "peg_bottom", "regrasp_area_s1")])
     assert validate(net.to_plan()) == []
@@ -49,8 +54,9 @@ def test_a_putdown_without_its_pickup_freeing_the_slot_is_rejected(plan):
     net.slot_of.clear()  # forget that the block lies in the slot: its pickup frees nothing
     peg_pick = next(a.id for a in plan.actions if a.name == "pickup" and a.args[0] == "peg")
     net.splice_regrasp(peg_pick, [_step("peg_g1", "peg_bottom", "regrasp_area_s1")])
-    net.actions[block_pick] = net._retarget(net.actions[block_pick],
-                                            net.actions[block_pick].args[2])
+    net.actions[block_pick] = net._retarget(
+        net.actions[block_pick], net.actions[block_pick].args[2]
+    )
     problems = validate(net.to_plan())
     assert problems and any("slot_free" in str(p) for p in problems)
 

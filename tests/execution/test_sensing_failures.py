@@ -51,7 +51,9 @@ def test_the_episode_reason_is_the_sensing_reason(runner):
 def test_canonical_theta():
     assert canonical_theta(3.0, math.pi) == pytest.approx(3.0 - math.pi)
     assert canonical_theta(-3.0, math.pi) == pytest.approx(math.pi - 3.0)
-    assert canonical_theta(0.3, math.pi, near=0.3 + math.pi) == pytest.approx(0.3 + math.pi - 2 * math.pi)
+    assert canonical_theta(0.3, math.pi, near=0.3 + math.pi) == pytest.approx(
+        0.3 + math.pi - 2 * math.pi
+    )
     assert canonical_theta(0.3, 2 * math.pi, near=2.0) == pytest.approx(0.3)
 
 
@@ -64,7 +66,8 @@ def test_a_half_turn_symmetric_detection_keeps_one_pose(runner):
     T_first = b.T_world_part.copy()
     # the representative in [-pi/2, pi/2] was used, not 3.0
     b2 = Belief(["block"], scene).sensed(
-        PartDetection("block", cls, 0.6, 0.1, 3.0 - math.pi, info=info))
+        PartDetection("block", cls, 0.6, 0.1, 3.0 - math.pi, info=info)
+    )
     assert np.allclose(T_first, b2.T_world_part)
     # sensed again, the tie falling the other way: the same pose as before
     b = belief.sensed(PartDetection("block", cls, 0.6, 0.1, 3.0 - math.pi + 0.001, info=info))

@@ -34,8 +34,14 @@ def _T_with(i, j, value):
 
 def test_placement_transform_and_yaws(block):
     cls = pose_class(block, "block_bottom")
-    for yaw, xy, what in ((NAN, (0, 0), "yaw"), (INF, (0, 0), "yaw"), (0.0, (NAN, 0), "x"),
-                          (0.0, (0, INF), "y"), (0.0, (1,), "xy"), ("a", (0, 0), "yaw")):
+    for yaw, xy, what in (
+        (NAN, (0, 0), "yaw"),
+        (INF, (0, 0), "yaw"),
+        (0.0, (NAN, 0), "x"),
+        (0.0, (0, INF), "y"),
+        (0.0, (1,), "xy"),
+        ("a", (0, 0), "yaw"),
+    ):
         with pytest.raises(InvalidValue, match=f"placement {what} of block_bottom"):
             placement_transform(cls, yaw, xy)
     for step in (0.0, -0.1, NAN):
@@ -51,8 +57,11 @@ def test_orientations_and_poses(block):
         classify_orientation(block, R)
     with pytest.raises(InvalidValue, match="orthonormal"):
         classify_orientation(block, 1.5 * np.eye(3))
-    for T, why in ((_T_with(0, 3, NAN), "NaN"), (_T_with(3, 0, 1.0), "last row"),
-                   (np.eye(3), "shape")):
+    for T, why in (
+        (_T_with(0, 3, NAN), "NaN"),
+        (_T_with(3, 0, 1.0), "last row"),
+        (np.eye(3), "shape"),
+    ):
         with pytest.raises(InvalidValue, match=f"pose T_world_part of block.*{why}"):
             canonicalize(block, T)
 

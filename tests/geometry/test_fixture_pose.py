@@ -212,8 +212,9 @@ def test_fixture_pose_arrays_are_read_only_and_repeatable(block, clamp):
     b = solve_fixture_pose(block, clamp, GOAL_PAIRS, Rotation.random(random_state=1).as_matrix())
     # every call solves afresh (nothing memoized): the pose agrees to rounding, whatever R_0
     assert np.allclose(a.T_world_fixtured, b.T_world_fixtured, rtol=0, atol=1e-12)
-    assert np.array_equal(a.T_world_fixtured, solve_fixture_pose(block, clamp, GOAL_PAIRS)
-                          .T_world_fixtured)
+    assert np.array_equal(
+        a.T_world_fixtured, solve_fixture_pose(block, clamp, GOAL_PAIRS).T_world_fixtured
+    )
     for T in (a.R, a.T_fixture_part, a.T_world_placed, a.T_world_fixtured):
         with pytest.raises(ValueError):
             T[0, 0] = 0.0
@@ -264,8 +265,12 @@ def test_all_block_face_pairs_in_a_turned_clamp(block, clamp):
         for a in faces:
             for b in faces:
                 try:
-                    fp = solve_fixture_pose(block, turned, [(a, "base"), (b, "fixed_jaw")],
-                                            Rotation.random(random_state=rng).as_matrix())
+                    fp = solve_fixture_pose(
+                        block,
+                        turned,
+                        [(a, "base"), (b, "fixed_jaw")],
+                        Rotation.random(random_state=rng).as_matrix(),
+                    )
                 except FixturePoseError as exc:
                     assert exc.reason
                     if a == b or block.face(a).normal @ block.face(b).normal < -0.5:
@@ -315,7 +320,9 @@ def test_public_brentq_fallback_gives_the_same_roots(monkeypatch):
     import iras.geometry.fixture_pose as fpm
 
     rng = np.random.default_rng(RNG_SEED + 7)
-    coeffs = [(a, b, rng.uniform(-0.9, 0.9) * math.hypot(a, b)) for a, b in rng.normal(size=(50, 2))]
+    coeffs = [
+        (a, b, rng.uniform(-0.9, 0.9) * math.hypot(a, b)) for a, b in rng.normal(size=(50, 2))
+    ]
     private = np.array([solve_trig_brent(*c) for c in coeffs])
     x1, x2, e1, e2, R_true = _random_pairs(rng, 1)[0]
     # a scipy without the private routine
@@ -349,13 +356,16 @@ def test_private_brentq_is_used_when_present():
 NAN = float("nan")
 
 
-@pytest.mark.parametrize("xi, eta, what", [
-    ([[NAN, 0, 0], [0, 1, 0]], [[1, 0, 0], [0, 1, 0]], "object normals xi"),
-    ([[0, 0, 0], [0, 1, 0]], [[1, 0, 0], [0, 1, 0]], "zero vector"),
-    ([[1, 0], [0, 1, 0]], [[1, 0, 0], [0, 1, 0]], "expected"),
-    ([[1, 0, 0]], [[1, 0, 0]], "two normals"),
-    ([[1, 0, 0], [0, 1, 0]], [[1, 0, 0], [0, math.inf, 0]], "fixture normals eta"),
-])
+@pytest.mark.parametrize(
+    "xi, eta, what",
+    [
+        ([[NAN, 0, 0], [0, 1, 0]], [[1, 0, 0], [0, 1, 0]], "object normals xi"),
+        ([[0, 0, 0], [0, 1, 0]], [[1, 0, 0], [0, 1, 0]], "zero vector"),
+        ([[1, 0], [0, 1, 0]], [[1, 0, 0], [0, 1, 0]], "expected"),
+        ([[1, 0, 0]], [[1, 0, 0]], "two normals"),
+        ([[1, 0, 0], [0, 1, 0]], [[1, 0, 0], [0, math.inf, 0]], "fixture normals eta"),
+    ],
+)
 def test_fixture_rotation_bad_normals(xi, eta, what):
     with pytest.raises(InvalidValue, match=what):
         fixture_rotation(xi, eta)
@@ -364,8 +374,12 @@ def test_fixture_rotation_bad_normals(xi, eta, what):
 def test_bad_orientations_and_methods_raise_invalid_value(block, clamp):
     R_nan = np.eye(3)
     R_nan[1, 1] = NAN
-    for R0, why in ((R_nan, "NaN"), (2 * np.eye(3), "orthonormal"), (np.eye(4), "shape"),
-                    (np.diag([1.0, 1.0, -1.0]), "det")):
+    for R0, why in (
+        (R_nan, "NaN"),
+        (2 * np.eye(3), "orthonormal"),
+        (np.eye(4), "shape"),
+        (np.diag([1.0, 1.0, -1.0]), "det"),
+    ):
         with pytest.raises(InvalidValue, match=f"R_world_part0.*{why}") as info:
             solve_fixture_pose(block, clamp, GOAL_PAIRS, R0)
         assert "\n" not in str(info.value)  # one line for the CLI
@@ -419,8 +433,10 @@ def test_penetration_verdicts_agree_with_the_exact_check_on_every_box():
                     if "penetrate" not in exc.reason:
                         continue
                     (T_fp, width), hit = _unchecked_fixtured_pose(part, clamp, pairs), True
-                boxes = [(np.maximum(s - 2 * CONTACT_SHRINK, 1e-6), T)
-                         for _, s, T in clamp.model.boxes_at(width)]
+                boxes = [
+                    (np.maximum(s - 2 * CONTACT_SHRINK, 1e-6), T)
+                    for _, s, T in clamp.model.boxes_at(width)
+                ]
                 assert part_collider(part).collides_at(T_fp, boxes) == hit, (name, pairs)
                 counts[hit] += 1
     assert counts[True] >= 8 and counts[False] >= 8
@@ -438,10 +454,13 @@ def test_table_check_in_a_tilted_fixture(block, clamp):
     for tilt in np.radians([-40.0, -20.0, 0.0, 20.0, 40.0]):
         for z in (0.0, 0.01, 0.04):
             T_wf = make_transform(rotx(tilt), [0.75, 0.55, z])
-            z_min = float(transform_points(T_wf @ T_fp, np.asarray(block.mesh.vertices))[:, 2].min())
+            z_min = float(
+                transform_points(T_wf @ T_fp, np.asarray(block.mesh.vertices))[:, 2].min()
+            )
             try:
-                fp = solve_fixture_pose(block, FixtureInstance("clamp", clamp.model, T_wf),
-                                        GOAL_PAIRS)
+                fp = solve_fixture_pose(
+                    block, FixtureInstance("clamp", clamp.model, T_wf), GOAL_PAIRS
+                )
             except FixturePoseError as exc:
                 assert "below the table" in exc.reason and z_min < -CONTACT_SHRINK, (tilt, z)
                 verdicts.add(False)
@@ -473,8 +492,9 @@ def _ref_root(a, b, c, branch):
         th = phi if c < 0 else phi + math.pi
     elif abs(c) < r - TRIG_DOUBLE_ROOT_TOL:
         lo = phi + branch * math.pi
-        th = brentq(lambda t: a * math.cos(t) + b * math.sin(t) + c, lo, lo + math.pi,
-                    xtol=BRENT_XTOL)
+        th = brentq(
+            lambda t: a * math.cos(t) + b * math.sin(t) + c, lo, lo + math.pi, xtol=BRENT_XTOL
+        )
     else:
         d = math.acos(max(-1.0, min(1.0, -c / r)))
         th = phi + d if branch == 0 else phi - d
@@ -551,7 +571,9 @@ def _ref_fixture_pose(part, fixture, pairs, R0):
     if part_collider(part).collides_at(T, boxes):
         return "penetrate"
     T_wf = Tw @ T
-    if (np.asarray(part.mesh.vertices) @ T_wf[:3, :3].T + T_wf[:3, 3])[:, 2].min() < -CONTACT_SHRINK:
+    if (np.asarray(part.mesh.vertices) @ T_wf[:3, :3].T + T_wf[:3, 3])[
+        :, 2
+    ].min() < -CONTACT_SHRINK:
         return "below the table"
     T_wp = T_wf.copy()
     T_wp[:3, 3] += FIXTURE_PLACEMENT_OFFSET * (Tw[:3, :3] @ model.clamping_axis)
@@ -567,22 +589,41 @@ def _regression_cases(n=200):
     rng = np.random.default_rng(RNG_SEED + 9)
     clamp = load_cell().fixture("clamp")
     fixtures = [clamp] + [
-        FixtureInstance("clamp", clamp.model,
-                        make_transform(rotz(rng.uniform(-3, 3)) @ rotx(rng.uniform(-0.6, 0.6)),
-                                       [0.8, 0.3, rng.uniform(0.0, 0.05)]))
-        for _ in range(3)]
+        FixtureInstance(
+            "clamp",
+            clamp.model,
+            make_transform(
+                rotz(rng.uniform(-3, 3)) @ rotx(rng.uniform(-0.6, 0.6)),
+                [0.8, 0.3, rng.uniform(0.0, 0.05)],
+            ),
+        )
+        for _ in range(3)
+    ]
     parts = [load_part("block"), load_part("peg")]
-    jaw_pairs = [("base", "fixed_jaw"), ("base", "moving_jaw"), ("fixed_jaw", "base"),
-                 ("moving_jaw", "fixed_jaw")]
+    jaw_pairs = [
+        ("base", "fixed_jaw"),
+        ("base", "moving_jaw"),
+        ("fixed_jaw", "base"),
+        ("moving_jaw", "fixed_jaw"),
+    ]
     cases = []
     for _ in range(n):
         part = parts[rng.integers(2)]
-        faces = [f.id for f in part.faces.values()] if rng.random() < 0.1 else \
-            [f.id for f in part.plane_faces()]
+        faces = (
+            [f.id for f in part.faces.values()]
+            if rng.random() < 0.1
+            else [f.id for f in part.plane_faces()]
+        )
         a, b = rng.choice(faces, 2)
         j1, j2 = jaw_pairs[rng.integers(len(jaw_pairs))]
-        cases.append((part, fixtures[rng.integers(len(fixtures))], [(str(a), j1), (str(b), j2)],
-                      Rotation.random(random_state=rng).as_matrix()))
+        cases.append(
+            (
+                part,
+                fixtures[rng.integers(len(fixtures))],
+                [(str(a), j1), (str(b), j2)],
+                Rotation.random(random_state=rng).as_matrix(),
+            )
+        )
     return cases
 
 
@@ -592,8 +633,11 @@ def test_regression_against_the_reference_on_random_cases():
         ref = _ref_fixture_pose(part, fixture, pairs, R0)
         if isinstance(ref, tuple):
             fp = solve_fixture_pose(part, fixture, pairs, R0)
-            for got, want in zip((fp.R, fp.T_fixture_part, fp.T_world_placed,
-                                  fp.T_world_fixtured, fp.width), ref, strict=True):
+            for got, want in zip(
+                (fp.R, fp.T_fixture_part, fp.T_world_placed, fp.T_world_fixtured, fp.width),
+                ref,
+                strict=True,
+            ):
                 assert np.allclose(got, want, rtol=0, atol=1e-12), (part.name, pairs)
             assert fp.open_opening == fixture.model.max_opening
             kind = "solved"
@@ -615,8 +659,11 @@ def test_input_forms_give_the_same_pose(block, clamp):
     validating path and give the same pose as the plain float array and tuples."""
     R0 = Rotation.from_euler("z", 90, degrees=True).as_matrix().round()
     want = solve_fixture_pose(block, clamp, (("bottom", "base"), ("yneg", "fixed_jaw")), R0)
-    for R, pairs in ((R0.tolist(), GOAL_PAIRS), (R0.astype(int), GOAL_PAIRS),
-                     (R0, [["block_bottom", "base"], ["block_yneg", "fixed_jaw"]])):
+    for R, pairs in (
+        (R0.tolist(), GOAL_PAIRS),
+        (R0.astype(int), GOAL_PAIRS),
+        (R0, [["block_bottom", "base"], ["block_yneg", "fixed_jaw"]]),
+    ):
         got = solve_fixture_pose(block, clamp, pairs, R)
         assert np.array_equal(got.T_world_fixtured, want.T_world_fixtured)
         assert np.array_equal(got.R, want.R)

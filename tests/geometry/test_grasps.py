@@ -49,8 +49,9 @@ def test_grasp_ids_and_frames(part):
             assert f1.normal @ T[:3, 3] == pytest.approx((f1.offset - f2.offset) / 2)
             # both pads' centres project onto their faces
             for f, s in ((f1, 1), (f2, -1)):
-                pad = T[:3, 3] + s * (g.width / 2) * (g.closing_axis * np.sign(
-                    g.closing_axis @ f1.normal))
+                pad = T[:3, 3] + s * (g.width / 2) * (
+                    g.closing_axis * np.sign(g.closing_axis @ f1.normal)
+                )
                 assert part.points_on_face(f.id, pad[None]).all()
         else:
             cyl = part.face(feat.faces[0])
@@ -108,14 +109,17 @@ def test_pickup_grasps_per_class_are_free_of_the_table(part):
         T_world = placement_transform(cls, 0.4, (0.7, 0.0))
         for g in grasps(part):
             world = transform_boxes(T_world, list(g.boxes_part))
-            hits = any(fcl.collide(_fcl_box(s, T), table, fcl.CollisionRequest(),
-                                   fcl.CollisionResult()) for s, T in world)
+            hits = any(
+                fcl.collide(_fcl_box(s, T), table, fcl.CollisionRequest(), fcl.CollisionResult())
+                for s, T in world
+            )
             assert hits == (g.id not in ok_ids), (cls.name, g.id)
             assert grasp_is_free(g, T_world) == (g.id in ok_ids)
         # every pickup approach comes from above the table
         for g in ok:
-            corners = np.vstack([box_corners(s, T) for s, T in
-                                 transform_boxes(T_world, list(g.boxes_part))])
+            corners = np.vstack(
+                [box_corners(s, T) for s, T in transform_boxes(T_world, list(g.boxes_part))]
+            )
             assert corners[:, 2].min() >= 0.0
 
 
@@ -153,8 +157,13 @@ def test_flipped_grasp_occupies_the_same_volume():
         assert np.allclose(F[:3, 2], g.approach) and np.allclose(F[:3, 1], -g.closing_axis)
         assert np.allclose(F[:3, 3], g.T_part_tcp[:3, 3])
         # the gripper boxes are symmetric under the half-turn: same corners
-        a = np.vstack([box_corners(s, g.T_part_tcp @ T) for s, T in
-                       gripper_collision_boxes(g.pregrasp_opening)])
-        b = np.vstack([box_corners(s, F @ T) for s, T in
-                       gripper_collision_boxes(g.pregrasp_opening)])
+        a = np.vstack(
+            [
+                box_corners(s, g.T_part_tcp @ T)
+                for s, T in gripper_collision_boxes(g.pregrasp_opening)
+            ]
+        )
+        b = np.vstack(
+            [box_corners(s, F @ T) for s, T in gripper_collision_boxes(g.pregrasp_opening)]
+        )
         assert np.allclose(np.sort(a, axis=0), np.sort(b, axis=0), atol=1e-12)

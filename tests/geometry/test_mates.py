@@ -76,8 +76,12 @@ def test_fixture_grasps_are_free_of_clamp_open_and_closed():
 
 def test_fixture_grasps_accept_prefixed_face_ids():
     a = [g.id for g in fixture_grasps("block", "clamp", GOAL_PAIRS)]
-    b = [g.id for g in fixture_grasps("block", "clamp",
-                                      [("block_bottom", "base"), ("block_yneg", "fixed_jaw")])]
+    b = [
+        g.id
+        for g in fixture_grasps(
+            "block", "clamp", [("block_bottom", "base"), ("block_yneg", "fixed_jaw")]
+        )
+    ]
     assert a == b
 
 

@@ -124,8 +124,7 @@ def test_explicit_mesh_part(tmp_path):
     data = {
         "format": "iras-part/1",
         "name": "cube",
-        "shape": {"kind": "mesh", "vertices": box.vertices.tolist(),
-                  "faces": box.faces.tolist()},
+        "shape": {"kind": "mesh", "vertices": box.vertices.tolist(), "faces": box.faces.tolist()},
         "faces": [
             {"id": "bottom", "kind": "plane", "normal": [0, 0, -1], "point": [0, 0, 0]},
             {"id": "top", "kind": "plane", "normal": [0, 0, 1], "point": [0, 0, 0.02]},
@@ -230,7 +229,9 @@ def _mutations():
     ]
 
 
-@pytest.mark.parametrize(("mutate", "message"), _mutations(), ids=lambda x: getattr(x, "__name__", x))
+@pytest.mark.parametrize(
+    ("mutate", "message"), _mutations(), ids=lambda x: getattr(x, "__name__", x)
+)
 def test_malformed_part_file(tmp_path, mutate, message):
     data = copy.deepcopy(_part_json("block"))
     mutate(data)

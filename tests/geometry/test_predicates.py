@@ -14,8 +14,12 @@ from iras.logic.registry import PROVIDERS, dispatch, registry
 
 PAIRS = [("bottom", "base"), ("yneg", "fixed_jaw")]
 CALLED_BY_ACTIONS = {
-    "pose_classes": 1, "pickup_grasps": 2, "fixture_poses": 3, "fixture_grasps": 3,
-    "mate_grasps": 4, "approach_point": 1,
+    "pose_classes": 1,
+    "pickup_grasps": 2,
+    "fixture_poses": 3,
+    "fixture_grasps": 3,
+    "mate_grasps": 4,
+    "approach_point": 1,
 }
 
 
@@ -34,14 +38,16 @@ def test_results_agree_with_the_geometry():
     block = load_part("block")
     assert dispatch("pose_classes", ["block"]) == [c.name for c in stable_pose_classes(block)]
     assert dispatch("pickup_grasps", ["block", "block_top"]) == [
-        g.id for g in pickup_grasps(block, "block_top")]
+        g.id for g in pickup_grasps(block, "block_top")
+    ]
     ptm, ftm, wo = dispatch("fixture_poses", ["block", "clamp", PAIRS])
     fp = fixture_pose_for("block", "clamp", PAIRS)
     assert np.array_equal(pose_matrix(ptm), fp.T_world_placed)
     assert np.array_equal(pose_matrix(ftm), fp.T_world_fixtured)
     assert wo == pytest.approx(fp.width)
     assert dispatch("fixture_grasps", ["block", "clamp", PAIRS]) == [
-        g.id for g in fixture_grasps("block", "clamp", PAIRS)]
+        g.id for g in fixture_grasps("block", "clamp", PAIRS)
+    ]
     assert dispatch("same_pose", [ftm, ftm]) is True
     assert dispatch("same_pose", [ptm, ftm]) is False
     assert dispatch("in_pose_class", [ftm, ["block_bottom"]]) is True

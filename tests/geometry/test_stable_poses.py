@@ -30,8 +30,9 @@ def test_at_least_three_classes_with_probabilities(part):
     assert len(classes) >= 3
     assert sum(c.probability for c in classes) == pytest.approx(1.0, abs=1e-9)
     assert all(c.probability > 0 for c in classes)
-    assert [c.probability for c in classes] == sorted((c.probability for c in classes),
-                                                       reverse=True)
+    assert [c.probability for c in classes] == sorted(
+        (c.probability for c in classes), reverse=True
+    )
     names = [c.name for c in classes]
     assert len(set(names)) == len(names)
     for c in classes:
@@ -150,8 +151,7 @@ def test_every_class_shows_a_fiducial_from_above(part):
     for c in stable_pose_classes(part):
         for face in c.faces:
             R = Rotation.align_vectors([[0, 0, -1]], [part.face(face).normal])[0].as_matrix()
-            up = [f for f in part.fiducials
-                  if (R @ part.face(f.face).normal)[2] > 1 - 1e-9]
+            up = [f for f in part.fiducials if (R @ part.face(f.face).normal)[2] > 1 - 1e-9]
             assert up, (c.name, face)
             # nothing of the part lies above the mark: rays straight up from its corners
             # (moved 0.5 mm into the mark) stay outside the solid
@@ -159,6 +159,8 @@ def test_every_class_shows_a_fiducial_from_above(part):
             verts = up[0].vertices
             inner = verts + 0.1 * (verts.mean(axis=0) - verts)
             heights = np.linspace(5e-4, 0.12, 60)
-            pts_world = np.vstack([transform_points(T, inner) + np.array([0, 0, h]) for h in heights])
+            pts_world = np.vstack(
+                [transform_points(T, inner) + np.array([0, 0, h]) for h in heights]
+            )
             pts_part = transform_points(np.linalg.inv(T), pts_world)
             assert not part.contains(pts_part).any(), (c.name, face)

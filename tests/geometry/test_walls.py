@@ -29,8 +29,12 @@ def _iras_imports(path: Path) -> list[str]:
 def test_sources_import_only_errors_and_types():
     files = sorted(GEOMETRY.rglob("*.py"))
     assert len(files) >= 10
-    bad = [(p.relative_to(GEOMETRY).as_posix(), m) for p in files for m in _iras_imports(p)
-           if not (m.startswith("iras.geometry") or m in ALLOWED)]
+    bad = [
+        (p.relative_to(GEOMETRY).as_posix(), m)
+        for p in files
+        for m in _iras_imports(p)
+        if not (m.startswith("iras.geometry") or m in ALLOWED)
+    ]
     assert bad == []
 
 
@@ -49,6 +53,7 @@ def test_importing_every_geometry_module_loads_no_other_iras_package():
         "print(' '.join(sorted(k for k in sys.modules\n"
         "                      if k.startswith('iras') and not k.startswith('iras.geometry'))))\n"
     )
-    out = subprocess.run([sys.executable, "-c", code], check=True, capture_output=True,
-                         text=True).stdout.split()
+    out = subprocess.run(
+        [sys.executable, "-c", code], check=True, capture_output=True, text=True
+    ).stdout.split()
     assert set(out) <= ALLOWED, out

@@ -98,8 +98,9 @@ def _brute_force(scene, Q, opening):
         for s, shape in enumerate(scene._shapes):
             o = fcl.CollisionObject(shape.geom, fcl.Transform(T[k, s, :3, :3], T[k, s, :3, 3]))
             for j, name in enumerate(names):
-                if allowed[s, j] and fcl.collide(o, objs[j], fcl.CollisionRequest(),
-                                                 fcl.CollisionResult()):
+                if allowed[s, j] and fcl.collide(
+                    o, objs[j], fcl.CollisionRequest(), fcl.CollisionResult()
+                ):
                     hits.add((shape.name, name))
         out.append(hits)
     return out
@@ -199,9 +200,10 @@ def test_held_part_collides_and_may_touch_what_it_is_set_down_on(robot):
     q = sol.q[0][sol.valid[0]][0]
     hits = scene.collisions(q, opening=0.04, first_only=False)[0]
     assert ("held/cube", "table") in hits
-    assert scene.collisions(q, opening=0.04, held_ignore=("table",))[0] == [
-        h for h in hits if h[0] != "held/cube"
-    ][:1]
+    assert (
+        scene.collisions(q, opening=0.04, held_ignore=("table",))[0]
+        == [h for h in hits if h[0] != "held/cube"][:1]
+    )
     scene.release()
     assert "held/cube" not in scene.object_names
 
@@ -247,8 +249,7 @@ def test_cartesian_line_is_straight_and_stays_in_family(robot):
     P = robot.fk_batch(Q, "tcp")
     np.testing.assert_allclose(P[:, :2, 3], np.broadcast_to(T0[:2, 3], (len(Q), 2)), atol=1e-9)
     np.testing.assert_allclose(P[-1], T1, atol=1e-9)
-    np.testing.assert_allclose(P[:, :3, :3], np.broadcast_to(T0[:3, :3], (len(Q), 3, 3)),
-                               atol=1e-9)
+    np.testing.assert_allclose(P[:, :3, :3], np.broadcast_to(T0[:3, :3], (len(Q), 3, 3)), atol=1e-9)
     assert np.all(np.diff(P[:, 2, 3]) < 0)
     # a line out of the workspace is refused
     T2 = T0.copy()

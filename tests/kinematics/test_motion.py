@@ -79,8 +79,12 @@ def _cage(scene, cx, cy, height, inner=0.2, wall=0.02):
     """Four walls ``height`` m tall around (cx, cy): open only at the top."""
     h = inner / 2 + wall / 2
     for n, (sx, sy, dx, dy) in enumerate(
-        [(wall, inner + 2 * wall, h, 0), (wall, inner + 2 * wall, -h, 0),
-         (inner + 2 * wall, wall, 0, h), (inner + 2 * wall, wall, 0, -h)]
+        [
+            (wall, inner + 2 * wall, h, 0),
+            (wall, inner + 2 * wall, -h, 0),
+            (inner + 2 * wall, wall, 0, h),
+            (inner + 2 * wall, wall, 0, -h),
+        ]
     ):
         T = np.eye(4)
         T[:3, 3] = [cx + dx, cy + dy, height / 2]
@@ -147,8 +151,9 @@ def test_approach_and_retreat_of_a_reachable_grasp(robot, scene):
     R = retreat_path(scene, qt, 0.1, opening=op)
     np.testing.assert_allclose(robot.fk(R[-1]), robot.fk(qa), atol=1e-9)
     up = retreat_path(scene, qt, 0.05, direction=[0.0, 0.0, 1.0], opening=op)
-    np.testing.assert_allclose(robot.fk(up[-1])[:3, 3], robot.fk(qt)[:3, 3] + [0, 0, 0.05],
-                               atol=1e-9)
+    np.testing.assert_allclose(
+        robot.fk(up[-1])[:3, 3], robot.fk(qt)[:3, 3] + [0, 0, 0.05], atol=1e-9
+    )
     with pytest.raises(InvalidValue):
         retreat_path(scene, qt, -0.1)
     with pytest.raises(InvalidValue):
@@ -174,8 +179,9 @@ def test_every_grasp_reachable_with_its_line_has_a_free_approach_path(robot, sce
     block = load_part("block")
     T_part = placement_transform(stable_pose_classes(block)[1], 1.0, (0.7, 0.1))
     scene.set_part("block", block.mesh, T_part)
-    res = reachable(robot, scene, grasps(block), T_part, approach=0.08, q_ref=Q_READY,
-                    check_line=True)
+    res = reachable(
+        robot, scene, grasps(block), T_part, approach=0.08, q_ref=Q_READY, check_line=True
+    )
     f = np.flatnonzero(res.feasible)
     assert len(f) >= 5
     for i in f:

@@ -96,8 +96,12 @@ def test_grasps_through_the_clamp_jaw_are_rejected(robot, cell, block):
     through_jaw = np.array(
         [
             boxes_collide(
-                [(s, T_part @ g.T_part_tcp @ T) for _, s, T in named_gripper_boxes(
-                    cell.gripper, min(g.pregrasp_opening, cell.gripper.max_opening))],
+                [
+                    (s, T_part @ g.T_part_tcp @ T)
+                    for _, s, T in named_gripper_boxes(
+                        cell.gripper, min(g.pregrasp_opening, cell.gripper.max_opening)
+                    )
+                ],
                 [jaw],
             )
             for g in gs
@@ -144,8 +148,10 @@ def test_joint_limits_are_enforced(robot, cell):
     none_in_limits = ~lim.valid.any(axis=1)
     assert none_in_limits.sum() >= 20
     assert not res.feasible[none_in_limits].any()
-    assert all(res.reason[i] == "out of reach or outside the joint limits"
-               for i in np.flatnonzero(none_in_limits))
+    assert all(
+        res.reason[i] == "out of reach or outside the joint limits"
+        for i in np.flatnonzero(none_in_limits)
+    )
     f = res.feasible
     assert f.sum() >= 100
     assert robot.within_limits(res.q_target[f]).all()
@@ -163,7 +169,7 @@ def test_family_nearest_the_reference_is_preferred(robot, cell):
     gs = GraspSet(("down",), T[None], np.zeros(1), np.zeros(1))
     free = []
     for k in np.flatnonzero(sol.valid[0]):
-        if not scene.collisions(sol.q[0, k]) [0]:
+        if not scene.collisions(sol.q[0, k])[0]:
             free.append(k)
     assert len(free) >= 2
     for k in free:
@@ -178,8 +184,11 @@ def test_approach_point_form_and_bad_approach(robot, cell, peg):
     res = reachable(robot, scene, grasps(peg), T_part, approach=p, q_ref=Q_READY)
     f = np.flatnonzero(res.feasible)
     assert len(f)
-    np.testing.assert_allclose(robot.fk_batch(res.q_approach[f], "tcp")[:, :3, 3],
-                               np.broadcast_to(p, (len(f), 3)), atol=1e-9)
+    np.testing.assert_allclose(
+        robot.fk_batch(res.q_approach[f], "tcp")[:, :3, 3],
+        np.broadcast_to(p, (len(f), 3)),
+        atol=1e-9,
+    )
     with pytest.raises(InvalidValue):
         reachable(robot, scene, grasps(peg), T_part, approach=-0.1)
     with pytest.raises(InvalidValue):
@@ -201,8 +210,17 @@ def test_mate_reachable_holds_the_part_and_checks_it(robot, cell, block, peg):
     top = float(block.mesh.bounds[1][2])
     T_block_peg = translation([0.0, 0.0, top])  # peg standing on the block's top
     gs = grasps(peg)
-    res = mate_reachable(robot, scene, gs, T_block, T_block_peg, [0.0, 0.0, 0.05],
-                         fixed_name="block", held=("peg", peg.mesh), q_ref=Q_READY)
+    res = mate_reachable(
+        robot,
+        scene,
+        gs,
+        T_block,
+        T_block_peg,
+        [0.0, 0.0, 0.05],
+        fixed_name="block",
+        held=("peg", peg.mesh),
+        q_ref=Q_READY,
+    )
     G = GraspSet.of(gs)
     T_tgt = T_block @ T_block_peg @ G.T_part_tcp
     T_app = T_block @ translation([0, 0, 0.05]) @ T_block_peg @ G.T_part_tcp
@@ -221,7 +239,9 @@ def test_mate_reachable_holds_the_part_and_checks_it(robot, cell, block, peg):
     held = mate_reachable(*args, fixed_name="block", held=("peg", peg.mesh), q_ref=Q_READY)
     assert loose.feasible.sum() >= 3
     assert not held.feasible.any()
-    assert all(held.reason[i] == "held/peg collides with table at the target"
-               for i in np.flatnonzero(loose.feasible))
+    assert all(
+        held.reason[i] == "held/peg collides with table at the target"
+        for i in np.flatnonzero(loose.feasible)
+    )
     with pytest.raises(InvalidValue):
         mate_reachable(robot, scene, gs, T_block, T_block_peg, [0.0, 0.05])

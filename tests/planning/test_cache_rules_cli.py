@@ -92,8 +92,14 @@ def test_missing_rule_file():
 def test_cli_plan_json(cache, capsys):
     assert main(["plan", "paper", "--json"]) == 0
     out = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
-    for key in ("actions", "prior_to", "variables", "kinematic_constraints", "planning_ms",
-                "cache"):
+    for key in (
+        "actions",
+        "prior_to",
+        "variables",
+        "kinematic_constraints",
+        "planning_ms",
+        "cache",
+    ):
         assert key in out
     assert out["cache"] == "miss"
     assert all(set(a) == {"id", "name", "args"} for a in out["actions"])
@@ -160,8 +166,20 @@ def test_cache_hit_in_a_new_process_restores_the_pose_ids(cache):
         "print(json.dumps({'cache': i.cache, 'ok': ok, 'n': len(p.poses)}))\n"
     )
     env = {**os.environ, "IRAS_PLAN_CACHE": str(cache)}
-    runs = [json.loads(subprocess.run([sys.executable, "-c", script], env=env, cwd=REPO,
-                                      capture_output=True, text=True, check=True
-                                      ).stdout.strip().splitlines()[-1]) for _ in range(2)]
+    runs = [
+        json.loads(
+            subprocess.run(
+                [sys.executable, "-c", script],
+                env=env,
+                cwd=REPO,
+                capture_output=True,
+                text=True,
+                check=True,
+            )
+            .stdout.strip()
+            .splitlines()[-1]
+        )
+        for _ in range(2)
+    ]
     assert [r["cache"] for r in runs] == ["miss", "hit"]
     assert all(r["ok"] and r["n"] == 2 for r in runs)

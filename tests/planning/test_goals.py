@@ -51,8 +51,9 @@ def test_two_hole_label_sets_come_from_each_hole(plan_of):
         mate = {g.id for g in mate_grasps("peg2", a.args[2], "clamp", pairs)}
         assert set(plan.variables[grasp]) == mate & table
     block_grasp = one(plan, "pickup", "block2").args[1]
-    assert set(plan.variables[block_grasp]) <= {g.id for g in
-                                                fixture_grasps("block2", "clamp", pairs)}
+    assert set(plan.variables[block_grasp]) <= {
+        g.id for g in fixture_grasps("block2", "clamp", pairs)
+    }
 
 
 @pytest.mark.parametrize("k", [1, 2, 3, 4, 5, 6])
@@ -83,9 +84,11 @@ def test_kpeg_locates_stay_unordered(plan_of):
 
 
 def test_missing_fixture_gives_no_plan_with_reason():
-    goal = ("[assembled(x, gripper_held_object(peg), fixtured_object(block), mate_faces([]),"
-            " mate_transform(peg_in_block_hole), mate_vector([0, 0, -1]), fixture(vise),"
-            " contact_face_pairs([bottom-base]))]")
+    goal = (
+        "[assembled(x, gripper_held_object(peg), fixtured_object(block), mate_faces([]),"
+        " mate_transform(peg_in_block_hole), mate_vector([0, 0, -1]), fixture(vise),"
+        " contact_face_pairs([bottom-base]))]"
+    )
     with pytest.raises(PlanningFailed) as err:
         plan_goal(goal, use_cache=False)
     assert "no_such_fixture(vise)" in err.value.reason

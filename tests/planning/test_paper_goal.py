@@ -12,16 +12,30 @@ from tests.planning.conftest import PAIRS, one
 def test_actions_are_those_of_fig_14a(paper):
     plan, _ = paper
     got = sorted((a.name, a.args[0]) for a in plan.actions)
-    assert got == sorted([("locate", "block"), ("pickup", "block"), ("fixture", "block"),
-                          ("locate", "peg"), ("pickup", "peg"), ("assemble", "peg")])
+    assert got == sorted(
+        [
+            ("locate", "block"),
+            ("pickup", "block"),
+            ("fixture", "block"),
+            ("locate", "peg"),
+            ("pickup", "peg"),
+            ("assemble", "peg"),
+        ]
+    )
 
 
 def test_prior_to_is_exactly_what_is_needed(paper):
     plan, _ = paper
-    lb, pb, fx = one(plan, "locate", "block").id, one(plan, "pickup", "block").id, \
-        one(plan, "fixture").id
-    lp, pp, asm = one(plan, "locate", "peg").id, one(plan, "pickup", "peg").id, \
-        one(plan, "assemble").id
+    lb, pb, fx = (
+        one(plan, "locate", "block").id,
+        one(plan, "pickup", "block").id,
+        one(plan, "fixture").id,
+    )
+    lp, pp, asm = (
+        one(plan, "locate", "peg").id,
+        one(plan, "pickup", "peg").id,
+        one(plan, "assemble").id,
+    )
     # locate before pickup; the block is fixtured (gripper free again) before the peg is
     # picked up; the peg is picked up before it is mated. The two locates stay unordered.
     assert set(plan.prior_to) == {(lb, pb), (pb, fx), (fx, pp), (lp, pp), (pp, asm)}
@@ -132,7 +146,10 @@ def test_posted_kinematic_constraints_are_callable_by_execution(paper):
     (ptm,) = plan.variables[pos]
     eng = get_engine()
     eng.consult(PROLOG_DIR / "kinematics.pl")
-    res = eng.query_once("atom_string(_P, P), findall(_G, kinematics:reachable(_G, _P, A), Gs)",
-                         P=ptm, A=to_json(approach))
+    res = eng.query_once(
+        "atom_string(_P, P), findall(_G, kinematics:reachable(_G, _P, A), Gs)",
+        P=ptm,
+        A=to_json(approach),
+    )
     feasible = set(res["Gs"]) & set(plan.variables[grasp])
     assert feasible, (ptm, approach)

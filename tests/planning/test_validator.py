@@ -11,8 +11,11 @@ from iras.planning import InvalidPlan, Plan, validate, validate_or_raise
 
 
 def _ids(d, name, part=None):
-    return [a["id"] for a in d["actions"]
-            if a["name"] == name and (part is None or a["args"][0] == part)]
+    return [
+        a["id"]
+        for a in d["actions"]
+        if a["name"] == name and (part is None or a["args"][0] == part)
+    ]
 
 
 def _drop_action(d, aid):
@@ -132,8 +135,18 @@ def test_known_bad_plans_are_rejected(paper, name):
         validate_or_raise(Plan.from_dict(d))
 
 
-@pytest.mark.parametrize("goal", ["paper", "peg_in_block_table", "peg_in_block_stored",
-                                  "two_pegs_two_holes", "kpeg_1", "kpeg_4", "kpeg_6"])
+@pytest.mark.parametrize(
+    "goal",
+    [
+        "paper",
+        "peg_in_block_table",
+        "peg_in_block_stored",
+        "two_pegs_two_holes",
+        "kpeg_1",
+        "kpeg_4",
+        "kpeg_6",
+    ],
+)
 def test_every_planned_plan_is_valid(plan_of, goal):
     plan = plan_of("peg_in_block_clamp" if goal == "paper" else goal)
     assert validate(plan) == []
@@ -160,18 +173,35 @@ def test_spliced_regrasp_pair_is_valid(paper):
     H = lambda g, p: {"f": "holding", "args": ["block", g, p]}  # noqa: E731
     F = lambda f, *a: {"f": f, "args": list(a)}  # noqa: E731
     d["actions"] += [
-        {"id": "r1", "name": "putdown", "args": ["block", "regrasp_area", "regrasp_area_s1", "rp"],
-         "pre": [F("slot_free", "regrasp_area", "regrasp_area_s1"), H(g0, p0)],
-         "add": [F("placed", "block", "regrasp_area", "block_bottom", "rp"), F("loose", "block"),
-                 F("located", "block", "rp"), F("gripper", "open")],
-         "del": [H(g0, p0), F("gripper", "closed"),
-                 F("slot_free", "regrasp_area", "regrasp_area_s1")],
-         "uncertainty_check": "none", "geometric": []},
-        {"id": "r2", "name": "pickup", "args": ["block", "rg", "rp"],
-         "pre": [F("gripper", "open"), F("loose", "block"), F("located", "block", "rp")],
-         "add": [H("rg", "rp"), F("gripper", "closed")],
-         "del": [F("gripper", "open"), F("loose", "block"), F("located", "block", "rp")],
-         "uncertainty_check": "none", "geometric": []},
+        {
+            "id": "r1",
+            "name": "putdown",
+            "args": ["block", "regrasp_area", "regrasp_area_s1", "rp"],
+            "pre": [F("slot_free", "regrasp_area", "regrasp_area_s1"), H(g0, p0)],
+            "add": [
+                F("placed", "block", "regrasp_area", "block_bottom", "rp"),
+                F("loose", "block"),
+                F("located", "block", "rp"),
+                F("gripper", "open"),
+            ],
+            "del": [
+                H(g0, p0),
+                F("gripper", "closed"),
+                F("slot_free", "regrasp_area", "regrasp_area_s1"),
+            ],
+            "uncertainty_check": "none",
+            "geometric": [],
+        },
+        {
+            "id": "r2",
+            "name": "pickup",
+            "args": ["block", "rg", "rp"],
+            "pre": [F("gripper", "open"), F("loose", "block"), F("located", "block", "rp")],
+            "add": [H("rg", "rp"), F("gripper", "closed")],
+            "del": [F("gripper", "open"), F("loose", "block"), F("located", "block", "rp")],
+            "uncertainty_check": "none",
+            "geometric": [],
+        },
     ]
     fix = _act(d, fx)
     fix["pre"] = [H("rg", "rp") if t == H(g0, p0) else t for t in fix["pre"]]

@@ -28,7 +28,9 @@ def test_calibration_maps_pixels_to_world_points(overhead_renderer):
     # Ground truth from the renderer's (tilted) camera, which the calibration never saw.
     cam = overhead_renderer.camera()
     rng = np.random.default_rng(2)
-    p = np.column_stack([rng.uniform(0.3, 1.3, 40), rng.uniform(-0.7, 0.7, 40), rng.uniform(0, 0.1, 40)])
+    p = np.column_stack(
+        [rng.uniform(0.3, 1.3, 40), rng.uniform(-0.7, 0.7, 40), rng.uniform(0, 0.1, 40)]
+    )
     uv, _ = cam.project(p)
     xy = calib.to_plane(uv, p[:, 2])
     assert np.abs(xy - p[:, :2]).max() < 0.0015
@@ -43,7 +45,14 @@ def test_stored_calibration_matches_the_camera(calibration, overhead_renderer):
 
 def test_calibration_refuses_missing_markers(overhead_renderer):
     with pytest.raises(CalibrationError):
-        calibrate_two_plane([(0.0, np.zeros((480, 640), np.uint8), np.zeros((4, 2)), np.zeros((4, 2)))])
+        calibrate_two_plane(
+            [(0.0, np.zeros((480, 640), np.uint8), np.zeros((4, 2)), np.zeros((4, 2)))]
+        )
     blank = np.full((480, 640), 50, np.uint8)
     with pytest.raises(CalibrationError):
-        calibrate_two_plane([(0.0, blank, np.zeros((4, 2)), np.zeros((4, 2))), (0.3, blank, np.zeros((4, 2)), np.zeros((4, 2)))])
+        calibrate_two_plane(
+            [
+                (0.0, blank, np.zeros((4, 2)), np.zeros((4, 2))),
+                (0.3, blank, np.zeros((4, 2)), np.zeros((4, 2))),
+            ]
+        )

@@ -20,7 +20,9 @@ from .conftest import part_object
 def test_project_and_backproject_round_trip(overhead_renderer):
     cam = overhead_renderer.camera()
     rng = np.random.default_rng(0)
-    p = np.column_stack([rng.uniform(0.3, 1.3, 50), rng.uniform(-0.7, 0.7, 50), rng.uniform(0, 0.1, 50)])
+    p = np.column_stack(
+        [rng.uniform(0.3, 1.3, 50), rng.uniform(-0.7, 0.7, 50), rng.uniform(0, 0.1, 50)]
+    )
     uv, z = cam.project(p)
     assert np.all(z > 1.4)
     back = cam.backproject_to_plane(uv, p[:, 2])
@@ -53,7 +55,9 @@ def test_part_is_bright_hole_and_fiducial_dark(gripper_renderer):
     cam = img.camera
     px = img.pixels.astype(int)
     table = px[5, 5]
-    ((u, v),), _ = cam.project(np.array([[0.7 + 0.025, 0.0, 0.04]]))  # on the top face, off the hole
+    ((u, v),), _ = cam.project(
+        np.array([[0.7 + 0.025, 0.0, 0.04]])
+    )  # on the top face, off the hole
     assert px[int(v), int(u)] > table + 80
     ((u, v),), _ = cam.project(np.array([[0.7, 0.0, 0.01]]))  # the hole's floor
     assert px[int(v), int(u)] < table + 10
@@ -67,7 +71,10 @@ def test_part_is_bright_hole_and_fiducial_dark(gripper_renderer):
 
 
 def test_noise_free_settings_give_a_clean_table(rng):
-    r = CameraRenderer("gripper", render_settings(noise_sigma=0.0, gain_jitter=0.0, gradient_jitter=0.0, vignetting=0.0))
+    r = CameraRenderer(
+        "gripper",
+        render_settings(noise_sigma=0.0, gain_jitter=0.0, gradient_jitter=0.0, vignetting=0.0),
+    )
     img = r.render([], gripper_camera_pose(0.7, 0.0, 0.45), rng)
     assert img.pixels.min() == img.pixels.max()
 

@@ -14,7 +14,9 @@ def _png_size(path):
     assert data[:8] == b"\x89PNG\r\n\x1a\n"
     w, h = struct.unpack(">II", data[16:24])
     idat = data[data.index(b"IDAT") + 4 :]
-    raw = zlib.decompress(idat[: struct.unpack(">I", data[data.index(b"IDAT") - 4 : data.index(b"IDAT")])[0]])
+    raw = zlib.decompress(
+        idat[: struct.unpack(">I", data[data.index(b"IDAT") - 4 : data.index(b"IDAT")])[0]]
+    )
     return w, h, len(raw)
 
 

@@ -27,8 +27,14 @@ def test_otsu_separates_two_levels():
 
 def test_square_contour_has_four_corners():
     s = np.linspace(0, 1, 50, endpoint=False)
-    sq = np.vstack([np.column_stack([s * 100, 0 * s]), np.column_stack([100 + 0 * s, s * 100]),
-                    np.column_stack([100 - s * 100, 100 + 0 * s]), np.column_stack([0 * s, 100 - s * 100])])
+    sq = np.vstack(
+        [
+            np.column_stack([s * 100, 0 * s]),
+            np.column_stack([100 + 0 * s, s * 100]),
+            np.column_stack([100 - s * 100, 100 + 0 * s]),
+            np.column_stack([0 * s, 100 - s * 100]),
+        ]
+    )
     poly = split_segments(sq + 10)
     assert len(poly.corners) == 4
     got = sorted(map(tuple, np.round(poly.corners).tolist()))
@@ -38,7 +44,9 @@ def test_square_contour_has_four_corners():
 def test_overhead_blobs_are_where_the_parts_are(overhead_renderer, calibration, rng):
     a = part_object("block", "block_yneg", 0.3, (0.65, -0.15))
     b = part_object("peg", "peg_bottom", -1.0, (0.85, 0.2))
-    _, blobs = analyse_overhead_image(overhead_renderer.render([a, b], None, rng).pixels, calibration, 700)
+    _, blobs = analyse_overhead_image(
+        overhead_renderer.render([a, b], None, rng).pixels, calibration, 700
+    )
     assert len(blobs) == 2
     xy = sorted(b.xy for b in blobs)
     assert math.dist(xy[0], (0.65, -0.15)) < 0.012
@@ -78,7 +86,9 @@ def test_symmetric_face_variant_gives_the_canonical_yaw(gripper_renderer, exempl
     T = placement_transform(cls, 1.1, (0.7, -0.1)) @ S_hat
     got_cls, yaw, _ = canonicalize(part, T)
     assert got_cls.name == "block_yneg"
-    img = gripper_renderer.render([SceneObject("block", part.mesh, T, part)], gripper_camera_pose(0.705, -0.1, 0.45), rng)
+    img = gripper_renderer.render(
+        [SceneObject("block", part.mesh, T, part)], gripper_camera_pose(0.705, -0.1, 0.45), rng
+    )
     obs = analyse_gripper_image(img.pixels)
     ex, _, _ = classify(obs.features, exemplars)
     pose = estimate_pose(obs, img.camera, ex)
@@ -96,14 +106,22 @@ def test_stored_exemplars_cover_every_class(exemplars):
     assert {e.pose_class for e in exemplars.exemplars if e.theta_period < 6} == {"block_xneg"}
 
 
-@pytest.mark.parametrize("settings", [{"noise_sigma": 5.0}, {"blur_sigma": 1.2}, {"ambient": 0.45, "gain_jitter": 0.15}])
+@pytest.mark.parametrize(
+    "settings", [{"noise_sigma": 5.0}, {"blur_sigma": 1.2}, {"ambient": 0.45, "gain_jitter": 0.15}]
+)
 def test_pipeline_copes_with_other_noise_blur_and_light(settings, exemplars, rng):
     from iras.sim.cameras import CameraRenderer, render_settings
 
     g = CameraRenderer("gripper", render_settings(**settings))
-    for part, cls_name in (("block", "block_bottom"), ("peg", "peg_yneg"), ("peg", "peg_shaft_tip")):
+    for part, cls_name in (
+        ("block", "block_bottom"),
+        ("peg", "peg_yneg"),
+        ("peg", "peg_shaft_tip"),
+    ):
         xy = np.array([0.7, -0.05])
-        img = g.render([part_object(part, cls_name, 2.0, xy)], gripper_camera_pose(0.707, -0.046, 0.45), rng)
+        img = g.render(
+            [part_object(part, cls_name, 2.0, xy)], gripper_camera_pose(0.707, -0.046, 0.45), rng
+        )
         obs = analyse_gripper_image(img.pixels)
         ex, _, _ = classify(obs.features, exemplars)
         assert ex is not None and ex.pose_class == cls_name

@@ -78,7 +78,12 @@ def test_part_at_the_image_border_is_out_of_view():
 def test_unknown_object_is_no_match():
     box = trimesh.creation.box(extents=(0.03, 0.03, 0.02))
     box.apply_translation((0, 0, 0.01))
-    obj = SceneObject("box", box, np.eye(4) @ np.diag([1, 1, 1, 1.0]) + np.array([[0, 0, 0, 0.7], [0, 0, 0, 0.1], [0, 0, 0, 0], [0, 0, 0, 0]]))
+    obj = SceneObject(
+        "box",
+        box,
+        np.eye(4) @ np.diag([1, 1, 1, 1.0])
+        + np.array([[0, 0, 0, 0.7], [0, 0, 0, 0.1], [0, 0, 0, 0], [0, 0, 0, 0]]),
+    )
     vs = VisionSensor(CameraRig([obj], seed=3))
     with pytest.raises(SensingFailure) as e:
         vs.locate("block")

@@ -8,9 +8,13 @@ from iras.sensing.training import train_exemplars
 
 
 def test_short_training_agrees_with_stored_exemplars(exemplars):
-    got, calib = train_exemplars(views_per_face=3, template_views=2, overhead_views=2, seed=9, parts=("peg",))
+    got, calib = train_exemplars(
+        views_per_face=3, template_views=2, overhead_views=2, seed=9, parts=("peg",)
+    )
     assert max(calib.rms_px) < 0.3
-    assert {e.pose_class for e in got.exemplars} == {e.pose_class for e in exemplars.exemplars if e.part == "peg"}
+    assert {e.pose_class for e in got.exemplars} == {
+        e.pose_class for e in exemplars.exemplars if e.part == "peg"
+    }
     for e in got.exemplars:
         ref = exemplars.by_class(e.pose_class)
         assert e.mean[2] == ref.mean[2] and e.mean[3] == ref.mean[3]  # corners, holes

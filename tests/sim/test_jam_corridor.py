@@ -31,6 +31,6 @@ def test_a_mate_at_jam_rate_one_always_jams(seed):
     peg_for_mate(cell)
     with pytest.raises(MatingJammed) as e:
         carry_to(cell, mate_goal(cell), back=0.06, vertical=True)
-    assert 0.0 < e.value.depth
+    assert e.value.depth > 0.0
     assert [x for x in cell.events if x.kind == "jam"][-1].data["fault"] == "jam"
     assert cell.violations() == []
