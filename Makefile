@@ -1,5 +1,6 @@
 # The few commands people type. Each first runs the idempotent provisioning
-# (scripts/setup.sh): SWI-Prolog >= 9.1.12, .venv, iras and janus-swi.
+# (scripts/setup.sh): SWI-Prolog >= 9.1.12, .venv, iras and janus-swi, and the dev tools
+# (pytest, ruff, import-linter).
 VENV   := .venv
 PY     := $(VENV)/bin/python
 IRAS   := $(VENV)/bin/iras
@@ -18,9 +19,12 @@ test: setup
 bench: setup
 	@bash scripts/bench.sh
 
+# ruff (style and errors), then the walls of docs/architecture.md (import-linter contracts
+# in pyproject.toml's [tool.importlinter]). setup installs both (the dev extra).
 lint: setup
 	@$(VENV)/bin/ruff check iras tests benchmarks
 	@$(VENV)/bin/ruff format --check iras tests benchmarks
+	@$(VENV)/bin/lint-imports
 
 format: setup
 	@$(VENV)/bin/ruff format iras tests benchmarks

@@ -40,7 +40,7 @@ def main() -> None:
     fault_trials = args.fault_trials if args.fault_trials is not None else args.trials
 
     # warm timing in one process
-    from iras.execution.episode import EpisodeRunner
+    from iras.harness.episode import EpisodeRunner
 
     runner = EpisodeRunner("peg_in_block_clamp", sensor="truth")
     runner.run(10_000)  # warm-up: caches of reach sets, G*, the engine

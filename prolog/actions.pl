@@ -64,7 +64,7 @@ check_rule_file/2 says which of them are ill-formed, with file and line.
 :- use_module(library(apply), [maplist/2, maplist/3, foldl/4, include/3]).
 :- use_module(library(ordsets), [ord_union/3]).
 :- use_module(library(error), [must_be/2, domain_error/2, type_error/2]).
-:- use_module(bridge, [iras_call/3]).
+:- use_module(bridge, [iras_call/3, python_text/2]).
 :- use_module(cell, [cell_fixture/2, cell_area/3, area_slot/2, initial_fact/1,
                      cell_part/2, approach_distance/2]).
 
@@ -453,14 +453,6 @@ geo(Call0, Result) :-
 %  predicate Name (iras/geometry/predicates.py, see docs/predicates.md).
 geo_call(Name, Args, Result) :-
     iras_call(Name, Args, Result).
-
-%  The text of a Python exception janus hands over (an object reference).
-python_text(Value, Text) :-
-    (   blob(Value, BlobType), BlobType \== text,
-        catch(janus:py_call(str(Value), Text0, [py_string_as(atom)]), _, fail)
-    ->  Text = Text0
-    ;   Text = Value
-    ).
 
 %  A part instance stands for its model in every geometric call.
 model_of(A, M) :-

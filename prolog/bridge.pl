@@ -1,6 +1,7 @@
 :- module(bridge,
           [ iras_call/3,               % +Name, +Args, -Result
             iras_true/2,               % +Name, +Args
+            python_text/2,             % +Value, -Text
             load_rule_file/3,          % +File, +Module, -Problems
             run_test_file/2            % +PltFile, -Report
           ]).
@@ -15,7 +16,8 @@ lists as lists.
 
 A Python exception raised inside such a call arrives here as the ISO error
 term `error(python_error(Class, Message), _)`, so it can be caught like any
-other Prolog error.
+other Prolog error; python_text/2 gives the text of Message. No other
+Prolog file calls janus itself.
 
 This module also loads rule files while collecting their syntax errors and
 warnings with file and line (load_rule_file/3), and runs a plunit file,
@@ -61,6 +63,26 @@ iras_true(Name, Args) :-
     Result \== @(false),
     Result \== [],
     Result \== 0.
+
+%!  python_text(+Value, -Text) is det.
+%
+%   Text is the text of Value as Python's `str()` gives it, when Value is a
+%   Python object reference (the Message of a `python_error(Class, Message)`
+%   error is one); otherwise, or when `str()` raises, Text is Value itself.
+%
+%   ```
+%   ?- catch(iras_call(hypot, [nan, 1], _), error(python_error(_, M), _), true),
+%      python_text(M, T).
+%   T = 'invalid argument x of hypot: \'nan\' (must be a number, not NaN)'.
+%   ?- python_text(already_text, T).
+%   T = already_text.
+%   ```
+python_text(Value, Text) :-
+    (   blob(Value, BlobType), BlobType \== text,
+        catch(py_call(str(Value), Text0, [py_string_as(atom)]), _, fail)
+    ->  Text = Text0
+    ;   Text = Value
+    ).
 
 :- dynamic collecting/1, problem/4, halt_refused/0.
 

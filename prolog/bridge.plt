@@ -1,6 +1,5 @@
 :- begin_tests(bridge).
 
-:- use_module(library(lists), [member/2]).
 :- use_module(bridge).
 
 %  A rule that calls a registered Python predicate and uses its result.
@@ -38,12 +37,25 @@ test(caught_python_error, Caught == yes) :-
           error(python_error(_, _), _),
           Caught = yes).
 
+test(python_text_of_a_python_error, T == 'invalid argument x of hypot: \'nan\' (must be a number, not NaN)') :-
+    catch(bridge:iras_call(hypot, [nan, 1], _),
+          error(python_error('InvalidValue', M), _),
+          true),
+    \+ atom(M),
+    bridge:python_text(M, T).
+
+test(python_text_of_prolog_text, T == already_text) :-
+    bridge:python_text(already_text, T).
+
+test(python_text_of_a_number, T == 42) :-
+    bridge:python_text(42, T).
+
 test(rule_file_that_halts_is_an_error, Msg == "the rule file calls halt: a rule file may not end the process") :-
     tmp_file_stream(text, File, S),
     format(S, ":- halt.~n", []),
     close(S),
     bridge:load_rule_file(File, bridge_halt_test, Problems),
     delete_file(File),
-    member([error, _, _, Msg], Problems).
+    memberchk([error, _, _, Msg], Problems).
 
 :- end_tests(bridge).

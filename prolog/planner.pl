@@ -594,6 +594,14 @@ relaxed(G, Init, D) :-
     forall(( member(goal(_, _, Cs, _, _), Pre), member(C, Cs) ),
            relaxed(C, Init, D1)),
     !.
+%  A condition left partly open (a user's action asking for fixtured(Part, _, _, _, FPos))
+%  may be established by codesignation with a step another goal brings in, which no rule
+%  applied to the open condition alone can show: the relaxed check cannot refute it unless
+%  the cell says why it is impossible (actions:why_not/2).
+relaxed(G, _, _) :-
+    \+ ground(G),
+    \+ actions:why_not(G, _),
+    !.
 
 % -- failure reasons --------------------------------------------------------------------
 

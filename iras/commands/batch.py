@@ -1,6 +1,7 @@
 """``iras batch``: many episodes in worker processes, with a progress bar and a summary.
 
-The task plan is computed once, in this process, and handed to every worker; each worker
+The task plan is computed once, in this process, and handed to every worker with the
+scenario (its ``--goal`` and ``--rules`` applied); each worker loads the scenario's rule files,
 builds its execution planner (and loads G*) once and runs its share of the throws.
 """
 
@@ -12,11 +13,13 @@ import os
 import sys
 import time
 from collections import Counter
+from collections.abc import Sequence
 from typing import Any
 
 import numpy as np
 
 from iras.commands._output import emit_json, say
+from iras.commands.run import add_scenario_arguments, scenario_from_args
 from iras.errors import InvalidValue
 
 HELP = (
@@ -39,7 +42,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--faults", default="", metavar="SPEC", help="fault rates, e.g. slip=0.1,bump=0.1,jam=0.1"
     )
-    parser.add_argument("--scenario", default="peg_in_block_clamp", help="scenario name")
+    add_scenario_arguments(parser)
     parser.add_argument(
         "--sensor",
         choices=("truth", "vision"),
@@ -49,11 +52,18 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     )
 
 
-def _init(scenario: str, sensor: str, plan_dict: dict) -> None:
+def _init(scenario, sensor: str, plan_dict: dict) -> None:
+    """Set up a worker: ``scenario`` is the parent's :class:`~iras.harness.scenario.Scenario`
+    (overrides applied); its rule files are loaded here too (a worker's Prolog starts
+    without them)."""
     global _runner
-    from iras.execution.episode import EpisodeRunner
+    from iras.harness.episode import EpisodeRunner
     from iras.planning import Plan
 
+    if scenario.rules:
+        from iras.planning.planner import load_rules
+
+        load_rules(scenario.rules)
     _runner = EpisodeRunner(scenario, sensor=sensor, plan=Plan.from_dict(plan_dict))
 
 
@@ -138,16 +148,21 @@ def run_batch(
     seed: int = 0,
     jobs: int = 1,
     faults: str = "",
-    scenario: str = "peg_in_block_clamp",
+    scenario="peg_in_block_clamp",
     sensor: str = "truth",
     progress: bool = True,
+    goal: str | None = None,
+    rules: Sequence[str] = (),
 ) -> dict[str, Any]:
     """Run the episodes and return the summary (see :func:`summarize`) with ``rows``.
+
+    ``scenario`` is a :class:`~iras.harness.scenario.Scenario` or a scenario name or file;
+    ``goal`` and ``rules`` override it (:meth:`~iras.harness.scenario.Scenario.with_overrides`).
 
     Raises:
         InvalidValue: ``trials``, ``jobs`` or ``seed`` out of range (before any work).
     """
-    from iras.execution.scenario import load_scenario
+    from iras.harness.scenario import load_scenario
     from iras.logic.engine import get_engine
     from iras.planning import plan_goal
     from iras.sim.faults import parse_faults
@@ -155,23 +170,24 @@ def run_batch(
     check_counts(trials, jobs, seed)
     parse_faults(faults)  # bad input is reported before any worker starts
     get_engine()  # SetupError (no usable SWI-Prolog) too, with its message and exit 2
-    sc = load_scenario(scenario)
+    sc = load_scenario(scenario) if isinstance(scenario, str) else scenario
+    sc = sc.with_overrides(goal=goal, rules=rules)
     t_plan = time.perf_counter()
-    plan, info = plan_goal(sc.goal)
+    plan, info = plan_goal(sc.goal, rules=sc.rules)
     plan_ms = (time.perf_counter() - t_plan) * 1e3
     plan_dict = plan.to_dict()
     jobs_list = ((s, faults) for s in range(seed, seed + trials))  # seeds made lazily
     rows: list[dict[str, Any]] = []
     t0 = time.perf_counter()
     if jobs <= 1:
-        _init(scenario, sensor, plan_dict)
+        _init(sc, sensor, plan_dict)
         for j in jobs_list:
             rows.append(_one(j))
             if progress:
                 _bar(len(rows), trials, t0)
     else:
         ctx = mp.get_context("forkserver" if sys.platform != "win32" else "spawn")
-        with ctx.Pool(jobs, initializer=_init, initargs=(scenario, sensor, plan_dict)) as pool:
+        with ctx.Pool(jobs, initializer=_init, initargs=(sc, sensor, plan_dict)) as pool:
             for r in pool.imap_unordered(_one, jobs_list, chunksize=1):
                 rows.append(r)
                 if progress:
@@ -185,6 +201,8 @@ def run_batch(
         jobs=jobs,
         faults=parse_faults(faults).as_spec(),
         scenario=sc.name,
+        goal=sc.goal,
+        rules=list(sc.rules),
         sensor=sensor,
         wall_s=round(wall, 2),
         episodes_per_s=round(trials / wall, 3) if wall > 0 else None,
@@ -202,9 +220,8 @@ def run_batch(
 def run(args: argparse.Namespace) -> int:
     check_counts(args.trials, args.jobs, args.seed)
     jobs = min(args.jobs, os.cpu_count() or 1, args.trials) if args.jobs > 1 else 1
-    out = run_batch(
-        args.trials, args.seed, jobs, args.faults, args.scenario, args.sensor, progress=True
-    )
+    sc = scenario_from_args(args)
+    out = run_batch(args.trials, args.seed, jobs, args.faults, sc, args.sensor, progress=True)
     if args.json:
         rows = out.pop("rows")
         out["failed"] = [r for r in rows if not r["success"]][:20]
@@ -216,6 +233,9 @@ def run(args: argparse.Namespace) -> int:
             f"{args.seed + args.trials - 1}), {jobs} worker(s), sensor {out['sensor']}, "
             f"faults {out['faults']}"
         )
+        if args.goal is not None or out["rules"]:
+            rules = ", ".join(out["rules"]) if out["rules"] else "none"
+            say(f"goal {out['goal']}; rules {rules}")
         say(
             f"task plan computed once ({tp['actions']} actions, {tp['cache']} cache, "
             f"{tp['ms']:.1f} ms) and reused by every episode"

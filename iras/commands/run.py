@@ -15,11 +15,8 @@ HELP = (
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--seed", type=int, default=0, help="seed of the throw and the faults")
-    parser.add_argument(
-        "--scenario",
-        default="peg_in_block_clamp",
-        help="scenario name (iras/data/scenarios) or file",
-    )
+    add_scenario_arguments(parser)
+    parser.add_argument("--list", action="store_true", help="list the scenarios and exit")
     parser.add_argument(
         "--faults", default="", metavar="SPEC", help="fault rates, e.g. slip=0.1,bump=0.1,jam=0.1"
     )
@@ -31,6 +28,86 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "runs episodes end to end); truth: the simulator's truth with the "
         "scenario's noise",
     )
+
+
+def add_scenario_arguments(parser: argparse.ArgumentParser) -> None:
+    """``--scenario``, ``--goal`` and ``--rules`` (shared by ``iras run`` and ``iras batch``)."""
+    parser.add_argument(
+        "--scenario",
+        default="peg_in_block_clamp",
+        help="scenario name (iras/data/scenarios, see --list) or scenario file",
+    )
+    parser.add_argument(
+        "--goal",
+        default=None,
+        metavar="NAME|TERM",
+        help="plan this goal (a goal name or goal term text) instead of the scenario's, "
+        "with the scenario's parts",
+    )
+    parser.add_argument(
+        "--rules",
+        action="append",
+        default=None,
+        metavar="FILE.pl",
+        help="load a user rule file after the scenario's own (repeatable)",
+    )
+
+
+def scenario_from_args(args: argparse.Namespace):
+    """The :class:`~iras.harness.scenario.Scenario` of ``--scenario`` with ``--goal`` and
+    ``--rules`` applied."""
+    from iras.harness.scenario import load_scenario
+
+    return load_scenario(args.scenario).with_overrides(goal=args.goal, rules=args.rules or ())
+
+
+def list_scenarios_command(args: argparse.Namespace) -> int:
+    """``--list``: the shipped scenarios."""
+    from iras.harness.scenario import list_scenarios
+
+    rows = list_scenarios()
+    if args.json:
+        emit_json({"ok": True, "scenarios": rows})
+    else:
+        width = max((len(r["name"]) for r in rows), default=0)
+        for r in rows:
+            parts = ", ".join(r["parts"])
+            say(f"{r['name']:<{width}}  goal {r['goal']}; parts {parts}")
+    return 0
+
+
+def _field(obj, key: str, default=None):
+    """``obj.key`` or ``obj[key]`` (goal checks may be objects or dicts)."""
+    if isinstance(obj, dict):
+        return obj.get(key, default)
+    return getattr(obj, key, default)
+
+
+def _measured(err) -> str:
+    """A goal check's measured error as text (``position 0.019 mm, angle 0.104 deg``)."""
+    if not isinstance(err, dict):
+        return str(err)
+    units = {"position_mm": ("position", "mm"), "angle_deg": ("angle", "deg")}
+    out = []
+    for k, v in err.items():
+        label, unit = units.get(k, (k, ""))
+        num = f"{v:.3f}" if isinstance(v, float) else str(v)
+        out.append(f"{label} {num}{' ' + unit if unit else ''}")
+    return ", ".join(out)
+
+
+def goal_check_lines(res) -> list[str]:
+    """One line per goal check of the result (none when the result has no ``goal_checks``):
+    ``ok``/``FAIL``, the condition, the measured error and the detail."""
+    out = []
+    for c in getattr(res, "goal_checks", None) or []:
+        ok, err, detail = _field(c, "ok"), _field(c, "error"), _field(c, "detail")
+        line = f"  {'ok  ' if ok else 'FAIL'} {_field(c, 'condition', '?')}"
+        extra = [t for t in (_measured(err) if err else "", detail or "") if t]
+        if extra:
+            line += f" ({'; '.join(extra)})"
+        out.append(line)
+    return out
 
 
 def default_sensor() -> str:
@@ -45,17 +122,27 @@ def episode_json(res) -> dict:
 
 
 def run(args: argparse.Namespace) -> int:
-    from iras.execution.episode import EpisodeRunner
+    if args.list:
+        return list_scenarios_command(args)
+    from iras.harness.episode import EpisodeRunner
     from iras.sim.faults import parse_faults
 
     if args.seed < 0:
         raise InvalidValue("--seed", args.seed, "must be >= 0")
     faults = parse_faults(args.faults)
     sensor = args.sensor or default_sensor()
-    runner = EpisodeRunner(args.scenario, sensor=sensor)
+    sc = scenario_from_args(args)
+    runner = EpisodeRunner(sc, sensor=sensor)
     res = runner.run(args.seed, faults)
     if args.json:
         out = {"ok": res.success, **episode_json(res)}
+        out.setdefault("goal", sc.goal)
+        out.setdefault("rules", list(sc.rules))
+        if "goal_checks" not in out and getattr(res, "goal_checks", None):
+            out["goal_checks"] = [
+                {k: _field(c, k) for k in ("condition", "ok", "error", "detail")}
+                for c in res.goal_checks
+            ]
         out["task_plan_cache"] = runner.plan_info.cache
         emit_json(out)
     else:
@@ -64,6 +151,9 @@ def run(args: argparse.Namespace) -> int:
             f"{' (default)' if args.sensor is None else ''}, faults {faults.as_spec()}; "
             f"task plan: {len(runner.plan.actions)} actions ({runner.plan_info.cache} cache)"
         )
+        if args.goal is not None or sc.rules:
+            rules = ", ".join(sc.rules) if sc.rules else "none"
+            say(f"goal {sc.goal}; rules {rules}")
         say(
             "thrown: "
             + ", ".join(
@@ -94,6 +184,11 @@ def run(args: argparse.Namespace) -> int:
                 f"final error: {fe['position_mm']:.3f} mm, {fe['angle_deg']:.3f} deg; "
                 f"episode checks: {'clean' if not res.violations else res.violations}"
             )
+        checks = goal_check_lines(res)
+        if checks:
+            say("goal checks:")
+            for line in checks:
+                say(line)
         say("ASSEMBLED" if res.success else f"FAILED: {res.reason}")
     if not res.success and not args.json:
         warn(f"iras: episode failed: {res.reason}")

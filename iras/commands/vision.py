@@ -89,12 +89,15 @@ def _write(path: Path, write, image) -> str:
 def _train(args) -> int:
     from iras.sensing.exemplars import CALIBRATION_FILE, EXEMPLAR_FILE
     from iras.sensing.training import train
+    from iras.sim.cameras import SimulatedStudio
 
     if args.views < 2:
         raise InvalidValue("--views", args.views, "must be at least 2")
     _check_seed(args.seed)
     progress = warn if args.json else say
-    ex, calib = train(views_per_face=args.views, seed=args.seed, progress=progress)
+    ex, calib = train(
+        SimulatedStudio(), views_per_face=args.views, seed=args.seed, progress=progress
+    )
     out = {
         "ok": True,
         "exemplars": str(EXEMPLAR_FILE),

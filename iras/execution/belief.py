@@ -14,10 +14,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from iras.detection import PartDetection
 from iras.geometry import load_part, placement_transform
 from iras.geometry.poses import register_pose
 from iras.geometry.stable_poses import pose_class, yaw_symmetry_order
+from iras.interfaces.sensor import PartDetection
 from iras.kinematics.collision import CollisionScene
 from iras.types import Mat4
 
@@ -51,9 +51,13 @@ class Belief:
     """The execution layer's picture of the parts, kept in sync with a collision scene."""
 
     def __init__(self, parts, scene: CollisionScene):
-        self.parts = {p: PartBelief(p) for p in parts}
-        self.models = {p: load_part(p) for p in parts}
+        """``parts``: instance name -> model name (or a sequence of model names)."""
+        items = dict(parts) if hasattr(parts, "items") else {p: p for p in parts}
+        self.parts = {p: PartBelief(p) for p in items}
+        self.models = {p: load_part(m) for p, m in items.items()}
         self.scene = scene
+        #: mated part -> (the part it was inserted into, T_base_part): it moves with its base
+        self.riders: dict[str, tuple[str, Mat4]] = {}
 
     def __getitem__(self, part: str) -> PartBelief:
         return self.parts[part]
@@ -98,6 +102,7 @@ class Belief:
         if self.scene.held is not None and self.scene.held[0] == part:
             self.scene.release()
         self.scene.set_part(part, self.models[part].mesh, b.T_world_part)
+        self._place_riders(part)
         return b
 
     def held(self, part: str, grasp_id: str, T_part_tcp: Mat4) -> None:
@@ -107,7 +112,22 @@ class Belief:
         b.T_tcp_part = np.linalg.inv(np.asarray(T_part_tcp, dtype=float))
         b.T_world_part, b.pose_class, b.pose_id, b.stale = None, None, None, False
         self.scene.remove_part(part)
-        self.scene.hold(part, self.models[part].mesh, b.T_tcp_part)
+        mesh = self.models[part].mesh
+        riders = self.riders_of(part)
+        if riders:
+            # what is mated with the part comes along: held as one body with it
+            import trimesh
+
+            meshes = [mesh]
+            for r, T_base_r in riders.items():
+                m = self.models[r].mesh.copy()
+                m.apply_transform(T_base_r)
+                meshes.append(m)
+                self.scene.remove_part(r)
+                rb = self.parts[r]
+                rb.T_world_part, rb.pose_id = None, None
+            mesh = trimesh.util.concatenate(meshes)
+        self.scene.hold(part, mesh, b.T_tcp_part)
 
     def lost(self, part: str) -> None:
         """Nothing is known about where the part is (a failed pickup, a drop)."""
@@ -118,6 +138,31 @@ class Belief:
         b.state, b.T_world_part, b.pose_class, b.pose_id = "unknown", None, None, None
         b.grasp, b.T_tcp_part, b.stale = None, None, False
 
+    def riders_of(self, base: str) -> dict[str, Mat4]:
+        """The parts mated with ``base`` (directly or through another), with their pose in
+        ``base``'s frame."""
+        out: dict[str, Mat4] = {}
+        for r, (b, T) in self.riders.items():
+            if b == base:
+                out[r] = T
+                for rr, T2 in self.riders_of(r).items():
+                    out[rr] = T @ T2
+        return out
+
+    def _place_riders(self, base: str) -> None:
+        T_base = self.parts[base].T_world_part
+        for r, T_base_r in self.riders_of(base).items():
+            rb = self.parts[r]
+            rb.T_world_part = T_base @ T_base_r
+            rb.pose_id = register_pose(rb.T_world_part, part=r, kind="mated")
+            self.scene.set_part(r, self.models[r].mesh, rb.T_world_part)
+
+    def mated(self, part: str, base: str, T_world_part: Mat4) -> None:
+        """``part`` was inserted into ``base`` and released there: it moves with ``base``."""
+        self.fixed(part, T_world_part, "mated")
+        T_base = self.parts[base].T_world_part
+        self.riders[part] = (base, np.linalg.inv(T_base) @ np.asarray(T_world_part, dtype=float))
+
     def fixed(self, part: str, T_world_part: Mat4, state: str = "fixtured") -> None:
         """The part stays at ``T_world_part`` in a fixture (or mated)."""
         b = self.parts[part]
@@ -127,6 +172,7 @@ class Belief:
         b.pose_id = register_pose(T_world_part, part=part, kind=state)
         b.grasp, b.T_tcp_part, b.stale = None, None, False
         self.scene.set_part(part, self.models[part].mesh, b.T_world_part)
+        self._place_riders(part)
 
     # -- disturbance --------------------------------------------------------------------
     def aabb(self, part: str) -> tuple[np.ndarray, np.ndarray]:

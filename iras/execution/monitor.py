@@ -1,6 +1,6 @@
 """The execution monitor (Sec. IX): actions become cell commands, and sensors confirm them.
 
-Each action is carried out through :class:`~iras.sim.interface.CellInterface` only, with
+Each action is carried out through :class:`~iras.interfaces.cell.CellInterface` only, with
 motions planned and collision-checked against the execution layer's own belief of the cell
 (:class:`~iras.execution.belief.Belief`, a :class:`~iras.kinematics.collision.CollisionScene`)
 by the kinematics layer's :mod:`iras.kinematics.motion`:
@@ -42,6 +42,8 @@ from iras.execution.tolerances import (
 )
 from iras.geometry.collision import box_corners
 from iras.geometry.gripper import named_gripper_boxes
+from iras.interfaces.cell import CellInterface
+from iras.interfaces.errors import MatingJammed, PathRefused
 from iras.kinematics.collision import interpolate_joint_path as densify
 from iras.kinematics.errors import CollisionError, DiscontinuousPath
 from iras.kinematics.ik import solve_batch
@@ -53,8 +55,6 @@ from iras.kinematics.tolerances import (
     CARTESIAN_STEP,
     LIFT_Z,
 )
-from iras.sim.errors import MatingJammed, PathRefused
-from iras.sim.interface import CellInterface
 
 
 class ActionFailed(IrasError):
@@ -130,6 +130,11 @@ class Monitor:
             return fn(*args, **kw)
         finally:
             self.stats.motion_checks_ms += (time.perf_counter() - t0) * 1e3
+
+    def move_checked(self, Q: np.ndarray, acting_on: str | None = None) -> None:
+        """Command the checked path ``Q`` (densified to FINE_PATH_RESOLUTION) and screen the
+        parts it passed close to."""
+        self._move(Q, acting_on)
 
     def _move(self, Q: np.ndarray, acting_on: str | None = None) -> None:
         if len(Q) > 1:
@@ -340,6 +345,41 @@ class Monitor:
         self.open_to(min(grasp.pregrasp_opening, self.gripper.max_opening))
         self.belief.fixed(part, T_fixtured, "fixtured")
         self.retreat(RETREAT_DISTANCE, acting_on=part)
+
+    def unfixture(self, part: str, grasp, fixture: str, q_approach, q_grasp, action: str) -> None:
+        """Grasp ``part`` in ``fixture`` (what is mated with it comes along), unclamp, and rise
+        back to the approach point (the reverse of :meth:`fixture`).
+
+        Raises:
+            PickupFailed: the jaws closed on nothing or on something of another width.
+        """
+        self.open_to(min(grasp.pregrasp_opening, self.gripper.max_opening))
+        self.transfer(q_approach, acting_on=part)
+        self.approach(q_approach, q_grasp, acting_on=part)
+        width = self.close()
+        if abs(width - grasp.width) > JAW_WIDTH_TOL:
+            self.open_to(None)
+            with contextlib.suppress(IrasError):
+                self.retreat(RETREAT_DISTANCE)
+            raise PickupFailed(
+                action,
+                f"jaw width {width * 1000:.1f} mm in {fixture}, expected "
+                f"{grasp.width * 1000:.1f} mm",
+                width=width,
+                expected=grasp.width,
+            )
+        t0 = time.perf_counter()
+        self.cell.unclamp(fixture)
+        self.stats.commands_ms += (time.perf_counter() - t0) * 1e3
+        fx = self.scene.cell.fixture(fixture)
+        self.scene.set_fixture_opening(fixture, fx.model.max_opening)
+        self.belief.held(part, grasp.id, grasp.T_part_tcp)
+        # the part leaves the base plate it rests on: it may touch the fixture at the start
+        touching = tuple(f"{fixture}/{b[0]}" for b in fx.model.boxes_at(fx.model.max_opening))
+        Q = self._timed_check(
+            approach_path, self.scene, q_grasp, q_approach, self.opening, (), touching
+        )
+        self._move(Q, part)
 
     def read_wrench_world(self) -> np.ndarray:
         """The F/T reading with force and torque turned into the world frame."""

@@ -218,6 +218,10 @@ class ExecNetwork:
         self.spliced: list[str] = []
         #: pose variable of a spliced putdown -> (area, slot) the part lies in there
         self.slot_of: dict[str, tuple[str, str]] = {}
+        #: action id -> the kinematic constraints the task planner posted for it
+        self.kinematic: dict[str, list[Term]] = {}
+        for action_id, term in plan.kinematic_constraints:
+            self.kinematic.setdefault(str(action_id), []).append(term)
         self._next_id = 1 + max((_index(i) for i in self.order), default=0)
 
     # -- queries --------------------------------------------------------------------------
@@ -246,12 +250,20 @@ class ExecNetwork:
     def consumer_of_holding(self, pickup: PlannedAction) -> PlannedAction | None:
         """The action that needs what ``pickup`` establishes (``holding(Part, Grasp, Pos)``):
         the remaining action whose preconditions contain that fluent."""
-        held = ("holding", *pickup.args)
+        return self.consumer_of_holding_fluent(("holding", *pickup.args), pickup.id)
+
+    def consumer_of_holding_fluent(self, held: Term, producer: str) -> PlannedAction | None:
+        """The remaining action other than ``producer`` whose preconditions contain ``held``."""
         for i in self.remaining():
             a = self.actions[i]
-            if a.id != pickup.id and held in a.pre:
+            if a.id != producer and held in a.pre:
                 return a
         return None
+
+    def constraints_of(self, action_id: str) -> list[Term]:
+        """The kinematic constraints posted for ``action_id`` (none for spliced actions: the
+        execution planner chose their grasps and poses itself)."""
+        return list(self.kinematic.get(action_id, ()))
 
     def new_var(self, prefix: str) -> str:
         """A fresh plan variable name ``<prefix>_<n>``, numbered after the existing ones."""
@@ -391,6 +403,10 @@ class ExecNetwork:
             uncertainty_check=rename(pickup.uncertainty_check, {old_pos: new_pos}),
             geometric=tuple(rename(c, {old_pos: new_pos}) for c in pickup.geometric),
         )
+        if pickup.id in self.kinematic:
+            self.kinematic[pickup.id] = [
+                rename(c, {old_pos: new_pos}) for c in self.kinematic[pickup.id]
+            ]
         old_held = ("holding", *pickup.args)
         new_held = ("holding", *new.args)
         for i in self.remaining():

@@ -16,24 +16,24 @@ What to run next is the scheduler's rule (:meth:`ExecNetwork.next_action`).
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
 
 from iras.errors import IrasError
 from iras.execution.belief import Belief
-from iras.execution.network import ExecNetwork, RegraspStep
+from iras.execution.constraints import Satisfying, grasp_var_of
+from iras.execution.network import RegraspStep
 from iras.execution.regrasp import RegraspChain, RegraspPlanner
-from iras.execution.tolerances import MATE_APPROACH, PUTDOWN_GAP
-from iras.geometry import grasp_by_id, load_part, pickup_grasps
+from iras.execution.tolerances import PUTDOWN_GAP, REGRASP_YAW_STEP
+from iras.geometry import grasp_by_id, pickup_grasps, placement_transform
 from iras.geometry.cell import CellModel
-from iras.geometry.grasp_sets import fixture_pose_for
-from iras.geometry.mates import mated_pose
 from iras.geometry.poses import register_pose
+from iras.geometry.stable_poses import pose_class
 from iras.kinematics.model import Puma762
-from iras.kinematics.reach import ReachResult, mate_reachable, reachable
 from iras.planning.plan import PlannedAction
-from iras.planning.terms import LIST, Term
+from iras.planning.terms import LIST, Term, to_text
 
 
 class ExecutionPlanningError(IrasError):
@@ -44,12 +44,12 @@ class ExecutionPlanningError(IrasError):
 
 @dataclass
 class Goal:
-    """Where a held part must go next: the later action's target and its permitted grasps."""
+    """Where a held part must go next: the later action and the permitted grasps its posted
+    constraints admit (grasp id -> configurations at the approach and the target)."""
 
     action: PlannedAction
-    kind: str  # "fixture" or "assemble"
-    T_world_target: np.ndarray = field(repr=False)
-    grasps: dict[str, tuple[np.ndarray, np.ndarray]] = field(default_factory=dict, repr=False)
+    kind: str  # the later action's name
+    grasps: Satisfying = field(default_factory=dict, repr=False)
     target_var: str = ""
 
 
@@ -78,128 +78,147 @@ def vector_of(term: Term) -> np.ndarray:
 
 
 class ExecutionPlanner:
-    """Execution planning for one cell; reused by every episode of a process.
+    """Execution planning for one cell; reused by every execution of a process.
+
+    Every decision is taken against the constraints the task planner posted (evaluated
+    through the registry, with the posted numbers: :meth:`Execution.evaluate`), whatever the
+    action that consumes what a pickup holds: a fixture, a mate, a putdown (into a regrasp
+    slot, the storage bin, an area before a mate on the table) or a user's action.
 
     Args:
         robot: the arm.
         cell: the cell model.
-        regrasp_area: the area of the table reserved for regrasping (its centre is the
-            putdown spot; the plan's putdown actions name the area and a slot of it).
+        regrasp_area: the area of the table reserved for regrasping (its slots are the
+            putdown spots of regrasp chains).
     """
 
     def __init__(self, robot: Puma762, cell: CellModel, regrasp_area: str = "regrasp_area"):
         self.robot = robot
         self.cell = cell
         self.regrasp_area = regrasp_area
-        c = cell.area(regrasp_area).center
-        self.spot_xy = (float(c[0]), float(c[1]))
-        self._regrasp: dict[str, RegraspPlanner] = {}
-        self._mate_cache: dict[tuple, dict] = {}
-        self._fixture_cache: dict[tuple, dict] = {}
-        self.last_line: tuple[str, str, ReachResult] | None = None
+        area = cell.area(regrasp_area)
+        #: the putdown spot of each slot of the regrasp area (the centre when it has none)
+        self.spots: dict[str, tuple[float, float]] = {
+            s: (float(c[0]), float(c[1])) for s in area.slot_names for c in [area.slot_center(s)]
+        } or {f"{regrasp_area}_s1": (float(area.center[0]), float(area.center[1]))}
+        self._regrasp: dict[tuple[str, tuple[float, float]], RegraspPlanner] = {}
+        self._target_cache: dict[tuple, Satisfying] = {}
+        #: the line-checked reach ``(part, grasp, q_approach, q_target)`` of the grasp a
+        #: decision just chose: the pickup carried out at once (same scene, same arm
+        #: configuration) uses it instead of solving it again
+        self.last_line: tuple[str, str, np.ndarray, np.ndarray] | None = None
 
-    def regrasp_planner(self, part: str) -> RegraspPlanner:
-        rp = self._regrasp.get(part)
+    def regrasp_planner(self, part: str, model: str | None = None, slot: str | None = None):
+        """The G* regrasp planner of ``part`` (model ``model``) at a slot's spot."""
+        spot = self.spots.get(slot or "", next(iter(self.spots.values())))
+        key = (model or part, spot)
+        rp = self._regrasp.get(key)
         if rp is None:
-            rp = self._regrasp[part] = RegraspPlanner(self.robot, part, self.spot_xy, self.cell)
+            rp = self._regrasp[key] = RegraspPlanner(self.robot, model or part, spot, self.cell)
         return rp
 
-    # -- arc constraints ----------------------------------------------------------------
-    def reach_at_pose(self, belief: Belief, part: str, q_ref) -> ReachResult:
-        """``reachable`` of every table-free grasp of the part's pose class, where it lies."""
-        b = belief[part]
-        model = belief.models[part]
-        gs = pickup_grasps(model, b.pose_class)
-        return reachable(self.robot, belief.scene, gs, b.T_world_part, q_ref=q_ref)
+    # -- constraints --------------------------------------------------------------------
+    def _own(self, ctx, action: PlannedAction, gvar: str, pvar: str) -> list[Term]:
+        """The constraints posted for ``action`` on its grasp (the table approach of the
+        cell database when nothing was posted)."""
+        own = [c for c in ctx.constraints_of(action) if grasp_var_of(c) == gvar]
+        return own or [("reachable", gvar, pvar, self.cell.approach_distances["table"])]
 
-    def line_ok(self, belief: Belief, part: str, grasp_id: str, q_ref) -> bool:
-        """The straight approach line of one grasp at the part's pose is free too, and no
-        other part lies between the jaws (they would close on two parts)."""
-        b = belief[part]
-        g = grasp_by_id(belief.models[part], grasp_id)
-        if not jaws_clear(belief, part, g, b.T_world_part, self.cell.gripper):
-            return False
-        rr = reachable(self.robot, belief.scene, [g], b.T_world_part, q_ref=q_ref, check_line=True)
-        #: the line-checked result of the grasp a decision just chose: the pickup carried out
-        #: at once (same scene, same arm configuration) uses it instead of solving it again
-        self.last_line = (part, grasp_id, rr)
-        return bool(rr.feasible[0])
+    def _evaluate_all(
+        self, ctx, action, terms, grasps, check_line: bool, cache: bool = False
+    ) -> Satisfying:
+        """The grasps satisfying every term (the configurations of the first)."""
+        out: Satisfying | None = None
+        for term in terms:
+            key = None
+            if cache:
+                poses = tuple(
+                    tuple(np.round(np.asarray(T)[:3, :].ravel(), 4))
+                    for v in term[1:]
+                    if isinstance(v, str) and (T := ctx.pose_of(v)) is not None
+                )
+                key = (action.name, to_text(term), poses, tuple(sorted(g.id for g in grasps)))
+            hit = self._target_cache.get(key) if key is not None else None
+            if hit is None:
+                hit = ctx.evaluate(action, term, grasps, check_line=check_line)
+                if key is not None:
+                    self._target_cache[key] = hit
+            out = dict(hit) if out is None else {g: v for g, v in out.items() if g in hit}
+            grasps = [g for g in grasps if g.id in out]
+        return out or {}
 
-    def goal_of(self, net: ExecNetwork, pickup: PlannedAction, belief: Belief, q_ref) -> Goal:
-        """The later action's target and the permitted grasps the arm reaches there."""
+    def choose_placement(self, ctx, putdown: PlannedAction, grasp_ids, prefer=()) -> Satisfying:
+        """Bind the pose variable of a putdown of the plan: its slot's spot, a pose class of
+        the variable's label set, the first yaw (30-degree steps) at which its posted
+        constraints admit one of ``grasp_ids`` (one of ``prefer`` if any yaw does).
+        Returns the grasps admitted there.
+
+        Raises:
+            ExecutionPlanningError: no yaw of any permitted class admits a grasp.
+        """
+        part, area, slot, pvar = (str(x) for x in putdown.args)
+        b = ctx.belief[part]
+        model = ctx.belief.models[part]
+        classes = [str(c) for c in (ctx.net.variables.get(pvar) or ())] or [b.pose_class]
+        xy = self.cell.area(area).slot_center(slot)[:2]
+        gvar = next(
+            (str(t[2]) for t in putdown.pre if isinstance(t, tuple) and t[0] == "holding"), ""
+        )
+        terms = self._own(ctx, putdown, gvar, pvar)
+        grasps = [grasp_by_id(model, g) for g in sorted(grasp_ids)]
+        fallback = None
+        for cls in classes:
+            pc = pose_class(model, cls)
+            for k in range(round(2 * math.pi / REGRASP_YAW_STEP)):
+                yaw = k * REGRASP_YAW_STEP
+                T = placement_transform(pc, yaw, xy)
+                pid = register_pose(
+                    T, part=part, kind="placed", key=("placed", part, slot, cls, round(yaw, 6))
+                )
+                ctx.net.bindings[pvar] = pid
+                ok = self._evaluate_all(ctx, putdown, terms, grasps, check_line=True)
+                if ok and (not prefer or set(ok) & set(prefer)):
+                    return ok
+                if ok and fallback is None:
+                    fallback = (pid, ok)
+                del ctx.net.bindings[pvar]
+        if fallback is not None:
+            ctx.net.bindings[pvar] = fallback[0]
+            return fallback[1]
+        raise ExecutionPlanningError(
+            f"{putdown.text}: no placement of {part} in {slot} ({', '.join(classes)}) "
+            "is reachable with a permitted grasp"
+        )
+
+    def goal_of(self, ctx, pickup: PlannedAction, at_pose=()) -> Goal:
+        """The action that consumes what ``pickup`` holds, and the grasps of the pickup's
+        label set that its posted constraints admit (its pose chosen first when it is a
+        putdown of the plan whose pose is still free)."""
+        net = ctx.net
         consumer = net.consumer_of_holding(pickup)
         if consumer is None:
             raise ExecutionPlanningError(f"nothing in the plan uses what {pickup.text} holds")
-        part, grasp_var = pickup.args[0], pickup.args[1]
+        part, grasp_var = str(pickup.args[0]), str(pickup.args[1])
         labels = net.variables.get(grasp_var)
-        model = load_part(part)
         if labels is None:
             raise ExecutionPlanningError(f"{grasp_var} has no label set")
+        model = ctx.belief.models[part]
+        terms = [c for c in ctx.constraints_of(consumer) if grasp_var_of(c) == grasp_var]
+        if consumer.name == "putdown" and str(consumer.args[3]) not in net.bindings:
+            ok = self.choose_placement(ctx, consumer, {str(g) for g in labels}, prefer=at_pose)
+            return Goal(consumer, consumer.name, ok, str(consumer.args[3]))
+        if not terms:  # nothing posted on the grasp: every permitted grasp will do
+            return Goal(consumer, consumer.name, {str(g): (None, None) for g in labels}, "")
         gs = [grasp_by_id(model, str(g)) for g in labels]
-        if consumer.name == "fixture":
-            fixture, pairs = str(consumer.args[1]), pairs_of(consumer.args[2])
-            fp = fixture_pose_for(part, fixture, pairs)
-            key = (part, fixture, pairs)
-            hit = self._fixture_cache.get(key)
-            if hit is None:
-                scene = belief.scene
-                res = reachable(
-                    self.robot,
-                    scene,
-                    gs,
-                    fp.T_world_placed,
-                    approach=self.cell.fixture(fixture).approach_point_world,
-                    ignore=(f"part/{part}",),
-                    check_line=True,
-                )
-                hit = {
-                    res.ids[i]: (res.q_approach[i], res.q_target[i])
-                    for i in np.flatnonzero(res.feasible)
-                }
-                self._fixture_cache[key] = hit
-            return Goal(consumer, "fixture", fp.T_world_placed, dict(hit), str(consumer.args[3]))
-        if consumer.name == "assemble":
-            fixed = str(consumer.args[1])
-            mate = mated_pose(str(consumer.args[2]))
-            fb = belief[fixed]
-            if fb.T_world_part is None:
-                raise ExecutionPlanningError(f"the pose of {fixed} is not known for the mate")
-            T_fixed = fb.T_world_part
-            key = (part, fixed, mate.mate.id, tuple(np.round(T_fixed[:3, :].ravel(), 4)))
-            hit = self._mate_cache.get(key)
-            if hit is None:
-                res = mate_reachable(
-                    self.robot,
-                    belief.scene,
-                    gs,
-                    T_fixed,
-                    mate.T_other_part,
-                    approach=-mate.insertion * MATE_APPROACH,
-                    fixed_name=fixed,
-                    held=(part, model.mesh),
-                    check_line=True,
-                )
-                hit = {
-                    res.ids[i]: (res.q_approach[i], res.q_target[i])
-                    for i in np.flatnonzero(res.feasible)
-                }
-                self._mate_cache[key] = hit
-            fpos = next(
-                (
-                    str(t[5])
-                    for t in consumer.pre
-                    if isinstance(t, tuple) and t[0] == "fixtured" and len(t) == 6 and t[1] == fixed
-                ),
-                fixed,
-            )
-            return Goal(consumer, "assemble", T_fixed @ mate.T_other_part, dict(hit), fpos)
-        raise ExecutionPlanningError(f"{consumer.text} after a pickup is not supported")
+        ok = self._evaluate_all(ctx, consumer, terms, gs, check_line=True, cache=True)
+        target_var = str(terms[0][2]) if len(terms[0]) > 2 else ""
+        return Goal(consumer, consumer.name, ok, target_var)
 
     # -- the decision ---------------------------------------------------------------------
-    def spot_is_free(self, belief: Belief, part: str) -> bool:
-        """True when no other part's footprint lies near the putdown spot."""
+    def spot_is_free(self, belief: Belief, part: str, spot: tuple[float, float]) -> bool:
+        """True when no other part's footprint lies near the putdown ``spot``."""
         r = _radius(belief, part) + PUTDOWN_GAP
-        x, y = self.spot_xy
+        x, y = spot
         for b in belief.parts.values():
             if b.name == part or b.T_world_part is None or b.state != "table":
                 continue
@@ -208,42 +227,55 @@ class ExecutionPlanner:
                 return False
         return True
 
-    def decide(
-        self, net: ExecNetwork, pickup: PlannedAction, belief: Belief, q_ref, slots: list[str]
-    ) -> PickupDecision:
-        """Instantiate ``pickup`` (and splice a regrasp chain when needed); see the module
-        docstring. Binds the grasp variables and posts the arc constraints in ``net``.
+    def line_ok(self, ctx, pickup: PlannedAction, terms, grasp_id: str) -> bool:
+        """The straight approach line of one grasp at the part's pose is free too, and no
+        other part lies between the jaws (they would close on two parts)."""
+        part = str(pickup.args[0])
+        b = ctx.belief[part]
+        g = grasp_by_id(ctx.belief.models[part], grasp_id)
+        if not jaws_clear(ctx.belief, part, g, b.T_world_part, self.cell.gripper):
+            return False
+        ok = self._evaluate_all(ctx, pickup, terms, [g], check_line=True)
+        if grasp_id in ok:
+            self.last_line = (part, grasp_id, *ok[grasp_id])
+            return True
+        return False
 
-        Args:
-            slots: the free slots of the regrasp area, in order; the chain's putdowns take
-                them one after the other (the first is reused when they run out).
+    def decide(self, ctx, pickup: PlannedAction) -> PickupDecision:
+        """Instantiate ``pickup`` (and splice a regrasp chain when needed); see the module
+        docstring. Binds the grasp variables and posts the arc constraints in the network.
 
         Raises:
             NoRegraspPath: no chain connects the part's pose with a permitted grasp.
-            ExecutionPlanningError: the later action is not one this planner handles, or
-                the regrasp spot is occupied.
+            ExecutionPlanningError: no free spot for the regrasp chain, or nothing in the
+                plan uses the part.
         """
+        net, belief, q_ref = ctx.net, ctx.belief, ctx.q()
         part, grasp_var, pos_var = (str(a) for a in pickup.args)
         b = belief[part]
+        model = belief.models[part]
         self.last_line = None
-        here = self.reach_at_pose(belief, part, q_ref)
-        at_pose = {
-            here.ids[i]: (here.q_approach[i], here.q_target[i])
-            for i in np.flatnonzero(here.feasible)
-        }
+        net.bindings[pos_var] = b.pose_id
+        own = self._own(ctx, pickup, grasp_var, pos_var)
+        table = pickup_grasps(model, b.pose_class)
+        at_pose = self._evaluate_all(ctx, pickup, own, table, check_line=False)
         # the approach lines are checked only for the grasps about to be used (below)
         line_checked: dict[str, bool] = {}
 
         def usable(g: str) -> bool:
             if g not in line_checked:
-                line_checked[g] = self.line_ok(belief, part, g, q_ref)
+                line_checked[g] = self.line_ok(ctx, pickup, own, g)
             return line_checked[g]
 
-        goal = self.goal_of(net, pickup, belief, q_ref)
         labels = set(net.variables.get(grasp_var) or ())
+        goal = self.goal_of(ctx, pickup, at_pose=[g for g in at_pose if g in labels])
         net.constrain_arc(grasp_var, pos_var, {(g, b.pose_id) for g in at_pose if g in labels})
-        target_labels = net.variables.get(goal.target_var) or (goal.target_var,)
-        net.constrain_arc(grasp_var, goal.target_var, {(g, target_labels[0]) for g in goal.grasps})
+        if goal.target_var:
+            target = (
+                net.bindings.get(goal.target_var)
+                or (net.variables.get(goal.target_var) or (goal.target_var,))[0]
+            )
+            net.constrain_arc(grasp_var, goal.target_var, {(g, target) for g in goal.grasps})
         both = sorted(
             (g for g in at_pose if g in goal.grasps),
             key=lambda x: _joint_cost(at_pose[x][0], q_ref),
@@ -253,28 +285,30 @@ class ExecutionPlanner:
                 net.bind(grasp_var, g)
                 return PickupDecision(g, at_pose[g][0], at_pose[g][1], goal)
             del at_pose[g]
-        if not self.spot_is_free(belief, part):
+        slot = next(
+            (
+                s
+                for s in ctx.free_slots(self.regrasp_area)
+                if s in self.spots and self.spot_is_free(belief, part, self.spots[s])
+            ),
+            None,
+        )
+        if slot is None:
             raise ExecutionPlanningError(
-                f"{part} needs a regrasp but another part lies on the "
-                f"putdown spot of {self.regrasp_area}"
+                f"{part} needs a regrasp but every slot of {self.regrasp_area} is taken"
             )
-        rp = self.regrasp_planner(part)
+        rp = self.regrasp_planner(part, model.name, slot)
         for _ in range(8):
             chain = rp.search(b.T_world_part, at_pose.keys(), goal.grasps.keys())
             first = chain.steps[0][0] if chain.steps else chain.final_grasp
             if usable(first):
                 break
             del at_pose[first]
+        spot = self.spots[slot]
         steps = []
-        for k, (g, pl, _alts) in enumerate(chain.steps):
+        for g, pl, _alts in chain.steps:
             pid = register_pose(
-                pl.T_world_part,
-                part=part,
-                kind="placed",
-                key=("regrasp", part, self.spot_xy, pl.label),
-            )
-            slot = (
-                slots[k] if k < len(slots) else (slots[0] if slots else f"{self.regrasp_area}_s1")
+                pl.T_world_part, part=part, kind="placed", key=("regrasp", part, spot, pl.label)
             )
             steps.append(RegraspStep(g, pid, pl.pose_class, self.regrasp_area, slot))
         new_ids = net.splice_regrasp(pickup.id, steps) if steps else []
@@ -284,6 +318,52 @@ class ExecutionPlanner:
             return PickupDecision(g, at_pose[g][0], at_pose[g][1], goal)
         first = chain.steps[0][0]
         return PickupDecision(first, at_pose[first][0], at_pose[first][1], goal, chain, new_ids)
+
+    def decide_unfixture(self, ctx, unfixture: PlannedAction) -> PickupDecision:
+        """The grasp for ``unfixture(Part, Fixture, Grasp, FPos)``: one its posted constraints
+        admit at the part's pose in the fixture (with what is mated with it in the scene)
+        that the action consuming the held part admits too.
+
+        Raises:
+            ExecutionPlanningError: no permitted grasp serves both.
+        """
+        net = ctx.net
+        part, _fixture, gvar, fvar = (str(x) for x in unfixture.args)
+        b = ctx.belief[part]
+        model = ctx.belief.models[part]
+        net.bindings[fvar] = b.pose_id
+        labels = [str(g) for g in (net.variables.get(gvar) or ())]
+        if not labels:
+            raise ExecutionPlanningError(f"{unfixture.text}: {gvar} has no label set")
+        own = [c for c in ctx.constraints_of(unfixture) if grasp_var_of(c) == gvar]
+        here = (
+            self._evaluate_all(
+                ctx, unfixture, own, [grasp_by_id(model, g) for g in labels], check_line=True
+            )
+            if own
+            else {}
+        )
+        if not here:
+            raise ExecutionPlanningError(
+                f"{unfixture.text}: no grasp of {gvar} reaches {part} in the fixture"
+            )
+        consumer = net.consumer_of_holding_fluent(("holding", part, gvar, fvar), unfixture.id)
+        ok = set(here)
+        if consumer is not None and consumer.name == "putdown":
+            ok &= set(self.choose_placement(ctx, consumer, set(here)))
+        elif consumer is not None:
+            terms = [c for c in ctx.constraints_of(consumer) if grasp_var_of(c) == gvar]
+            gs = [grasp_by_id(model, g) for g in sorted(ok)]
+            ok &= set(self._evaluate_all(ctx, consumer, terms, gs, check_line=True))
+        if not ok:
+            raise ExecutionPlanningError(
+                f"{unfixture.text}: no grasp reaches {part} in the fixture and serves "
+                f"{consumer.text if consumer is not None else 'what follows'}"
+            )
+        q_ref = ctx.q()
+        g = min(sorted(ok), key=lambda x: _joint_cost(here[x][0], q_ref))
+        net.bind(gvar, g)
+        return PickupDecision(g, here[g][0], here[g][1], None)
 
 
 def _radius(belief: Belief, part: str) -> float:

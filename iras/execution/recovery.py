@@ -28,9 +28,9 @@ from iras.execution.tolerances import (
     SPIRAL_PITCH,
     SPIRAL_STEP,
 )
+from iras.interfaces.errors import CommandRefused, MatingJammed
 from iras.kinematics.errors import KinematicsError
 from iras.kinematics.motion import linear_path
-from iras.sim.errors import CommandRefused, MatingJammed
 
 
 def spiral_offsets(

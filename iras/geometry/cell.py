@@ -8,6 +8,7 @@ path; the kinematics, simulation and sensing layers read the layout only through
 from __future__ import annotations
 
 import functools
+import math
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -41,6 +42,29 @@ class Area:
     x_max: float
     y_min: float
     y_max: float
+    purpose: str = "storage"
+    capacity: int = 1
+
+    @property
+    def slot_names(self) -> tuple[str, ...]:
+        """The slots of the area, one part each: ``<area>_s1`` ... ``<area>_s<capacity>``
+        (the names the task planner's ``slot_free(Area, Slot)`` facts use)."""
+        return tuple(f"{self.name}_s{k}" for k in range(1, self.capacity + 1))
+
+    def slot_center(self, slot: str) -> Vec3:
+        """Centre of ``slot`` on the table top (m): the area is cut into a grid of
+        ``cols x rows`` equal cells, ``cols = ceil(sqrt(capacity))`` along its longer side,
+        numbered row by row from the ``x_min, y_min`` corner."""
+        try:
+            k = self.slot_names.index(slot)
+        except ValueError:
+            raise UnknownName(f"slot of {self.name}", slot, list(self.slot_names)) from None
+        sx, sy = self.size
+        cols = math.ceil(math.sqrt(self.capacity))
+        rows = math.ceil(self.capacity / cols)
+        nx, ny = (cols, rows) if sx >= sy else (rows, cols)
+        i, j = (k % nx, k // nx) if sx >= sy else (k // ny, k % ny)
+        return np.array([self.x_min + (i + 0.5) * sx / nx, self.y_min + (j + 0.5) * sy / ny, 0.0])
 
     @property
     def center(self) -> Vec3:
@@ -129,6 +153,9 @@ class CellModel:
         fixtures: fixtures by name.
         areas: named table areas (``throw_region``, ``regrasp_area``).
         cameras: the raw camera entries of the file (used by the sensing layer).
+        approach_distances: ``table`` and ``mate`` approach distances (m), the one source of
+            the numbers the task planner posts in ``reachable`` / ``mate_reachable``.
+        instances: part instance name -> model name (a model is also an instance of itself).
     """
 
     path: Path
@@ -141,6 +168,13 @@ class CellModel:
     fixtures: dict[str, FixtureInstance]
     areas: dict[str, Area]
     cameras: dict[str, Any] = field(default_factory=dict)
+    approach_distances: dict[str, float] = field(default_factory=dict)
+    instances: dict[str, str] = field(default_factory=dict)
+
+    def model_of(self, part: str) -> str:
+        """The model of part instance ``part`` (the instances of the cell database; else the
+        name itself, a model name)."""
+        return self.instances.get(part, part)
 
     def fixture(self, name: str) -> FixtureInstance:
         """The fixture named ``name``; raises :class:`UnknownName` otherwise."""
@@ -224,8 +258,17 @@ def _load_cell(path: Path) -> CellModel:
     ar = r.sub("areas")
     for name in ar.data:
         a = ar.sub(name)
+        capacity = a.raw("capacity", 1)
+        if isinstance(capacity, bool) or not isinstance(capacity, int) or capacity < 0:
+            a.fail(f"areas.{name}.capacity must be an integer >= 0, got {capacity!r}")
         area = Area(
-            name, a.number("x_min"), a.number("x_max"), a.number("y_min"), a.number("y_max")
+            name,
+            a.number("x_min"),
+            a.number("x_max"),
+            a.number("y_min"),
+            a.number("y_max"),
+            purpose=str(a.raw("purpose", "storage")),
+            capacity=capacity,
         )
         if area.x_min >= area.x_max or area.y_min >= area.y_max:
             a.fail(f"areas.{name}: x_min < x_max and y_min < y_max are required")
@@ -241,4 +284,30 @@ def _load_cell(path: Path) -> CellModel:
         fixtures=fixtures,
         areas=areas,
         cameras=dict(r.raw("cameras", {})),
+        approach_distances=_approach_distances(r),
+        instances=_instances(r),
     )
+
+
+def _approach_distances(r: Reader) -> dict[str, float]:
+    out = {"table": 0.10, "mate": 0.05}
+    if "approach_distances" in r.data:
+        a = r.sub("approach_distances")
+        for k in a.data:
+            if k != "description":
+                out[k] = a.number(k, positive=True)
+    return out
+
+
+def _instances(r: Reader) -> dict[str, str]:
+    raw = r.raw("instances", {})
+    if not isinstance(raw, dict):
+        r.fail("instances must be an object: instance name -> model name")
+    out = {}
+    for k, v in raw.items():
+        if k == "description":
+            continue
+        if not isinstance(v, str) or not v:
+            r.fail(f"instances.{k} must be a model name, got {v!r}")
+        out[str(k)] = v
+    return out

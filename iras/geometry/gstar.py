@@ -448,7 +448,7 @@ class GStar:
 
         Args:
             start: a :class:`Placement`, a ``(class, yaw)`` pair, a located part (anything
-                with ``pose_class`` and ``theta``, e.g. :class:`iras.detection.PartDetection`),
+                with ``pose_class`` and ``theta``, e.g. :class:`iras.interfaces.sensor.PartDetection`),
                 a vertex id or a resting ``T_world_part`` (4, 4).
             start_grasps: the grasps usable at P0 (e.g. those reachable where it lies);
                 intersected with the class's table-free grasps. All of those if None. For a
@@ -471,7 +471,7 @@ class GStar:
                 yaw = check_finite(start[1], f"yaw of P0 of {self.part}")
                 p = Placement(start[0], yaw % (2 * math.pi))
             elif hasattr(start, "pose_class") and hasattr(start, "theta"):
-                # a located part (iras.detection.PartDetection), duck-typed: geometry is
+                # a located part (iras.interfaces.sensor.PartDetection), duck-typed: geometry is
                 # the floor and imports no other layer
                 yaw = check_finite(start.theta, f"theta of the located {self.part}")
                 p = Placement(str(start.pose_class), yaw % (2 * math.pi))

@@ -166,6 +166,19 @@ def unload_rules(paths: Sequence[str | Path]) -> None:
         _loaded_rules.pop(path, None)
 
 
+def action_sources() -> dict[str, str]:
+    """Action name -> the file of the first rule that defines it (``prolog/actions.pl`` or a
+    user's rule file loaded now)."""
+    out: dict[str, str] = {}
+    q = (
+        "clause(actions:rule(_, template(_, _N, _, _, _, _), _), _, _R), "
+        "nonvar(_N), functor(_N, Name, _), clause_property(_R, file(F))"
+    )
+    for row in engine().query(q):
+        out.setdefault(str(row["Name"]), str(row["F"]))
+    return out
+
+
 def cell_signature() -> str:
     """The Prolog cell database as text (part of the cache key)."""
     return str(engine().query_once("cell:cell_signature(_S), format(string(T), '~q', [_S])")["T"])

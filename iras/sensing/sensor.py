@@ -1,4 +1,4 @@
-"""The 2-D vision module as a :class:`~iras.detection.Sensor` (Sec. IX).
+"""The 2-D vision module as a :class:`~iras.interfaces.sensor.Sensor` (Sec. IX).
 
 :class:`VisionSensor` locates a part with the cell's two cameras and nothing else: one
 overhead image (blobs and their world x, y through the two-plane calibration), then, blob by
@@ -28,8 +28,8 @@ from pathlib import Path
 
 import numpy as np
 
-from iras.detection import PartDetection
 from iras.errors import IrasError, SensingFailure, UnknownPart
+from iras.interfaces.sensor import PartDetection
 from iras.sensing.calibration import TwoPlaneCalibration
 from iras.sensing.exemplars import (
     CALIBRATION_FILE,
@@ -108,7 +108,7 @@ class VisionSensor:
     """Locate parts from images (see the module docstring).
 
     Args:
-        cell: a :class:`~iras.sim.interface.CellInterface` whose ``take_image("overhead")``
+        cell: a :class:`~iras.interfaces.cell.CellInterface` whose ``take_image("overhead")``
             and ``take_image("gripper", at_xy=(x, y))`` return
             :class:`~iras.sim.cameras.CameraImage`-like objects (``pixels``, ``camera``).
         exemplars: the trained exemplars (``iras/data/exemplars/exemplars.json`` when None).

@@ -1,8 +1,8 @@
 """The training session (``iras vision train``): overhead calibration and pose exemplars.
 
 Like the paper's training session, this is where truth is allowed in: the simulated cameras
-(:mod:`iras.sim.cameras`) render calibration targets at known heights and parts placed in
-known stable poses, and the pipelines' measurements are averaged into
+render calibration targets at known heights and parts placed in known stable poses, and the
+pipelines' measurements are averaged into
 
 - the two-plane calibration of the overhead camera (:mod:`iras.sensing.calibration`),
 - one :class:`~iras.sensing.exemplars.Exemplar` per stable pose class: the mean 4-D feature
@@ -11,13 +11,15 @@ known stable poses, and the pipelines' measurements are averaged into
   variant (corners in the canonical placement frame, their heights from the renderer's
   depth map), and the class's overhead blob areas.
 
-Only this module of :mod:`iras.sensing` imports the simulator; the run-time pipelines get
-images and camera models.
+The cameras come in through the camera port (:mod:`iras.interfaces.camera`): the caller
+hands in a :class:`~iras.interfaces.camera.TrainingStudio` (the simulator's is
+:class:`iras.sim.cameras.SimulatedStudio`), and this module places the
+:class:`~iras.interfaces.camera.SceneObject` s itself. No module of :mod:`iras.sensing`
+imports the simulator; the run-time pipelines get images and camera models.
 """
 
 from __future__ import annotations
 
-import json
 import math
 from collections.abc import Callable
 from pathlib import Path
@@ -26,8 +28,10 @@ import numpy as np
 
 from iras.errors import IrasError
 from iras.geometry import load_part, placement_transform, stable_pose_classes
+from iras.geometry.cell import load_cell
 from iras.geometry.stable_poses import StablePoseClass, canonicalize, part_symmetries
 from iras.geometry.transforms import make_transform
+from iras.interfaces.camera import SceneObject, TrainingStudio
 from iras.sensing.calibration import TwoPlaneCalibration, calibrate_two_plane
 from iras.sensing.exemplars import (
     CALIBRATION_FILE,
@@ -40,15 +44,6 @@ from iras.sensing.exemplars import (
 )
 from iras.sensing.gripper import analyse_gripper_image
 from iras.sensing.overhead import analyse_overhead_image
-from iras.sim.cameras import (
-    CELL_PATH,
-    CameraRenderer,
-    calibration_targets,
-    camera_spec,
-    gripper_camera_pose,
-    load_camera_file,
-)
-from iras.sim.scene import SceneObject
 
 #: Radius of the camera offsets from the part's centre of mass in training views (m):
 #: about what the overhead centroid leaves.
@@ -63,35 +58,22 @@ class TrainingError(IrasError):
 
 def gripper_camera_height() -> float:
     """``cell.json`` ``cameras.gripper_camera_height`` (m)."""
-    return float(
-        json.loads(Path(CELL_PATH).read_text())["cameras"].get("gripper_camera_height", 0.45)
-    )
+    return float(load_cell().cameras.get("gripper_camera_height", 0.45))
 
 
-def calibrate_overhead(
-    renderer: CameraRenderer | None = None, seed: int = 0
-) -> TwoPlaneCalibration:
-    """Render the two calibration planes of ``cameras.json`` with the overhead camera and fit
-    the two-plane calibration; marker detections are matched to the grid through the
-    camera's *nominal* pose (the design, without its tilt)."""
-    r = renderer or CameraRenderer("overhead")
-    spec = camera_spec("overhead")
-    nominal = CameraRenderer("overhead", r.settings, spec.T_world_camera_nominal).camera()
-    cfg = load_camera_file()["calibration"]
+def calibrate_overhead(studio: TrainingStudio, seed: int = 0) -> TwoPlaneCalibration:
+    """Render the calibration planes of ``studio`` with its overhead camera and fit the
+    two-plane calibration; marker detections are matched to the grid through the camera's
+    *nominal* pose (the design, without its tilt)."""
+    r = studio.overhead
+    nominal = studio.nominal_overhead_camera()
     rng = np.random.default_rng(seed)
     views = []
-    for plane in cfg["planes"]:
-        obj, xy = calibration_targets(
-            plane["z"],
-            plane["rows"],
-            plane["cols"],
-            plane["pitch"],
-            plane["center"],
-            cfg["marker_size"],
-        )
-        img = r.render([obj], None, rng)
-        pred, _ = nominal.project(np.column_stack([xy, np.full(len(xy), plane["z"])]))
-        views.append((float(plane["z"]), img.pixels, xy, pred))
+    for target in studio.calibration_targets():
+        xy = target.marker_xy
+        img = r.render([target.object], None, rng)
+        pred, _ = nominal.project(np.column_stack([xy, np.full(len(xy), target.z)]))
+        views.append((float(target.z), img.pixels, xy, pred))
     return calibrate_two_plane(views)
 
 
@@ -109,23 +91,25 @@ def face_variants(part, cls: StablePoseClass) -> list[tuple[str, np.ndarray]]:
     return out
 
 
-def _view(part, cls, S_hat, yaw, xy, cam_xy, cam_yaw, height):
+def _view(studio, part, cls, S_hat, yaw, xy, cam_xy, cam_yaw, height):
     T = placement_transform(cls, yaw, xy) @ S_hat
     obj = SceneObject(part.name, part.mesh, T, part)
-    return obj, gripper_camera_pose(cam_xy[0], cam_xy[1], height, cam_yaw)
+    return obj, studio.gripper_camera_pose(cam_xy[0], cam_xy[1], height, cam_yaw)
 
 
 def train_exemplars(
+    studio: TrainingStudio,
     views_per_face: int = 16,
     template_views: int = 6,
     overhead_views: int = 8,
     seed: int = 0,
     parts: tuple[str, ...] = ("block", "peg"),
     progress: Callable[[str], None] | None = None,
-) -> ExemplarSet:
+) -> tuple[ExemplarSet, TwoPlaneCalibration]:
     """Render training views of every stable pose class and average them into exemplars.
 
     Args:
+        studio: the cameras (:class:`iras.sim.cameras.SimulatedStudio` for the simulated cell).
         views_per_face: gripper views per face variant (features).
         template_views: of those, how many also give the outline template (depth render).
         overhead_views: overhead views per class (blob areas).
@@ -137,11 +121,11 @@ def train_exemplars(
         TrainingError: a view gives no polygon or fiducial, or the corner count is unstable.
     """
     rng = np.random.default_rng(seed)
-    gr = CameraRenderer("gripper")
-    oh = CameraRenderer("overhead")
-    calib = calibrate_overhead(oh, seed)
+    gr = studio.gripper
+    oh = studio.overhead
+    calib = calibrate_overhead(studio, seed)
     height = gripper_camera_height()
-    region = json.loads(Path(CELL_PATH).read_text())["areas"]["throw_region"]
+    region = load_cell().area("throw_region")
     out = []
     for name in parts:
         part = load_part(name)
@@ -157,7 +141,7 @@ def train_exemplars(
                     cam_yaw = float(rng.choice([0.0, math.pi / 2, -math.pi / 2, math.pi])) + float(
                         rng.normal(0, 0.02)
                     )
-                    obj, Tc = _view(part, cls, S_hat, yaw, xy, cam_xy, cam_yaw, height)
+                    obj, Tc = _view(studio, part, cls, S_hat, yaw, xy, cam_xy, cam_yaw, height)
                     T = obj.T_world_object
                     got_cls, got_yaw, _ = canonicalize(part, T)
                     if (
@@ -199,8 +183,8 @@ def train_exemplars(
             for _ in range(overhead_views):
                 yaw = float(rng.uniform(-math.pi, math.pi))
                 xy = (
-                    rng.uniform(region["x_min"], region["x_max"]),
-                    rng.uniform(region["y_min"], region["y_max"]),
+                    rng.uniform(region.x_min, region.x_max),
+                    rng.uniform(region.y_min, region.y_max),
                 )
                 obj = SceneObject(name, part.mesh, placement_transform(cls, yaw, xy), part)
                 _, blobs = analyse_overhead_image(oh.render([obj], None, rng).pixels, calib)
@@ -254,14 +238,16 @@ def _template_sample(obs, camera, depth, xy, yaw):
 
 
 def train(
+    studio: TrainingStudio,
     views_per_face: int = 16,
     seed: int = 0,
     exemplar_path: str | Path = EXEMPLAR_FILE,
     calibration_path: str | Path = CALIBRATION_FILE,
     progress: Callable[[str], None] | None = None,
 ) -> tuple[ExemplarSet, TwoPlaneCalibration]:
-    """Calibrate, train and store both results (``iras/data/exemplars/`` by default)."""
-    ex, calib = train_exemplars(views_per_face=views_per_face, seed=seed, progress=progress)
+    """Calibrate with ``studio``'s cameras, train and store both results
+    (``iras/data/exemplars/`` by default)."""
+    ex, calib = train_exemplars(studio, views_per_face=views_per_face, seed=seed, progress=progress)
     ex.save(exemplar_path)
     Path(calibration_path).parent.mkdir(parents=True, exist_ok=True)
     calib.save(calibration_path)

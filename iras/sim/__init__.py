@@ -1,10 +1,10 @@
 """The simulated IRAS cell (issue 4, item 5): world state, the commands a real cell accepts,
 throws, faults, the peg-in-hole contact model and the event log.
 
-Modules: :mod:`~iras.sim.interface` (``CellInterface``, what the execution layer talks to),
+Modules: :mod:`~iras.interfaces.cell` (``CellInterface``, what the execution layer talks to),
 :mod:`~iras.sim.cell` (``KinematicCell``, the simulator), :mod:`~iras.sim.world`
 (``WorldState``, the truth), :mod:`~iras.sim.faults` (``FaultRates``, ``parse_faults``),
-:mod:`~iras.sim.errors`, :mod:`~iras.sim.events`, :mod:`~iras.sim.scene` (the contract with
+:mod:`~iras.interfaces.errors`, :mod:`~iras.sim.events`, :mod:`~iras.sim.scene` (the contract with
 the camera renderers), :mod:`~iras.sim.contact`, :mod:`~iras.sim.resting`,
 :mod:`~iras.sim.footprint`, :mod:`~iras.sim.tolerances`. Nothing is imported here, so that
 importing one module does not load the others. See ``docs/simulator.md``.

@@ -5,7 +5,12 @@ gripper-held camera, which the arm carries straight above a part with its image 
 parallel to the table. Both are :class:`CameraRenderer` objects (the cell attaches them with
 ``attach_camera``); ``render(objects, T_world_camera, rng)`` returns a :class:`CameraImage`:
 8-bit grey pixels and the :class:`PinholeCamera` model (intrinsics and pose) they were taken
-with. The sensing pipelines see only that.
+with. The sensing pipelines see only that. These implement the camera port
+:mod:`iras.interfaces.camera`: :class:`CameraRenderer` is a
+:class:`~iras.interfaces.camera.Renderer`, :class:`CameraImage` a
+:class:`~iras.interfaces.camera.Snapshot`, :class:`PinholeCamera` a
+:class:`~iras.interfaces.camera.CameraModel`, and :class:`SimulatedStudio` the
+:class:`~iras.interfaces.camera.TrainingStudio` that the vision training session is handed.
 
 Rendering: the meshes of the scene objects are projected through the pinhole and
 rasterized with a z-buffer (perspective-correct depth), ``supersample``² samples per pixel
@@ -38,7 +43,7 @@ import trimesh
 from scipy import ndimage
 
 from iras.errors import InvalidValue
-from iras.sim.scene import SceneObject
+from iras.interfaces.camera import CalibrationTarget, SceneObject
 from iras.types import Mat3, Mat4
 
 #: The camera file.
@@ -572,3 +577,43 @@ def calibration_targets(
         boxes.append(b)
     mesh = trimesh.util.concatenate(boxes)
     return SceneObject(f"{TARGET_PREFIX}_z{z:.3f}", mesh, np.eye(4)), centres
+
+
+class SimulatedStudio:
+    """The simulated cameras as the vision training session sees them
+    (:class:`iras.interfaces.camera.TrainingStudio`).
+
+    Args:
+        overhead, gripper: the renderers (``cameras.json``'s cameras when None).
+    """
+
+    def __init__(
+        self, overhead: CameraRenderer | None = None, gripper: CameraRenderer | None = None
+    ):
+        self.overhead = overhead if overhead is not None else CameraRenderer("overhead")
+        self.gripper = gripper if gripper is not None else CameraRenderer("gripper")
+
+    def nominal_overhead_camera(self) -> PinholeCamera:
+        """The overhead camera at its nominal pose (``cameras.json``'s position, looking
+        straight down, without ``tilt_rpy``)."""
+        return self.overhead.camera(camera_spec("overhead").T_world_camera_nominal)
+
+    def calibration_targets(self) -> list[CalibrationTarget]:
+        """The planes of ``cameras.json`` ``calibration``, in the file's order."""
+        cfg = load_camera_file()["calibration"]
+        out = []
+        for plane in cfg["planes"]:
+            obj, xy = calibration_targets(
+                plane["z"],
+                plane["rows"],
+                plane["cols"],
+                plane["pitch"],
+                plane["center"],
+                cfg["marker_size"],
+            )
+            out.append(CalibrationTarget(float(plane["z"]), obj, xy))
+        return out
+
+    def gripper_camera_pose(self, x: float, y: float, height: float, yaw: float = 0.0) -> Mat4:
+        """:func:`gripper_camera_pose`."""
+        return gripper_camera_pose(x, y, height, yaw)

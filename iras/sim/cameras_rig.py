@@ -17,8 +17,8 @@ from collections.abc import Sequence
 import numpy as np
 
 from iras.errors import InvalidValue
+from iras.interfaces.errors import CameraUnavailable
 from iras.sim.cameras import CELL_PATH, CameraImage, CameraRenderer, gripper_camera_pose
-from iras.sim.errors import CameraUnavailable
 from iras.sim.scene import SceneObject
 
 

@@ -1,11 +1,11 @@
 """The kinematic simulator of the IRAS cell: a PUMA 762 with a parallel-jaw gripper, a
 pneumatic clamp, parts on a table, a wrist force/torque sensor and two cameras.
 
-:class:`KinematicCell` implements :class:`~iras.sim.interface.CellInterface`. Its state
+:class:`KinematicCell` implements :class:`~iras.interfaces.cell.CellInterface`. Its state
 (:class:`~iras.sim.world.WorldState`) changes only through the commands a real cell accepts
 (``move``, ``open_gripper``, ``close_gripper``, ``clamp``, ``unclamp``) and through the
 scenario commands ``throw`` and ``place``. Every command is logged (:attr:`events`); every
-refusal is a :class:`~iras.sim.errors.CommandRefused` that leaves the state unchanged and
+refusal is a :class:`~iras.interfaces.errors.CommandRefused` that leaves the state unchanged and
 carries the values that explain it. Faults (slip, bump, jam) are drawn from the cell's
 seeded random stream (:class:`~iras.sim.faults.FaultRates`).
 
@@ -40,13 +40,8 @@ from iras.geometry.stable_poses import (
 )
 from iras.geometry.stable_poses import pose_class as find_pose_class
 from iras.geometry.transforms import invert, make_transform, rotation_angle, rotz
-from iras.kinematics.collision import CollisionScene, interpolate_joint_path
-from iras.kinematics.errors import NotWithinJointLimits
-from iras.kinematics.ik import solve_batch
-from iras.kinematics.model import JOINT_NAMES, Q_READY, Puma762, load_puma762
-from iras.sim import footprint as fp
-from iras.sim.contact import PegHoleState, contact_wrench, peg_hole_state
-from iras.sim.errors import (
+from iras.interfaces.cell import CellInterface
+from iras.interfaces.errors import (
     CameraUnavailable,
     ClampRefused,
     FixtureStateError,
@@ -57,9 +52,14 @@ from iras.sim.errors import (
     PathRefused,
     PlacementRefused,
 )
+from iras.kinematics.collision import CollisionScene, interpolate_joint_path
+from iras.kinematics.errors import NotWithinJointLimits
+from iras.kinematics.ik import solve_batch
+from iras.kinematics.model import JOINT_NAMES, Q_READY, Puma762, load_puma762
+from iras.sim import footprint as fp
+from iras.sim.contact import PegHoleState, contact_wrench, peg_hole_state
 from iras.sim.events import Event
 from iras.sim.faults import FaultRates
-from iras.sim.interface import CellInterface
 from iras.sim.resting import com_world, lowest_z, settle, yaw_of
 from iras.sim.scene import CameraSource, SceneObject
 from iras.sim.tolerances import (

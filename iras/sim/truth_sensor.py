@@ -1,6 +1,6 @@
 """A sensor that reads the simulator's truth, with configurable noise (Sec. IX's contract).
 
-:class:`TruthSensor` implements :class:`iras.detection.Sensor` for the kinematic simulator:
+:class:`TruthSensor` implements :class:`iras.interfaces.sensor.Sensor` for the kinematic simulator:
 ``locate(part)`` reads the part's true pose from the cell's world state, canonicalizes it into
 a stable pose class and a placement ``(x, y, theta)`` as
 :func:`iras.geometry.placement_transform` takes it, and adds Gaussian noise to ``x``, ``y``
@@ -23,21 +23,24 @@ import time
 
 import numpy as np
 
-from iras.detection import PartDetection
 from iras.errors import InvalidValue, SensingFailure, UnknownPart
 from iras.geometry import load_part
 from iras.geometry.stable_poses import canonicalize, classify_orientation
 from iras.geometry.transforms import rotz
+from iras.interfaces.sensor import PartDetection
 
 
-def placement_of(part_name: str, T_world_part: np.ndarray) -> tuple[str, float, float, float]:
+def placement_of(
+    part_name, T_world_part: np.ndarray, model=None
+) -> tuple[str, float, float, float]:
     """``(pose_class, x, y, theta)`` of a part resting at ``T_world_part`` (see the module
-    docstring for the convention).
+    docstring for the convention); ``model`` is the part's model (a PartModel) when
+    ``part_name`` is an instance name (``peg_a`` of ``peg2``).
 
     Raises:
         SensingFailure: the pose rests on no stable face (reason ``"no_match"``).
     """
-    part = load_part(part_name)
+    part = model if model is not None else load_part(part_name)
     T = np.asarray(T_world_part, dtype=float)
     if classify_orientation(part, T[:3, :3]) is None:
         raise SensingFailure(part_name, "no_match", "the part does not rest on a stable face")
@@ -88,7 +91,7 @@ class TruthSensor:
             raise SensingFailure(part, "not_found", "the part is in the gripper")
         if part in _clamped(world):
             raise SensingFailure(part, "not_found", "the part is clamped in a fixture")
-        cls, x, y, theta = placement_of(part, poses[part])
+        cls, x, y, theta = placement_of(part, poses[part], self.cell.parts.get(part))
         if self.noise_xy_m:
             x += float(self.rng.normal(0.0, self.noise_xy_m))
             y += float(self.rng.normal(0.0, self.noise_xy_m))

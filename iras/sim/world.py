@@ -2,7 +2,7 @@
 
 Only simulator-side code reads it: the cell itself (:mod:`iras.sim.cell`), the episode checks
 (:meth:`~iras.sim.cell.KinematicCell.violations`) and the truth sensor. The execution layer
-never does; it sees the cell through :class:`~iras.sim.interface.CellInterface`.
+never does; it sees the cell through :class:`~iras.interfaces.cell.CellInterface`.
 """
 
 from __future__ import annotations

@@ -13,7 +13,7 @@ import pytest
 
 from iras.cli import main
 from iras.errors import InvalidValue
-from iras.execution.scenario import load_scenario
+from iras.harness.scenario import load_scenario
 
 IRAS = Path(sys.executable).with_name("iras")
 

@@ -7,9 +7,9 @@ import math
 import numpy as np
 import pytest
 
-from iras.execution.episode import EpisodeRunner
 from iras.geometry import load_part, placement_transform
 from iras.geometry.stable_poses import pose_class
+from iras.harness.episode import EpisodeRunner
 from iras.sim.cell import KinematicCell
 from iras.sim.faults import FaultRates
 from iras.sim.truth_sensor import TruthSensor

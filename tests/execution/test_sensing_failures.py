@@ -8,10 +8,10 @@ import math
 import numpy as np
 import pytest
 
-from iras.detection import PartDetection
 from iras.errors import SensingFailure
 from iras.execution.belief import Belief, canonical_theta
-from iras.execution.episode import EpisodeResult, EpisodeRunner, _Episode
+from iras.harness.episode import EpisodeResult, EpisodeRunner
+from iras.interfaces.sensor import PartDetection
 from iras.kinematics.collision import CollisionScene
 from iras.sim.cell import KinematicCell
 
@@ -24,7 +24,7 @@ def runner():
 def _episode(runner, seed=0):
     cell = KinematicCell(runner.cell_model, parts=runner.scenario.parts, seed=seed)
     res = EpisodeResult(seed=seed, scenario=runner.scenario.name, sensor="truth")
-    return _Episode(runner, cell, res, seed), cell, res
+    return runner.execution(cell, seed, res), cell, res
 
 
 def test_a_failed_locate_is_retried_then_reported_with_its_reason(runner):
@@ -44,7 +44,7 @@ def test_the_episode_reason_is_the_sensing_reason(runner):
     ep, cell, res = _episode(runner, seed=1)
     cell._w.held = "block"
     with pytest.raises(SensingFailure):
-        ep.loop()
+        ep.run()
     assert res.reason.startswith("sensing: not_found (block")
 
 

@@ -246,7 +246,7 @@ def test_start_from_a_sensed_pose(block_g, block_goal):
 
 
 def test_start_from_a_detection(block_g, block_goal):
-    from iras.detection import PartDetection
+    from iras.interfaces.sensor import PartDetection
 
     det = PartDetection("block", "block_top", 0.8, 0.1, -2.0, source="truth")
     p = block_g.regrasp_path(det, block_goal)

@@ -8,8 +8,8 @@ import numpy as np
 import pytest
 
 from iras.geometry import load_part, placement_transform, stable_pose_classes
-from iras.sim.cameras import CameraRenderer
-from iras.sim.scene import SceneObject
+from iras.interfaces.camera import SceneObject
+from iras.sim.cameras import CameraRenderer, SimulatedStudio
 
 
 @pytest.fixture(scope="session")
@@ -20,6 +20,12 @@ def gripper_renderer() -> CameraRenderer:
 @pytest.fixture(scope="session")
 def overhead_renderer() -> CameraRenderer:
     return CameraRenderer("overhead")
+
+
+@pytest.fixture(scope="session")
+def studio(overhead_renderer, gripper_renderer) -> SimulatedStudio:
+    """The simulated cameras, as the training session is handed them."""
+    return SimulatedStudio(overhead_renderer, gripper_renderer)
 
 
 @pytest.fixture(scope="session")

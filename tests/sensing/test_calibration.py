@@ -22,8 +22,8 @@ def test_homography_recovers_a_projective_map():
     np.testing.assert_allclose(apply_homography(fit_homography(src, dst), src), dst, atol=1e-8)
 
 
-def test_calibration_maps_pixels_to_world_points(overhead_renderer):
-    calib = calibrate_overhead(overhead_renderer, seed=3)
+def test_calibration_maps_pixels_to_world_points(studio, overhead_renderer):
+    calib = calibrate_overhead(studio, seed=3)
     assert max(calib.rms_px) < 0.3
     # Ground truth from the renderer's (tilted) camera, which the calibration never saw.
     cam = overhead_renderer.camera()

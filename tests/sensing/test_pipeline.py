@@ -81,7 +81,7 @@ def test_symmetric_face_variant_gives_the_canonical_yaw(gripper_renderer, exempl
     (_, _), (face, S_hat) = face_variants(part, cls)
     assert face == "ypos"
     from iras.geometry import placement_transform
-    from iras.sim.scene import SceneObject
+    from iras.interfaces.camera import SceneObject
 
     T = placement_transform(cls, 1.1, (0.7, -0.1)) @ S_hat
     got_cls, yaw, _ = canonicalize(part, T)

@@ -9,8 +9,8 @@ import numpy as np
 import pytest
 import trimesh
 
-from iras.detection import PartDetection, Sensor
 from iras.errors import SensingFailure, UnknownPart
+from iras.interfaces.sensor import PartDetection, Sensor
 from iras.sensing import VisionSensor
 from iras.sim.cameras import CameraRenderer
 from iras.sim.cameras_rig import CameraRig

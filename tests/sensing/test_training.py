@@ -7,9 +7,9 @@ import numpy as np
 from iras.sensing.training import train_exemplars
 
 
-def test_short_training_agrees_with_stored_exemplars(exemplars):
+def test_short_training_agrees_with_stored_exemplars(studio, exemplars):
     got, calib = train_exemplars(
-        views_per_face=3, template_views=2, overhead_views=2, seed=9, parts=("peg",)
+        studio, views_per_face=3, template_views=2, overhead_views=2, seed=9, parts=("peg",)
     )
     assert max(calib.rms_px) < 0.3
     assert {e.pose_class for e in got.exemplars} == {

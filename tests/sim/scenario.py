@@ -7,11 +7,11 @@ from __future__ import annotations
 
 import numpy as np
 
+from iras.interfaces.errors import PathRefused
 from iras.kinematics.collision import cartesian_line
 from iras.kinematics.ik import solve_batch
 from iras.kinematics.model import Q_READY
 from iras.sim.cell import KinematicCell
-from iras.sim.errors import PathRefused
 from iras.sim.faults import FaultRates
 
 

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from iras.geometry.transforms import invert
-from iras.sim.errors import FixtureStateError, NothingToClamp, PathRefused
+from iras.interfaces.errors import FixtureStateError, NothingToClamp, PathRefused
 
 from .scenario import block_into_clamp, line_to, offset, tcp
 

@@ -7,7 +7,7 @@ import pytest
 
 from iras.geometry import pickup_grasps, stable_pose_classes
 from iras.geometry.transforms import make_transform, rotx
-from iras.sim.errors import GripperRefused
+from iras.interfaces.errors import GripperRefused
 from iras.sim.resting import lowest_z
 
 from .scenario import go_above_and_down, ik_near, joint_move, line_to, offset, pick, tcp
@@ -135,8 +135,8 @@ def test_released_off_the_table_the_part_is_lost():
 
 
 def test_opening_jaws_push_a_loose_part_aside_but_not_the_table():
+    from iras.interfaces.errors import GripperBlocked
     from iras.sim.cell import KinematicCell
-    from iras.sim.errors import GripperBlocked
 
     c = KinematicCell(seed=0)
     c.place("block", "block_bottom", 0.90, -0.25, 0.0)

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from iras.sim.errors import CameraUnavailable
+from iras.interfaces.errors import CameraUnavailable
 from iras.sim.faults import FaultRates
 
 from .scenario import (

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from iras.sim.errors import MatingJammed
+from iras.interfaces.errors import MatingJammed
 from iras.sim.faults import FaultRates
 
 from .scenario import carry_to, line_to, make_cell, mate_goal, offset, peg_for_mate, tcp

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from iras.sim.errors import MatingJammed
+from iras.interfaces.errors import MatingJammed
 from iras.sim.faults import FaultRates
 from iras.sim.tolerances import JAM_AXIAL_FORCE, SEAT_AXIAL_FORCE
 

@@ -3,8 +3,8 @@
 import numpy as np
 import pytest
 
+from iras.interfaces.errors import CommandRefused, PathRefused
 from iras.kinematics.model import Q_READY
-from iras.sim.errors import CommandRefused, PathRefused
 
 from .scenario import ik_near, tcp
 

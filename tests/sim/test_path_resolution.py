@@ -7,9 +7,9 @@ import numpy as np
 import pytest
 
 from iras.geometry.transforms import make_transform
+from iras.interfaces.errors import PathRefused
 from iras.kinematics.collision import CollisionScene
 from iras.sim.cell import densify
-from iras.sim.errors import PathRefused
 from iras.sim.tolerances import PATH_RESOLUTION
 
 from .scenario import ik_near, joint_move, make_cell

@@ -20,7 +20,7 @@ class CellInterface(ABC):
     """A robot cell: arm, parallel-jaw gripper, fixtures, force/torque sensor, cameras.
 
     Units: radians, metres, newtons, newton-metres. Every command either completes or raises
-    a :class:`~iras.sim.errors.CellError` (a :class:`~iras.sim.errors.CommandRefused` leaves
+    a :class:`~iras.interfaces.errors.CellError` (a :class:`~iras.interfaces.errors.CommandRefused` leaves
     the cell unchanged).
     """
 

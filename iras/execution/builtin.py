@@ -1,0 +1,305 @@
+"""The executors of the six IRAS actions (Fig. 5), in every role the task planner gives them.
+
+Each is ``fn(ctx, action) -> note | None`` (see :mod:`iras.execution.executors`); ``ctx`` is
+the running :class:`~iras.execution.session.Execution`. What they do, through the cell
+interface only (the monitor, :mod:`iras.execution.monitor`, turns them into commands):
+
+* ``locate(Part, Pos)``: ask the sensor, unless the part's pose is known and undisturbed;
+* ``pickup(Part, Grasp, Pos)``: from wherever the part lies loose (thrown, in an area slot);
+  the execution planner first instantiates the grasp (arc constraints of the posted
+  ``reachable`` constraints, a regrasp chain when no permitted grasp serves both);
+* ``putdown(Part, Area, Slot, Pos)``: at the slot's spot, in the pose class the plan names,
+  released a little above its resting pose; a regrasp step, a placement the goal asks for
+  (before a mate on the table, into the storage bin) alike;
+* ``fixture(Part, Fixture, Pairs, Pos, FPos)``: down from the fixture's approach point to the
+  placement pose, clamp, open, retreat;
+* ``unfixture(Part, Fixture, Grasp, FPos)``: grasp the part in the fixture (what is mated
+  with it comes along), unclamp, rise to the approach point;
+* ``assemble(Held, Base, MateTm, MateVector)``: to the mate's approach pose, along the mate
+  vector, F/T check, release, retreat; a jam starts the fine-motion search.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+
+import numpy as np
+
+from iras.errors import IrasError
+from iras.execution.monitor import ActionFailed, PickupFailed
+from iras.execution.planner import jaws_clear, pairs_of
+from iras.execution.recovery import insert_with_search
+from iras.execution.tolerances import MATE_STOP_SHORT, SETDOWN_CLEARANCE
+from iras.geometry import grasp_by_id
+from iras.geometry.grasp_sets import fixture_pose_for
+from iras.geometry.mates import mated_pose
+from iras.geometry.poses import pose_entry
+from iras.interfaces.errors import MatingJammed, PathRefused
+from iras.kinematics.reach import mate_reachable, reachable
+from iras.planning.plan import PlannedAction
+
+
+def table_approach(ctx) -> float:
+    """The cell database's approach distance for pickups and putdowns (m)."""
+    return float(ctx.cell_model.approach_distances["table"])
+
+
+def run_locate(ctx, a: PlannedAction) -> str:
+    part, var = str(a.args[0]), str(a.args[1])
+    if ctx.fresh(part):
+        note = "pose known, not sensed again"
+    else:
+        ctx.sense(part)
+        note = "sensed"
+    b = ctx.belief[part]
+    if b.state == "table":
+        ctx.net.bind(var, b.pose_id, b.pose_class)
+    else:  # held, fixtured or mated: its pose is known, not a stable pose class
+        ctx.net.bindings[var] = b.pose_id
+    return note
+
+
+def run_pickup(ctx, a: PlannedAction) -> str | None:
+    part, gvar, pvar = (str(x) for x in a.args)
+    net = ctx.net
+    if not ctx.fresh(part):
+        why = "disturbed by an earlier motion" if ctx.belief[part].stale else "pose unknown"
+        ctx.relocate(part, pvar, why)
+        if net.unsplice_pending(part):
+            ctx.decided.clear()
+            return None
+        ctx.decided.pop(a.id, None)
+        if a.id not in net.spliced:
+            net.bindings.pop(gvar, None)
+    checked = None  # the line-checked reach of the grasp just decided, if any
+    if a.id not in net.spliced and gvar not in net.bindings:
+        with ctx.timing("execution_planning"):
+            dec = ctx.planner.decide(ctx, a)
+        ctx.decided[a.id] = dec
+        ctx.res.regrasps.setdefault(part, 0)
+        if dec.chain is not None and dec.chain.regrasps:
+            ctx.log(
+                f"     regrasp for {part}: {dec.chain.regrasps} step(s) "
+                f"{[(g, pl.label) for g, pl, _ in dec.chain.steps]}, final "
+                f"{dec.chain.final_grasp}; spliced "
+                f"{', '.join(net.actions[i].text for i in dec.spliced)}"
+            )
+            return None
+        checked = ctx.planner.last_line
+    grasp_id = str(net.bindings[gvar])
+    grasp = grasp_by_id(ctx.belief.models[part], grasp_id)
+    b = ctx.belief[part]
+    if checked is not None and checked[:2] == (part, grasp_id):
+        # decided just now, nothing moved since: the decision checked this grasp's
+        # approach line and its jaw space in this scene from this configuration
+        q_approach, q_grasp = checked[2], checked[3]
+    else:
+        with ctx.timing("execution_planning"):
+            rr = reachable(
+                ctx.robot,
+                ctx.scene,
+                [grasp],
+                b.T_world_part,
+                approach=ctx.posted_number(a, "reachable", 3, table_approach(ctx)),
+                q_ref=ctx.q(),
+                check_line=True,
+            )
+            clear = jaws_clear(ctx.belief, part, grasp, b.T_world_part, ctx.cell_model.gripper)
+        if not rr.feasible[0] or not clear:
+            # the grasp chosen is not usable any more (the scene changed): plan anew
+            why = rr.reason[0] if not rr.feasible[0] else "another part lies between the jaws"
+            ctx.recover("replan_pickup", part=part, grasp=grasp_id, why=why)
+            ctx.reset_part(part, gvar)
+            return None
+        q_approach, q_grasp = rr.q_approach[0], rr.q_target[0]
+    try:
+        ctx.monitor.pickup(part, grasp, q_approach, q_grasp, a.text)
+    except PickupFailed as e:
+        ctx.recover("pickup_failed", part=part, reason=e.reason)
+        ctx.reset_part(part, gvar, lost=True)
+        return None
+    ctx.left_slot(part)
+    return f"grasp {grasp_id}, jaw width ok"
+
+
+def run_putdown(ctx, a: PlannedAction) -> str | None:
+    part, _area, slot, pvar = (str(x) for x in a.args)
+    b = ctx.belief[part]
+    if b.state != "held":
+        raise ActionFailed(a.text, f"{part} is not held (it is {b.state})")
+    grasp = grasp_by_id(ctx.belief.models[part], b.grasp)
+    if pvar not in ctx.net.bindings:
+        with ctx.timing("execution_planning"):
+            ctx.planner.choose_placement(ctx, a, {b.grasp})
+    pose_id = ctx.net.bindings[pvar]
+    T = pose_entry(pose_id).T_world_part
+    cls = ctx.net.variables[pvar][0] if ctx.net.variables.get(pvar) else b.pose_class
+    for k in range(3):
+        # released a little above its resting pose; higher again when the cell finds the
+        # part (held a little lower in the hand than sensed) would touch the table
+        T_release = np.array(T)
+        T_release[2, 3] += SETDOWN_CLEARANCE * (1 + k)
+        with ctx.timing("execution_planning"):
+            rr = reachable(
+                ctx.robot,
+                ctx.scene,
+                [grasp],
+                T_release,
+                approach=ctx.posted_number(a, "reachable", 3, table_approach(ctx)),
+                q_ref=ctx.q(),
+                check_line=True,
+            )
+        if not rr.feasible[0]:
+            raise IrasError(f"putdown of {part} at {pose_id} is not reachable: {rr.reason[0]}")
+        try:
+            ctx.monitor.putdown(part, grasp, T, str(cls), rr.q_approach[0], rr.q_target[0])
+            break
+        except PathRefused as e:
+            if not (str(e.link or "").startswith("held/") and e.obstacle == "table") or k == 2:
+                raise
+            ctx.recover(
+                "higher_release",
+                part=part,
+                clearance_mm=round(SETDOWN_CLEARANCE * (2 + k) * 1000, 2),
+            )
+    ctx.net.bindings[pvar] = ctx.belief[part].pose_id
+    ctx.occupy_slot(slot, part)
+    if a.id in ctx.net.spliced:
+        ctx.res.regrasps[part] = ctx.res.regrasps.get(part, 0) + 1
+    return f"{cls} in {slot}"
+
+
+def run_fixture(ctx, a: PlannedAction) -> str:
+    part, fixture = str(a.args[0]), str(a.args[1])
+    fp = fixture_pose_for(ctx.belief.models[part].name, fixture, pairs_of(a.args[2]))
+    b = ctx.belief[part]
+    grasp = grasp_by_id(ctx.belief.models[part], b.grasp)
+    T_release = np.array(fp.T_world_placed)
+    T_release[2, 3] += SETDOWN_CLEARANCE
+    with ctx.timing("execution_planning"):
+        rr = reachable(
+            ctx.robot,
+            ctx.scene,
+            [grasp],
+            T_release,
+            approach=ctx.cell_model.fixture(fixture).approach_point_world,
+            q_ref=ctx.q(),
+            check_line=True,
+        )
+    if not rr.feasible[0]:
+        raise IrasError(f"fixture of {part} with {grasp.id} not reachable: {rr.reason[0]}")
+    ctx.monitor.fixture(
+        part,
+        grasp,
+        fixture,
+        fp.T_world_placed,
+        fp.T_world_fixtured,
+        fp.width,
+        rr.q_approach[0],
+        rr.q_target[0],
+    )
+    # Pos is the placement pose of the plan; FPos is where the part is believed clamped
+    ctx.net.bindings[str(a.args[3])] = str(ctx.net.plan.variables[str(a.args[3])][0])
+    ctx.net.bindings[str(a.args[4])] = ctx.belief[part].pose_id
+    return f"clamped in {fixture}"
+
+
+def run_unfixture(ctx, a: PlannedAction) -> str:
+    part, fixture, _gvar, _fvar = (str(x) for x in a.args)
+    b = ctx.belief[part]
+    if b.state not in ("fixtured", "mated") or b.T_world_part is None:
+        raise ActionFailed(a.text, f"{part} is not in {fixture} (it is {b.state})")
+    with ctx.timing("execution_planning"):
+        dec = ctx.planner.decide_unfixture(ctx, a)
+    grasp = grasp_by_id(ctx.belief.models[part], dec.grasp)
+    ctx.monitor.unfixture(part, grasp, fixture, dec.q_approach, dec.q_grasp, a.text)
+    return f"grasp {dec.grasp}, out of {fixture}"
+
+
+def run_assemble(ctx, a: PlannedAction) -> str:
+    held, fixed, mate_id = str(a.args[0]), str(a.args[1]), str(a.args[2])
+    b = ctx.belief[held]
+    model = ctx.belief.models[held]
+    grasp = grasp_by_id(model, b.grasp)
+    mate = mated_pose(mate_id)
+    T_fixed = ctx.belief[fixed].T_world_part
+    approach = ctx.posted_number(
+        a, "mate_reachable", 4, default=ctx.cell_model.approach_distances["mate"]
+    )
+    with ctx.timing("execution_planning"):
+        rr = mate_reachable(
+            ctx.robot,
+            ctx.scene,
+            [grasp],
+            T_fixed,
+            mate.T_other_part,
+            approach=-mate.insertion * approach,
+            fixed_name=fixed,
+            held=(held, model.mesh),
+            q_ref=ctx.q(),
+            check_line=True,
+        )
+    if not rr.feasible[0]:
+        raise IrasError(f"mate of {held} with {grasp.id} not reachable: {rr.reason[0]}")
+    # the hole axis out of the hole, in the world
+    axis_out = -(T_fixed[:3, :3] @ mate.insertion)
+    T_mated = T_fixed @ mate.T_other_part
+    T_tcp_mated = T_mated @ grasp.T_part_tcp
+    # the insertion stops short of the seat by MATE_STOP_SHORT: the part's place in the
+    # hand is known only to the sensing error; released there, it slides onto its seat
+    T_tcp_stop = T_tcp_mated.copy()
+    T_tcp_stop[:3, 3] += axis_out * MATE_STOP_SHORT
+    m = ctx.monitor
+    # the last stretch to the mate's approach pose is a vertical descent, so the peg
+    # cannot swing into the hole's corridor on the way
+    m.transfer(rr.q_approach[0], acting_on=held, lifted=True)
+    note = "seated"
+    try:
+        m.move_checked(m.line(T_tcp_stop, held_ignore=(f"part/{fixed}",)), held)
+    except MatingJammed as jam:
+        seen = ctx.res.faults.setdefault("injected", {})
+        seen["jam_seen"] = seen.get("jam_seen", 0) + 1
+        ctx.recover("mate_jammed", depth_mm=round(jam.depth * 1000, 2), force_n=round(jam.force, 1))
+        try:
+            search = insert_with_search(
+                m, held, fixed, T_tcp_stop, axis_out, jam, mate.peg.length - MATE_STOP_SHORT
+            )
+        except IrasError as e:
+            raise ActionFailed(a.text, f"mating error not recovered: {e}") from None
+        ctx.res.recoveries[-1].update(
+            tries=len(search.tried),
+            jams=search.jams,
+            offset_mm=[round(v * 1000, 2) for v in search.found],
+        )
+        note = f"seated after a fine-motion search ({len(search.tried)} tries)"
+    ok, wr = m.check_seated(axis_out)
+    if not ok:
+        raise ActionFailed(
+            a.text,
+            f"force/torque reading {np.round(wr[:3], 1).tolist()} N does not show a seated peg",
+        )
+    m.open_to(min(grasp.pregrasp_opening, ctx.cell_model.gripper.max_opening))
+    ctx.belief.mated(held, fixed, T_mated)
+    m.retreat(0.08, acting_on=held)
+    return note
+
+
+#: the executors of the six actions of Fig. 5, by action name
+BUILTIN_EXECUTORS: Mapping[str, object] = {
+    "locate": run_locate,
+    "pickup": run_pickup,
+    "putdown": run_putdown,
+    "fixture": run_fixture,
+    "unfixture": run_unfixture,
+    "assemble": run_assemble,
+}
+
+__all__ = [
+    "BUILTIN_EXECUTORS",
+    "run_assemble",
+    "run_fixture",
+    "run_locate",
+    "run_pickup",
+    "run_putdown",
+    "run_unfixture",
+]
