@@ -29,11 +29,12 @@ from iras.errors import IrasError
 from iras.execution.monitor import ActionFailed, PickupFailed
 from iras.execution.planner import jaws_clear, pairs_of
 from iras.execution.recovery import insert_with_search
-from iras.execution.tolerances import MATE_STOP_SHORT, SETDOWN_CLEARANCE
+from iras.execution.tolerances import MATE_STOP_SHORT, REGRASP_YAW_STEP, SETDOWN_CLEARANCE
 from iras.geometry import grasp_by_id
 from iras.geometry.grasp_sets import fixture_pose_for
 from iras.geometry.mates import mated_pose
-from iras.geometry.poses import pose_entry
+from iras.geometry.poses import pose_entry, register_pose
+from iras.geometry.transforms import rotz
 from iras.interfaces.errors import MatingJammed, PathRefused
 from iras.kinematics.reach import mate_reachable, reachable
 from iras.planning.plan import PlannedAction
@@ -134,6 +135,12 @@ def run_putdown(ctx, a: PlannedAction) -> str | None:
     pose_id = ctx.net.bindings[pvar]
     T = pose_entry(pose_id).T_world_part
     cls = ctx.net.variables[pvar][0] if ctx.net.variables.get(pvar) else b.pose_class
+    approach = ctx.posted_number(a, "reachable", 3, table_approach(ctx))
+    moved = _reachable_slot(ctx, a, grasp, T, approach)
+    if moved is not None:
+        slot, T = moved
+        a = ctx.net.actions[a.id]
+        pose_id = ctx.net.bindings[pvar]
     for k in range(3):
         # released a little above its resting pose; higher again when the cell finds the
         # part (held a little lower in the hand than sensed) would touch the table
@@ -145,7 +152,7 @@ def run_putdown(ctx, a: PlannedAction) -> str | None:
                 ctx.scene,
                 [grasp],
                 T_release,
-                approach=ctx.posted_number(a, "reachable", 3, table_approach(ctx)),
+                approach=approach,
                 q_ref=ctx.q(),
                 check_line=True,
             )
@@ -167,6 +174,61 @@ def run_putdown(ctx, a: PlannedAction) -> str | None:
     if a.id in ctx.net.spliced:
         ctx.res.regrasps[part] = ctx.res.regrasps.get(part, 0) + 1
     return f"{cls} in {slot}"
+
+
+def _reachable_slot(ctx, a: PlannedAction, grasp, T, approach):
+    """When the putdown pose is not reachable in the scene as it is now (a part located since
+    the decision lies in the way), the same stable placement turned about the vertical
+    through its centre of mass, in this slot or another free slot of the area, that is: the
+    action is moved there (``(slot, T)`` returned); None when no move is needed or none
+    helps (the putdown then reports why). The next pickup checks its grasp again and plans
+    anew from wherever the part now lies."""
+    part, area, slot, _pvar = (str(x) for x in a.args)
+
+    def ok(T_place) -> bool:
+        T_release = np.array(T_place)
+        T_release[2, 3] += SETDOWN_CLEARANCE
+        with ctx.timing("execution_planning"):
+            rr = reachable(
+                ctx.robot,
+                ctx.scene,
+                [grasp],
+                T_release,
+                approach=approach,
+                q_ref=ctx.q(),
+                check_line=True,
+            )
+        return bool(rr.feasible[0])
+
+    if ok(T):
+        return None
+    area_model = ctx.cell_model.area(area)
+    here = area_model.slot_center(slot)
+    com = T[:3, :3] @ ctx.belief.models[part].center_mass + T[:3, 3]
+    slots = [slot] + [s for s in ctx.free_slots(area) if s != slot]
+    for other in slots:
+        shift = (area_model.slot_center(other) - here)[:2]
+        for k in range(12):
+            if other == slot and k == 0:
+                continue
+            yaw = (k + 1) // 2 * REGRASP_YAW_STEP * (1 if k % 2 else -1)
+            R = rotz(yaw)
+            T2 = np.array(T)
+            T2[:3, :3] = R @ T[:3, :3]
+            T2[:3, 3] = R @ (T[:3, 3] - com) + com
+            T2[:2, 3] += shift
+            if ok(T2):
+                pid = register_pose(T2, part=part, kind="placed")
+                ctx.net.move_putdown(a.id, other, pid)
+                ctx.recover(
+                    "putdown_moved",
+                    part=part,
+                    slot=other,
+                    turned_deg=round(float(np.degrees(yaw)), 1),
+                    why=f"the placement in {slot} is not reachable now",
+                )
+                return other, T2
+    return None
 
 
 def run_fixture(ctx, a: PlannedAction) -> str:

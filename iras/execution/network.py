@@ -368,6 +368,35 @@ class ExecNetwork:
             a = replace(a, add=(*a.add, ("slot_free", area, slot)))
         return a
 
+    def move_putdown(self, action_id: str, slot: str, pose_id: str) -> None:
+        """Put the pending putdown ``action_id`` into another slot of its area, at
+        ``pose_id`` (same pose class): its name, preconditions and delete list follow."""
+        a = self.actions[action_id]
+        part, area, old, pvar = a.args
+        self.actions[action_id] = replace(
+            a,
+            args=(part, area, slot, pvar),
+            pre=tuple(
+                ("slot_free", area, slot) if t == ("slot_free", area, old) else t for t in a.pre
+            ),
+            delete=tuple(
+                ("slot_free", area, slot) if t == ("slot_free", area, old) else t for t in a.delete
+            ),
+        )
+        self.bindings[str(pvar)] = pose_id
+        if pvar in self.slot_of:
+            self.slot_of[pvar] = (area, slot)
+            for i in self.remaining():  # the pickup from it frees the new slot
+                b = self.actions[i]
+                if b.name == "pickup" and b.args[2] == pvar:
+                    self.actions[i] = replace(
+                        b,
+                        add=tuple(
+                            ("slot_free", area, slot) if t == ("slot_free", area, old) else t
+                            for t in b.add
+                        ),
+                    )
+
     def unsplice_pending(self, part: str) -> list[str]:
         """Remove the spliced actions of ``part`` not yet executed (a failed pickup makes
         the chain obsolete); the original pickup takes the part from where the first removed
