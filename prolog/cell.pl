@@ -38,6 +38,9 @@ below (a new tool in the rack, a second fixture) and the planner uses them.
 :- multifile cell_tool/2, cell_fixture/2, cell_area/3, rack_slot/3, cell_part/2.
 
 :- use_module(library(lists), [member/2, numlist/3, append/2]).
+:- use_module(bridge, [iras_call/3]).
+
+:- dynamic cell_db_memo/2.
 :- use_module(library(apply), [maplist/3]).
 
 %!  cell_tool(?Tool:atom, ?Kind:atom) is nondet.
@@ -76,8 +79,9 @@ cell_fixture(clamp, parallel_jaw_clamp).
 %   ?- cell_area(regrasp_area, P, C).
 %   P = regrasp, C = 2.
 %   ```
-cell_area(regrasp_area, regrasp, 2).
-cell_area(storage_bin, storage, 4).
+cell_area(Area, Purpose, Capacity) :-
+    cell_db(areas, Rows),
+    member([Area, Purpose, Capacity], Rows).
 
 %!  area_slot(?Area:atom, ?Slot:atom) is nondet.
 %
@@ -110,22 +114,16 @@ rack_slot(tool_rack, rack_s1, screwdriver).
 %   model Model (`iras/data/parts/Model.json`). A part named by its model
 %   (`peg`, `block`, `block2`) needs no entry. The two-hole goal uses the
 %   pegs `peg_a`, `peg_b` (model `peg2`) in `block2`; the k-peg family uses
-%   six pegs and the block `block_kh`, whose holes are all the model
-%   `block`'s hole (there is no K-hole model).
+%   six pegs `peg_1` .. `peg_6` (model `peg6`) and the six-hole block
+%   `block_kh` (model `block6`).
 %
 %   ```
 %   ?- cell_part(peg_3, M).
-%   M = peg.
+%   M = peg6.
 %   ```
-cell_part(peg_1, peg).
-cell_part(peg_2, peg).
-cell_part(peg_3, peg).
-cell_part(peg_4, peg).
-cell_part(peg_5, peg).
-cell_part(peg_6, peg).
-cell_part(peg_a, peg2).
-cell_part(peg_b, peg2).
-cell_part(block_kh, block).
+cell_part(Instance, Model) :-
+    cell_db(instances, Rows),
+    member([Instance, Model], Rows).
 
 %!  approach_distance(?Motion:atom, ?Metres:number) is nondet.
 %
@@ -139,8 +137,20 @@ cell_part(block_kh, block).
 %   ?- approach_distance(table, D).
 %   D = 0.1.
 %   ```
-approach_distance(table, 0.10).
-approach_distance(mate, 0.05).
+approach_distance(Motion, Metres) :-
+    cell_db(approach_distances, Rows),
+    member([Motion, Metres], Rows).
+
+%  cell_db(+Key, -Rows): rows of the cell database (iras/data/cell.json, the one
+%  source of areas, instances and approach distances that Python reads too),
+%  asked once per process through the bridge.
+cell_db(Key, Rows) :-
+    (   cell_db_memo(Key, Rows0)
+    ->  true
+    ;   iras_call(cell_database, [Key], Rows0),
+        assertz(cell_db_memo(Key, Rows0))
+    ),
+    Rows = Rows0.
 
 %!  initial_fact(?Fact) is nondet.
 %

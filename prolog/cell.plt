@@ -26,7 +26,7 @@ test(rack_tools_in_rack, Ts == [in_rack(screwdriver, tool_rack, rack_s1)]) :-
     findall(in_rack(T, R, S), initial_fact(in_rack(T, R, S)), Ts).
 
 test(instances_map_to_models) :-
-    forall(cell_part(_, M), memberchk(M, [peg, peg2, block, block2])).
+    forall(cell_part(_, M), memberchk(M, [peg, peg2, peg6, block, block2, block6])).
 
 test(signature_is_sorted_and_ground) :-
     cell_signature(S),

@@ -24,14 +24,20 @@ the cell's fixtures and areas (cell.pl).
     `iras/data/parts/block2.json`) fixtured in the clamp and a peg (model
     `peg2`: the peg, with mates `peg2_in_block2_hole_1` and `_hole_2`) in
     each hole: pegs `peg_a` and `peg_b`.
-  - `kpeg_K` (K = 1..6): K pegs into the fixtured block `block_kh`
-    (kpeg_goal/2), the benchmark family.
+  - `kpeg_K` (K = 1..6): K pegs into K different holes of the fixtured
+    block `block_kh` (kpeg_goal/2), the benchmark family. `block_kh` is the
+    six-hole block (model `block6`, `iras/data/parts/block6.json`, made by
+    `scripts/make_block6.py`: `hole_1` .. `hole_3` in the row on the
+    `yneg` side, `hole_4` .. `hole_6` in the other row, each row numbered
+    from +x to -x) and `peg_1` .. `peg_6` are pegs of model `peg6`, whose
+    mates `peg6_in_block6_hole_1` .. `_hole_6` put a peg in each hole:
+    `peg_I` goes into `hole_I`, fixtured in the clamp as in the paper's
+    goal.
 
 Part instances (`peg_a`, `peg_1`, `block_kh`, ...) stand for their models
-(cell:cell_part/2). The k-peg family has no K-hole block model: every hole
-of `block_kh` is the model `block`'s hole (the same mate), so its label sets
-are those of that hole; the planning problem (K parts through one gripper
-into one fixtured base) is what it measures.
+(cell:cell_part/2); a goal names the mate of the models (`peg6_in_block6_hole_2`
+for `peg_2` in `block_kh`), so each peg's label sets are those of its own
+hole.
 */
 
 :- use_module(library(lists), [member/2, numlist/3]).
@@ -86,8 +92,9 @@ goal(Name, Goals) :-
 
 %!  kpeg_goal(+K:positive_integer, -Goal:list) is det.
 %
-%   Goal is the k-peg goal: K pegs `peg_1` ... `peg_K` into the K holes of
-%   the fixtured block `block_kh`.
+%   Goal is the k-peg goal: K pegs `peg_1` ... `peg_K` (model `peg6`) into
+%   the holes `hole_1` ... `hole_K` of the fixtured block `block_kh` (model
+%   `block6`), peg `peg_I` into `hole_I` with mate `peg6_in_block6_hole_I`.
 %
 %   ```
 %   ?- kpeg_goal(3, G), length(G, N).
@@ -98,7 +105,8 @@ goal(Name, Goals) :-
 kpeg_goal(K, Goals) :-
     must_be(positive_integer, K),
     (   K =< 6 -> true ; domain_error(between(1, 6), K) ),
-    multi_peg_goal(K, block_kh, Goals).
+    numlist(1, K, Is),
+    maplist(kpeg_hole_goal, Is, Goals).
 
 %  A peg (model peg2) into one of the two holes of block2 (model block2),
 %  fixtured in the clamp as in the paper's goal.
@@ -115,22 +123,23 @@ two_hole_mate(Peg, Hole, Goal) :-
                      fixture(clamp),
                      contact_face_pairs([bottom-base, yneg-fixed_jaw])).
 
-multi_peg_goal(K, Block, Goals) :-
-    numlist(1, K, Is),
-    maplist(peg_hole_goal(Block), Is, Goals).
-
-peg_hole_goal(Block, I, Goal) :-
+%  Peg peg_I (model peg6) into hole_I of block_kh (model block6).
+kpeg_hole_goal(I, Goal) :-
     format(atom(Peg), "peg_~w", [I]),
     format(atom(Hole), "hole_~w", [I]),
-    format(atom(Name), "peg_~w_in_~w", [I, Block]),
-    clamp_mate(Name, Peg, Block, Hole, Goal).
+    format(atom(Name), "peg_~w_in_block_kh", [I]),
+    format(atom(Mate), "peg6_in_block6_~w", [Hole]),
+    clamp_mate(Name, Peg, block_kh, Hole, Mate, Goal).
 
-clamp_mate(Name, Peg, Block, Hole,
+clamp_mate(Name, Peg, Block, Hole, Goal) :-
+    clamp_mate(Name, Peg, Block, Hole, peg_in_block_hole, Goal).
+
+clamp_mate(Name, Peg, Block, Hole, Mate,
            assembled(Name,
                      gripper_held_object(Peg),
                      fixtured_object(Block),
                      mate_faces([shaft_side-HoleWall, shoulder-top]),
-                     mate_transform(peg_in_block_hole),
+                     mate_transform(Mate),
                      mate_vector([0, 0, -1]),
                      fixture(clamp),
                      contact_face_pairs([bottom-base, yneg-fixed_jaw]))) :-

@@ -1,10 +1,13 @@
 """``iras vision``: train the 2-D vision module, or show what it sees (Sec. IX, Fig. 16).
 
-- ``iras vision train [--views N] [--seed S]``: calibrate the overhead camera (two planes)
-  and average exemplars of every stable pose class over rendered views; store both under
-  ``iras/data/exemplars/``.
-- ``iras vision show --seed N [--out DIR]``: throw the parts in the simulated cell (seed
-  N), locate each with the vision module, and write PNGs of the overhead image (centroids)
+- ``iras vision train [--views N] [--seed S] [--parts a,b,...]``: calibrate the overhead
+  camera (two planes) and average exemplars of every stable pose class of every shipped part
+  model (or of the models named, replacing theirs in the stored set) over rendered views;
+  store both under ``iras/data/exemplars/``. Warns about pose classes the 2-D features
+  cannot tell apart, and classes whose theta is known modulo a half turn only.
+- ``iras vision show --seed N [--scenario NAME] [--out DIR]``: throw the parts (of the
+  scenario, else block and peg) in the simulated cell (seed N), locate each with the vision
+  module, and write PNGs of the overhead image (centroids)
   and of each gripper-camera image (boundary, corners, bisector searches, fiducial,
   principal axes) into DIR (default: the current folder).
 """
@@ -31,12 +34,23 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     )
     t.add_argument("--seed", type=int, default=0, help="seed of the training views (default 0)")
     t.add_argument(
+        "--parts",
+        default=None,
+        help="comma-separated part models to train (default: every shipped model); "
+        "their exemplars replace those in the stored set, the others stay",
+    )
+    t.add_argument(
         "--json", action="store_true", default=argparse.SUPPRESS, help="print one JSON object"
     )
     s = sub.add_parser(
         "show", help="locate the thrown parts and write the cameras' pictures as PNGs"
     )
     s.add_argument("--seed", type=int, required=True, help="seed of the throw")
+    s.add_argument(
+        "--scenario",
+        default=None,
+        help="throw this scenario's part instances (default: block and peg)",
+    )
     s.add_argument("--out", default=".", help="folder for the PNGs (default: current folder)")
     s.add_argument(
         "--json", action="store_true", default=argparse.SUPPRESS, help="print one JSON object"
@@ -86,23 +100,76 @@ def _write(path: Path, write, image) -> str:
         ) from None
 
 
+def _parts_arg(text: str | None) -> list[str] | None:
+    """The ``--parts`` list (None: every shipped model); InvalidValue for unknown names."""
+    from iras.geometry.parts import known_parts
+
+    if text is None:
+        return None
+    names = [n.strip() for n in text.split(",") if n.strip()]
+    known = known_parts()
+    bad = [n for n in names if n not in known]
+    if not names or bad:
+        raise InvalidValue("--parts", text, f"name part models among: {', '.join(known)}")
+    return list(dict.fromkeys(names))
+
+
 def _train(args) -> int:
-    from iras.sensing.exemplars import CALIBRATION_FILE, EXEMPLAR_FILE
+    from iras.sensing.exemplars import CALIBRATION_FILE, EXEMPLAR_FILE, alike_classes
     from iras.sensing.training import train
     from iras.sim.cameras import SimulatedStudio
 
     if args.views < 2:
         raise InvalidValue("--views", args.views, "must be at least 2")
     _check_seed(args.seed)
+    parts = _parts_arg(args.parts)
     progress = warn if args.json else say
     ex, calib = train(
-        SimulatedStudio(), views_per_face=args.views, seed=args.seed, progress=progress
+        SimulatedStudio(),
+        views_per_face=args.views,
+        seed=args.seed,
+        progress=progress,
+        parts=parts,
     )
+    trained = parts if parts is not None else ex.models
+    seconds = ex.meta.get("seconds_per_part", {})
+    # Classes that the 2-D features cannot tell apart: within a model (a real ambiguity
+    # of its pose), and across models (only a problem in a cell holding both).
+    model_of = {e.pose_class: e.part for e in ex.exemplars}
+    alike = [
+        {"classes": [a, b], "models": [model_of[a], model_of[b]], "d2": round(d2, 2)}
+        for a, b, d2 in alike_classes(ex)
+    ]
+    within = [w for w in alike if w["models"][0] == w["models"][1]]
+    across = [w for w in alike if w["models"][0] != w["models"][1]]
+    half_turn = [e.pose_class for e in ex.exemplars if e.theta_period < 2 * math.pi - 1e-9]
+    for w in within:
+        warn(
+            f"warning: {w['classes'][0]} and {w['classes'][1]} look alike to the 2-D features "
+            f"(d2 = {w['d2']}): vision cannot tell these pose classes of {w['models'][0]} apart"
+        )
+    for pair in sorted({tuple(w["models"]) for w in across}):
+        cls = [w["classes"] for w in across if tuple(w["models"]) == pair]
+        warn(
+            f"warning: {len(cls)} pose class(es) of {pair[0]} look like classes of {pair[1]} "
+            f"({', '.join('~'.join(c) for c in cls)}): a cell holding both cannot tell them apart"
+        )
+    if half_turn:
+        warn(
+            "note: theta is known modulo a half turn only for "
+            + ", ".join(half_turn)
+            + " (two faces look alike after a half turn)"
+        )
     out = {
         "ok": True,
         "exemplars": str(EXEMPLAR_FILE),
         "calibration": str(CALIBRATION_FILE),
         "calibration_rms_px": list(calib.rms_px),
+        "trained": list(trained),
+        "seconds_per_part": {p: seconds.get(p) for p in trained},
+        "alike_within_model": within,
+        "alike_across_models": across,
+        "theta_modulo_half_turn": half_turn,
         "classes": [
             {
                 "pose_class": e.pose_class,
@@ -111,6 +178,7 @@ def _train(args) -> int:
                 "spread": e.spread.tolist(),
                 "faces": [t.face for t in e.templates],
                 "corners": len(e.templates[0].corners),
+                "holes": len(e.templates[0].holes_xy),
                 "theta_period": e.theta_period,
             }
             for e in ex.exemplars
@@ -119,7 +187,10 @@ def _train(args) -> int:
     if args.json:
         emit_json(out)
     else:
-        say(f"stored {len(ex.exemplars)} exemplars in {EXEMPLAR_FILE}")
+        say(
+            f"stored {len(ex.exemplars)} exemplars of {len(ex.models)} part models in {EXEMPLAR_FILE} "
+            f"(trained {', '.join(f'{p} {seconds.get(p, 0):.1f} s' for p in trained)})"
+        )
         say(
             f"overhead calibration (RMS {calib.rms_px[0]:.3f}, {calib.rms_px[1]:.3f} px) in {CALIBRATION_FILE}"
         )
@@ -135,17 +206,33 @@ def _show(args) -> int:
 
     _check_seed(args.seed)
     out_dir = _out_dir(args.out)
-    cell = KinematicCell(seed=args.seed)
+    if getattr(args, "scenario", None):
+        from iras.harness.scenario import load_scenario
+
+        cell = KinematicCell(parts=dict(load_scenario(args.scenario).parts), seed=args.seed)
+    else:
+        cell = KinematicCell(seed=args.seed)
     cell.attach_camera("overhead", CameraRenderer("overhead"))
     cell.attach_camera("gripper", CameraRenderer("gripper"))
     truth = cell.throw(seed=args.seed)
-    vs = VisionSensor(cell)
+    models = {n: m.name for n, m in cell.parts.items()}
+    vs = VisionSensor(cell, models=models)
     files, parts = [], []
     for part in sorted(truth):
         cls, x, y, theta = truth[part]
-        entry = {"part": part, "truth": {"pose_class": cls, "x": x, "y": y, "theta": theta}}
+        entry = {
+            "part": part,
+            "model": models[part],
+            "truth": {"pose_class": cls, "x": x, "y": y, "theta": theta},
+        }
+        # Other instances of the same model already located: not them again.
+        avoid = [
+            (e["detection"]["x"], e["detection"]["y"])
+            for e in parts
+            if e["model"] == models[part] and "detection" in e
+        ]
         try:
-            d = vs.locate(part)
+            d = vs.locate(part, avoid_xy=avoid)
             entry["detection"] = {
                 "pose_class": d.pose_class,
                 "x": d.x,
@@ -153,7 +240,11 @@ def _show(args) -> int:
                 "theta": d.theta,
                 "ms": d.ms,
                 "error_mm": 1000 * math.hypot(d.x - x, d.y - y),
-                "error_deg": abs(math.degrees(math.remainder(d.theta - theta, 2 * math.pi))),
+                "error_deg": abs(
+                    math.degrees(
+                        math.remainder(d.theta - theta, d.info.get("theta_period", 2 * math.pi))
+                    )
+                ),
             }
         except SensingFailure as e:
             entry["failure"] = {"reason": e.reason, "detail": e.detail}
@@ -171,7 +262,7 @@ def _show(args) -> int:
                 continue
             obs = look.results[0].obs if look.results else None
             for r in look.results:
-                if r.part == part:
+                if r.part == models[part]:
                     obs = r.obs
             if obs is None:
                 continue

@@ -26,9 +26,6 @@ LIFT_HEIGHT = 0.08
 #: its vertical rise and descent, above anything lying on the table (m, world z).
 SAFE_TRANSFER_Z = 0.22
 
-#: The mate starts with the held part this far from its mated pose, against the mate vector (m).
-MATE_APPROACH = 0.04
-
 #: The insertion stops this far short of the seat and lets go there: the peg slides onto its
 #: seat, and a held part sitting lower in the hand than sensed is not pushed into the floor (m).
 MATE_STOP_SHORT = 0.0025

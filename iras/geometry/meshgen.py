@@ -4,6 +4,9 @@ One shape kind covers the paper's parts: a rectangular box with a round feature 
 face, either a boss (the peg's shaft) or a blind hole (the block's hole). Frame: the box
 occupies x ∈ [-sx/2, sx/2], y ∈ [-sy/2, sy/2], z ∈ [0, sz]; the feature is centred on the
 top face, its axis along +z; a boss spans z ∈ [sz, sz + h], a hole z ∈ [sz - d, sz].
+:func:`box_with_hole_grid` makes the same box with a grid of blind holes (the six-hole
+``block6`` of the k-peg goals, written out as an explicit mesh by
+``scripts/make_block6.py``).
 
 Every triangle is oriented by an outward direction known from the construction, so the mesh
 is consistently wound with outward normals. :func:`box_with_round_feature_contains` is the
@@ -135,3 +138,112 @@ def box_with_round_feature_contains(
         in_hole = (r_xy < radius + tol) & (p[:, 2] > sz + h - tol)
         return in_box & ~in_hole
     return in_box
+
+
+def box_with_hole_grid(
+    size, xs, ys, radius: float, depth: float, sections: int = 32
+) -> tuple[np.ndarray, np.ndarray]:
+    """Vertices ``(N, 3)`` and triangles ``(M, 3)`` of a box with a grid of blind round holes.
+
+    The box occupies x ∈ [-sx/2, sx/2], y ∈ [-sy/2, sy/2], z ∈ [0, sz]; a blind hole of
+    ``radius`` and ``depth`` opens in the top face at every ``(x, y)`` of ``xs`` × ``ys``
+    (axis +z, floor at z = sz - depth). The top face is cut into one rectangular cell per
+    hole, bounded by the midlines between neighbouring holes and by the box's edges, and each
+    cell is triangulated as :func:`box_with_round_feature` triangulates its top face (each
+    rim quarter fanned to its cell corner, one triangle per cell edge): a hole need not be
+    centred in its cell. Neighbouring cells share their corners, so the mesh is watertight;
+    each side face is fanned from a bottom corner to the cell corners along its top edge.
+
+    Args:
+        size: box edge lengths ``(sx, sy, sz)`` (m).
+        xs, ys: the hole centres' x and y coordinates (m), each strictly increasing.
+        radius: hole radius (m); every hole must lie strictly inside its cell.
+        depth: hole depth (m), ``0 < depth < sz``.
+        sections: sides of the polygon approximating each circle (multiple of 4, >= 8).
+
+    Raises:
+        ValueError: inconsistent dimensions.
+    """
+    sx, sy, sz = (float(v) for v in size)
+    if min(sx, sy, sz) <= 0:
+        raise ValueError(f"box size must be positive, got {list(size)}")
+    if sections < 8 or sections % 4:
+        raise ValueError(f"sections must be a multiple of 4 and >= 8, got {sections}")
+    r, d = float(radius), float(depth)
+    if r <= 0 or not 0 < d < sz:
+        raise ValueError(f"need radius > 0 and 0 < depth < {sz}, got {r}, {d}")
+    hx, hy = sx / 2.0, sy / 2.0
+    cuts = []
+    for name, cs, h in (("xs", xs, hx), ("ys", ys, hy)):
+        c = np.asarray(cs, dtype=float)
+        if c.ndim != 1 or len(c) == 0 or np.any(np.diff(c) <= 0):
+            raise ValueError(f"{name} must be a strictly increasing list, got {list(cs)}")
+        g = np.concatenate([[-h], (c[1:] + c[:-1]) / 2.0, [h]])
+        if np.any(c - r <= g[:-1]) or np.any(c + r >= g[1:]):
+            raise ValueError(f"a hole of radius {r} at {name} = {c.tolist()} leaves its cell")
+        cuts.append((c, g))
+    (cx, gx), (cy, gy) = cuts
+    nx, ny = len(cx), len(cy)
+    b = _Builder()
+    down, up = np.array([0.0, 0.0, -1.0]), np.array([0.0, 0.0, 1.0])
+    corners = np.array([[hx, hy], [-hx, hy], [-hx, -hy], [hx, -hy]])  # CCW from +x+y
+    bottom = b.add(np.column_stack([corners, np.zeros(4)]))
+    b.tri(bottom[0], bottom[1], bottom[2], down)
+    b.tri(bottom[0], bottom[2], bottom[3], down)
+    # top grid points (the cell corners), index [i][j] for (gx[i], gy[j])
+    top = [[b.add(np.array([gx[i], gy[j], sz]))[0] for j in range(ny + 1)] for i in range(nx + 1)]
+    # side faces: each from its two bottom corners to the cell corners along its top edge
+    sides = (
+        (np.array([1.0, 0.0, 0.0]), bottom[3], bottom[0], [top[nx][j] for j in range(ny + 1)]),
+        (np.array([0.0, 1.0, 0.0]), bottom[0], bottom[1], [top[i][ny] for i in range(nx, -1, -1)]),
+        (np.array([-1.0, 0.0, 0.0]), bottom[1], bottom[2], [top[0][j] for j in range(ny, -1, -1)]),
+        (np.array([0.0, -1.0, 0.0]), bottom[2], bottom[3], [top[i][0] for i in range(nx + 1)]),
+    )
+    for out, b0, b1, edge in sides:
+        b.tri(b0, b1, edge[-1], out)
+        for k in range(len(edge) - 1):
+            b.tri(b0, edge[k + 1], edge[k], out)
+    n, q = sections, sections // 4
+    ring = _ring(r, 0.0, n)[:, :2]
+    for i in range(nx):
+        for j in range(ny):
+            centre_xy = np.array([cx[i], cy[j]])
+            cell = [top[i + 1][j + 1], top[i][j + 1], top[i][j], top[i + 1][j]]  # as corners
+            rim = b.add(np.column_stack([ring + centre_xy, np.full(n, sz)]))
+            edge_rim = [0, q, 2 * q, 3 * q]  # rim vertex facing edge +x, +y, -x, -y
+            corner_of_edge = [(3, 0), (0, 1), (1, 2), (2, 3)]
+            for e in range(4):
+                ca, cb = corner_of_edge[e]
+                b.tri(cell[ca], cell[cb], rim[edge_rim[e]], up)
+            for k in range(n):
+                b.tri(rim[k], rim[(k + 1) % n], cell[k // q], up)
+            far = b.add(np.column_stack([ring + centre_xy, np.full(n, sz - d)]))
+            centre = b.add(np.array([cx[i], cy[j], sz - d]))[0]
+            for k in range(n):
+                k1 = (k + 1) % n
+                a = 2.0 * math.pi * (k + 0.5) / n
+                inward = -np.array([math.cos(a), math.sin(a), 0.0])  # the wall faces the void
+                b.tri(rim[k], rim[k1], far[k1], inward)
+                b.tri(rim[k], far[k1], far[k], inward)
+                b.tri(centre, far[k], far[k1], up)
+    return np.array(b.vertices), np.array(b.faces, dtype=np.int64)
+
+
+def box_with_hole_grid_contains(
+    points: np.ndarray, size, xs, ys, radius: float, depth: float, tol: float = 0.0
+) -> np.ndarray:
+    """Boolean mask of the points ``(N, 3)`` strictly inside the solid of
+    :func:`box_with_hole_grid` (by more than ``tol``), with exact circles."""
+    p = np.atleast_2d(np.asarray(points, dtype=float))
+    sx, sy, sz = (float(v) for v in size)
+    inside = (
+        (np.abs(p[:, 0]) < sx / 2 - tol)
+        & (np.abs(p[:, 1]) < sy / 2 - tol)
+        & (p[:, 2] > tol)
+        & (p[:, 2] < sz - tol)
+    )
+    in_hole = np.zeros(len(p), dtype=bool)
+    for x in xs:
+        for y in ys:
+            in_hole |= np.hypot(p[:, 0] - x, p[:, 1] - y) < radius + tol
+    return inside & ~(in_hole & (p[:, 2] > sz - depth - tol))

@@ -242,11 +242,31 @@ def grasp_info(part: str, grasp: str) -> dict[str, Any]:
     }
 
 
+def cell_database(key: str) -> list[list[Any]]:
+    """Rows of the cell database (``iras/data/cell.json``) that the task planner's cell
+    knowledge is generated from: ``areas`` ``[Area, Purpose, Capacity]``, ``instances``
+    ``[Instance, Model]``, ``approach_distances`` ``[Kind, Metres]``."""
+    cell = load_cell()
+    k = _name(key, "cell database key")
+    if k == "areas":
+        return [[a.name, a.purpose, a.capacity] for a in cell.areas.values()]
+    if k == "instances":
+        return [[i, m] for i, m in cell.instances.items()]
+    if k == "approach_distances":
+        return [[kind, float(d)] for kind, d in cell.approach_distances.items()]
+    raise InvalidValue("cell database key", k, "use areas, instances or approach_distances")
+
+
 def _spec(func, args, doc):
     return GeometryPredicate(func, tuple(args), doc)
 
 
 PREDICATES = {
+    "cell_database": _spec(
+        cell_database,
+        ("+Key:atom", "-Rows:list"),
+        "Rows of the cell database (cell.json) for Key: areas, instances, approach_distances.",
+    ),
     "pose_classes": _spec(
         pose_classes,
         ("+Part:atom", "-Classes:list"),

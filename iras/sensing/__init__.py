@@ -16,7 +16,13 @@ from iras.sensing.calibration import TwoPlaneCalibration
 from iras.sensing.exemplars import Exemplar, ExemplarSet, PoseEstimate, classify, estimate_pose
 from iras.sensing.gripper import GripperObservation, analyse_gripper_image
 from iras.sensing.overhead import Blob, analyse_overhead_image
-from iras.sensing.sensor import ComponentResult, GripperLook, LocateTrace, VisionSensor
+from iras.sensing.sensor import (
+    ComponentResult,
+    GripperLook,
+    LocateTrace,
+    NoExemplars,
+    VisionSensor,
+)
 
 __all__ = [
     "Blob",
@@ -26,6 +32,7 @@ __all__ = [
     "GripperLook",
     "GripperObservation",
     "LocateTrace",
+    "NoExemplars",
     "PoseEstimate",
     "TwoPlaneCalibration",
     "VisionSensor",

@@ -12,13 +12,26 @@ corners in the class's canonical placement frame (x, y relative to the point
 :func:`iras.geometry.placement_transform` puts over ``xy``, at yaw 0), counter-clockwise seen
 from above, starting at the fiducial corner, with each corner's height above the table.
 
+The template also holds where its fiducial mark and its holes are (canonical x, y of their
+centroids), and its corners start at the convex corner nearest the fiducial.
+
 :func:`estimate_pose`: the observed corners go through the camera model to the planes of
-their heights; the fiducial corner fixes the correspondence with each template; the rotation
-about world Z is that of the two edges adjacent to the fiducial (Sec. IX), the position the
-least-squares fit of the convex corners; the template with the smallest residual wins.
-Theta is unique modulo 2π unless two face variants of a class look alike after a half turn
-(:func:`theta_period`): then the fits tie, the tie goes to the class's representative face
-(the first template) and theta is known modulo π only (``Exemplar.theta_period``).
+their heights; each cyclic correspondence of observed and template corners gives a pose (the
+rotation about world Z that of the two template edges adjacent to the fiducial's corner,
+Sec. IX; the position the least-squares fit of the convex corners), and counts only when it
+puts the template's fiducial on an observed dark mark: the fiducial fixes the
+correspondence, whether it sits at a corner (where the corner-bisector search of
+:mod:`iras.sensing.gripper` meets it) or not (``block6``'s top face, whose corners hold
+holes). The template and correspondence with the smallest residual wins. Marks that neither
+the fiducial nor a hole of the template explain, and holes of the template that no mark
+shows, are counted (``PoseEstimate.marks_unexplained``, ``holes_missing``): another part on
+this one, or covering it. Theta is unique modulo 2π unless two face variants of a class
+look alike after a half turn (:func:`theta_period`): then the fits tie, the tie goes to the
+class's representative face (the first template) and theta is known modulo π only
+(``Exemplar.theta_period``).
+
+:func:`alike_classes`: pairs of classes the 2-D features cannot tell apart (``iras vision
+train`` warns about them; ``peg`` and ``peg2`` have the same shape).
 """
 
 from __future__ import annotations
@@ -32,8 +45,10 @@ import numpy as np
 
 from iras.sensing.gripper import GripperObservation
 from iras.sensing.tolerances import (
+    ALIKE_D2,
     AMBIGUITY_TOL,
     FEATURE_SPREAD_FLOOR,
+    MARK_MATCH_TOL,
     MATCH_D2,
     TIE_TOL,
 )
@@ -51,10 +66,12 @@ class Template:
 
     Attributes:
         face: the part face on the table in this variant.
-        corners: ``(n, 2)`` canonical x, y (m), CCW from above, fiducial corner first.
+        corners: ``(n, 2)`` canonical x, y (m), CCW from above, starting at the convex
+            corner nearest the fiducial.
         heights: ``(n,)`` height of each corner above the table (m).
         convex: ``(n,)`` convex corners.
         fiducial_xy: canonical x, y of the fiducial mark's centroid (m).
+        holes_xy: ``(h, 2)`` canonical x, y of the centroids of the holes seen from above (m).
     """
 
     face: str
@@ -62,6 +79,7 @@ class Template:
     heights: np.ndarray
     convex: np.ndarray
     fiducial_xy: np.ndarray
+    holes_xy: np.ndarray = field(default_factory=lambda: np.zeros((0, 2)))
 
 
 @dataclass(frozen=True)
@@ -80,6 +98,8 @@ class Exemplar:
         theta_period: 2π, or π when two face variants look alike from above after a half
             turn (their outlines and fiducials coincide within :data:`AMBIGUITY_TOL`):
             theta is then known modulo π only (see :func:`theta_period`).
+        xy_ambiguity: how far the reference point of the other reading lies (m, see
+            :func:`xy_ambiguity`; 0 when the class reads one way only).
     """
 
     pose_class: str
@@ -91,6 +111,7 @@ class Exemplar:
     overhead_area: tuple[float, float, float] = (0.0, 0.0, 0.0)
     n_views: int = 0
     theta_period: float = 2 * math.pi
+    xy_ambiguity: float = 0.0
 
 
 @dataclass(frozen=True)
@@ -107,6 +128,28 @@ class ExemplarSet:
             if e.pose_class == name:
                 return e
         raise KeyError(name)
+
+    @property
+    def models(self) -> list[str]:
+        """The part models with exemplars, sorted."""
+        return sorted({e.part for e in self.exemplars})
+
+    def subset(self, models, drop_classes=()) -> ExemplarSet:
+        """The exemplars of ``models`` only, without the classes named in ``drop_classes``."""
+        keep = set(models)
+        drop = set(drop_classes)
+        return ExemplarSet(
+            tuple(e for e in self.exemplars if e.part in keep and e.pose_class not in drop),
+            self.camera_height,
+            self.meta,
+        )
+
+    def merged(self, other: ExemplarSet) -> ExemplarSet:
+        """These exemplars with those of ``other``'s models replaced by ``other``'s
+        (``other``'s camera height and metadata)."""
+        replaced = set(other.models)
+        kept = tuple(e for e in self.exemplars if e.part not in replaced)
+        return ExemplarSet(kept + tuple(other.exemplars), other.camera_height, other.meta)
 
     def to_dict(self) -> dict:
         """JSON-ready form."""
@@ -130,6 +173,7 @@ class ExemplarSet:
                             "heights": np.round(t.heights, 6).tolist(),
                             "convex": t.convex.astype(bool).tolist(),
                             "fiducial_xy": np.round(t.fiducial_xy, 7).tolist(),
+                            "holes_xy": np.round(t.holes_xy, 7).tolist(),
                         }
                         for t in e.templates
                     ],
@@ -152,6 +196,7 @@ class ExemplarSet:
                     np.array(t["heights"], dtype=float),
                     np.array(t["convex"], dtype=bool),
                     np.array(t["fiducial_xy"], dtype=float),
+                    np.array(t.get("holes_xy", []), dtype=float).reshape(-1, 2),
                 )
                 for t in e["templates"]
             )
@@ -166,6 +211,7 @@ class ExemplarSet:
                     tuple(e.get("overhead_area", (0.0, 0.0, 0.0))),
                     int(e.get("n_views", 0)),
                     theta_period(ts),
+                    xy_ambiguity(ts),
                 )
             )
         return cls(tuple(ex), float(d["camera_height"]), dict(d.get("meta", {})))
@@ -187,26 +233,95 @@ def _rot(a: float) -> np.ndarray:
     return np.array([[math.cos(a), -math.sin(a)], [math.sin(a), math.cos(a)]])
 
 
+def template_ambiguities(templates: tuple[Template, ...]) -> list[tuple[float, float]]:
+    """The ways two face variants of a class can be mistaken for each other from above:
+    ``(rotation, offset)`` pairs (rad, m) such that some template ``b``, turned by
+    ``rotation`` and shifted, coincides with a template ``a`` (outline up to a cyclic shift
+    of its corners, fiducial and holes within :data:`AMBIGUITY_TOL`), ``offset`` being how
+    far that moves the reference point (the centre of mass's table point, which the
+    outline does not show). A pair that coincides unturned and unshifted is no ambiguity.
+    """
+    out = []
+    for i, a in enumerate(templates):
+        ca = a.corners.mean(axis=0)
+        A = a.corners - ca
+        for b in templates[i:]:
+            if len(a.corners) != len(b.corners) or len(a.holes_xy) != len(b.holes_xy):
+                continue
+            cb = b.corners.mean(axis=0)
+            for sh in range(len(a.corners)):
+                B = np.roll(b.corners, sh, axis=0) - cb
+                ang = math.atan2(
+                    float(np.sum(B[:, 0] * A[:, 1] - B[:, 1] * A[:, 0])),
+                    float(np.sum(B[:, 0] * A[:, 0] + B[:, 1] * A[:, 1])),
+                )
+                R = _rot(ang)
+                if np.abs(B @ R.T - A).max() > AMBIGUITY_TOL:
+                    continue
+                if (
+                    np.linalg.norm((b.fiducial_xy - cb) @ R.T - (a.fiducial_xy - ca))
+                    > AMBIGUITY_TOL
+                ):
+                    continue
+                bh = (b.holes_xy - cb) @ R.T
+                if len(bh) and any(
+                    np.linalg.norm(a.holes_xy - ca - h, axis=1).min() > AMBIGUITY_TOL for h in bh
+                ):
+                    continue
+                # The reference point of b, carried along: b's origin goes to ca - R cb.
+                offset = float(np.linalg.norm(ca - R @ cb))
+                if abs(ang) < 1e-3 and offset < AMBIGUITY_TOL:
+                    continue
+                out.append((ang, offset))
+    return out
+
+
 def theta_period(templates: tuple[Template, ...]) -> float:
     """π when some template, turned by a half turn, coincides with another (outline up to a
-    cyclic shift, and fiducial) within :data:`AMBIGUITY_TOL`; else 2π.
+    cyclic shift and a shift on the table, fiducial and holes: see
+    :func:`template_ambiguities`); the smallest such turn in general; else 2π.
 
     Such a class cannot be told from its half-turned self from above: the fiducial marks of
     its two faces sit where the half turn puts them. (With the part files of this session,
-    ``block_yneg`` and ``block_xneg`` are such classes; docs/sensing.md.)
+    ``block_xneg``, ``block2_xneg`` and ``block6_xneg`` are such classes; docs/sensing.md.)
     """
-    R = _rot(math.pi)
-    for i, a in enumerate(templates):
-        for b in templates[i:]:
-            if len(a.corners) != len(b.corners):
-                continue
-            bc, bf = b.corners @ R.T, b.fiducial_xy @ R.T
-            if np.linalg.norm(bf - a.fiducial_xy) > AMBIGUITY_TOL:
-                continue
-            for sh in range(len(a.corners)):
-                if np.abs(np.roll(bc, sh, axis=0) - a.corners).max() <= AMBIGUITY_TOL:
-                    return math.pi
-    return 2 * math.pi
+    turns = [abs(a) for a, _ in template_ambiguities(templates) if abs(a) > 1e-3]
+    if not turns:
+        return 2 * math.pi
+    return 2 * math.pi / max(1, round(2 * math.pi / min(turns)))  # a whole fraction of a turn
+
+
+def xy_ambiguity(templates: tuple[Template, ...]) -> float:
+    """How far apart (m) the reference points of two look-alike readings of the class lie
+    (:func:`template_ambiguities`; 0 when there are none): the position vision reports is
+    that of the representative face, the other reading's is this far from it."""
+    return max((off for _, off in template_ambiguities(templates)), default=0.0)
+
+
+def class_distance2(a: Exemplar, b: Exemplar) -> float:
+    """Squared distance of two exemplars' mean features, each feature scaled by the larger
+    of their spreads (the classifier's metric, made symmetric)."""
+    return float(np.sum(((a.mean - b.mean) / np.maximum(a.spread, b.spread)) ** 2))
+
+
+def looks_alike(a: Exemplar, b: Exemplar) -> bool:
+    """The 2-D features cannot tell ``a`` from ``b``: the same corner and hole counts, area
+    and perimeter within :data:`ALIKE_D2` (see :func:`class_distance2`)."""
+    if round(a.mean[2]) != round(b.mean[2]) or round(a.mean[3]) != round(b.mean[3]):
+        return False
+    return class_distance2(a, b) < ALIKE_D2
+
+
+def alike_classes(exemplars: ExemplarSet) -> list[tuple[str, str, float]]:
+    """Every pair of classes that :func:`looks_alike`, with their :func:`class_distance2`
+    (class names in exemplar order)."""
+    ex = exemplars.exemplars
+    out = []
+    for i, a in enumerate(ex):
+        for b in ex[i + 1 :]:
+            if looks_alike(a, b):
+                out.append((a.pose_class, b.pose_class, class_distance2(a, b)))
+    return out
 
 
 def spread_of(values: np.ndarray, mean: np.ndarray) -> np.ndarray:
@@ -253,6 +368,11 @@ class PoseEstimate:
         rms: RMS residual of the convex corners (m).
         face: the template (face variant) chosen.
         corners_world: observed corners on their planes, template order ``(n, 2)``.
+        fiducial_error: distance from the template's fiducial, placed by this pose, to the
+            nearest observed dark mark (m; inf without marks).
+        holes_missing: holes of the template that no observed mark shows.
+        marks_unexplained: observed marks that are neither the fiducial nor a hole.
+        shift: the observed corner (world CCW order) taken for the template's first one.
     """
 
     xy: np.ndarray
@@ -261,6 +381,10 @@ class PoseEstimate:
     rms: float
     face: str
     corners_world: np.ndarray
+    fiducial_error: float = 0.0
+    holes_missing: int = 0
+    marks_unexplained: int = 0
+    shift: int = 0
 
 
 def _wrap(a: float) -> float:
@@ -312,41 +436,108 @@ def world_polygon(
     return C, D, L, f, perm
 
 
-def estimate_pose(obs: GripperObservation, camera, exemplar: Exemplar) -> PoseEstimate | None:
-    """Planar pose of a classified observation (see the module docstring); None when no
-    template has the observed number of corners or there is no fiducial."""
-    if obs.polygon is None or obs.fiducial_corner is None:
-        return None
-    n = len(obs.polygon.corners)
+def pose_fits(obs: GripperObservation, camera, exemplar: Exemplar) -> list[PoseEstimate]:
+    """Every pose of a classified observation: per template with the observed number of
+    corners, per cyclic correspondence of observed and template corners (see the module
+    docstring), in template order; each with how well the template's marks fit."""
+    if obs.polygon is None:
+        return []
+    poly = obs.polygon
+    n = len(poly.corners)
+    marks_uv = np.asarray(obs.marks_uv, dtype=float).reshape(-1, 2)
     fits: list[PoseEstimate] = []
     for t in exemplar.templates:
         if len(t.corners) != n:
             continue
-        _, D, _, f, perm = world_polygon(obs, camera, float(np.mean(t.heights)))
-        # Correspondence: template corner k <-> observed corner (f + k) mod n.
-        order = [(f + k) % n for k in range(n)]
+        _, D, _, _, perm = world_polygon(obs, camera, float(np.mean(t.heights)))
         E = np.roll(t.corners, -1, axis=0) - t.corners
         E_len = np.linalg.norm(E, axis=1)
         ang_model = np.arctan2(E[:, 1], E[:, 0])
         ang_obs = np.arctan2(D[:, 1], D[:, 0])
-        # The two edges adjacent to the fiducial corner: template edges n-1 and 0.
-        th = _circ_mean(
-            [ang_obs[order[n - 1]] - ang_model[n - 1], ang_obs[order[0]] - ang_model[0]],
-            [E_len[n - 1], E_len[0]],
-        )
-        th_all = _circ_mean([ang_obs[order[k]] - ang_model[k] for k in range(n)], list(E_len))
-        # Corners on the planes of their template heights.
-        h_img = np.empty(n)
-        h_img[perm[order]] = t.heights
-        Cw = camera.backproject_to_plane(obs.polygon.corners, h_img)[:, :2][perm][order]
-        R = np.array([[math.cos(th), -math.sin(th)], [math.sin(th), math.cos(th)]])
-        model = t.corners @ R.T
         w = t.convex.astype(float)
-        xy = ((Cw - model) * w[:, None]).sum(axis=0) / w.sum()
-        res = Cw - model - xy
-        rms = float(np.sqrt((np.sum(res**2, axis=1) * w).sum() / w.sum()))
-        fits.append(PoseEstimate(xy, _wrap(th), _wrap(th_all), rms, t.face, Cw))
-    if not fits:
+        marks = (
+            camera.backproject_to_plane(marks_uv, float(t.heights.max()))[:, :2]
+            if len(marks_uv)
+            else np.zeros((0, 2))
+        )
+        for f in range(n):
+            # Correspondence: template corner k <-> observed corner (f + k) mod n.
+            order = [(f + k) % n for k in range(n)]
+            # The two edges adjacent to the template's first corner: edges n-1 and 0.
+            th = _circ_mean(
+                [ang_obs[order[n - 1]] - ang_model[n - 1], ang_obs[order[0]] - ang_model[0]],
+                [E_len[n - 1], E_len[0]],
+            )
+            th_all = _circ_mean([ang_obs[order[k]] - ang_model[k] for k in range(n)], list(E_len))
+            # Corners on the planes of their template heights.
+            h_img = np.empty(n)
+            h_img[perm[order]] = t.heights
+            Cw = camera.backproject_to_plane(poly.corners, h_img)[:, :2][perm][order]
+            R = _rot(th)
+            model = t.corners @ R.T
+            xy = ((Cw - model) * w[:, None]).sum(axis=0) / w.sum()
+            res = Cw - model - xy
+            rms = float(np.sqrt((np.sum(res**2, axis=1) * w).sum() / w.sum()))
+            fid_err, missing, unexplained = math.inf, len(t.holes_xy), len(marks)
+            if len(marks):
+                d_fid = np.linalg.norm(marks - (xy + R @ t.fiducial_xy), axis=1)
+                j = int(np.argmin(d_fid))
+                fid_err = float(d_fid[j])
+                explained = {j} if fid_err <= MARK_MATCH_TOL else set()
+                missing = 0
+                for hp in xy + t.holes_xy @ R.T:
+                    d = np.linalg.norm(marks - hp, axis=1)
+                    k = int(np.argmin(d))
+                    if d[k] <= MARK_MATCH_TOL:
+                        explained.add(k)
+                    else:
+                        missing += 1
+                unexplained = len(marks) - len(explained)
+            fits.append(
+                PoseEstimate(
+                    xy,
+                    _wrap(th),
+                    _wrap(th_all),
+                    rms,
+                    t.face,
+                    Cw,
+                    fid_err,
+                    missing,
+                    unexplained,
+                    f,
+                )
+            )
+    return fits
+
+
+def estimate_pose(obs: GripperObservation, camera, exemplar: Exemplar) -> PoseEstimate | None:
+    """Planar pose of a classified observation (see the module docstring): of the fits of
+    :func:`pose_fits` that put the template's fiducial on an observed mark (within
+    :data:`MARK_MATCH_TOL`), the one with the smallest corner residual (ties within
+    :data:`TIE_TOL` go to the earlier template); None when there is none."""
+    return select_pose(pose_fits(obs, camera, exemplar))
+
+
+def select_pose(fits: list[PoseEstimate]) -> PoseEstimate | None:
+    """Of ``fits`` (:func:`pose_fits`), those whose fiducial falls on an observed mark
+    (within :data:`MARK_MATCH_TOL`); of them the smallest corner residual, ties within
+    :data:`TIE_TOL` going to the earlier fit; None when no fit shows the fiducial."""
+    ok = [f for f in fits if f.fiducial_error <= MARK_MATCH_TOL]
+    if not ok:
         return None
-    best = min(f.rms for f in fits)
-    return next(f for f in fits if f.rms <= best + TIE_TOL)
+    best = min(f.rms for f in ok)
+    return next(f for f in ok if f.rms <= best + TIE_TOL)
+
+
+def inner_radius(exemplar: Exemplar) -> float:
+    """The largest circle about the class's reference point (the centre of mass's table
+    point) inside every template's outline (m): another resting part's reference point,
+    inside its own outline, is never closer to this one's."""
+    r = math.inf
+    for t in exemplar.templates:
+        P = t.corners
+        Q = np.roll(P, -1, axis=0)
+        E = Q - P
+        s = np.clip(-np.sum(P * E, axis=1) / np.maximum(np.sum(E * E, axis=1), 1e-18), 0.0, 1.0)
+        r = min(r, float(np.linalg.norm(P + s[:, None] * E, axis=1).min()))
+    return r

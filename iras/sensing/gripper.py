@@ -6,8 +6,10 @@ component under the image centre (the largest when none is) is the part; its out
 (:func:`~iras.sensing.contour.outer_contour`), split into straight edges fitted by
 regression, with the corners at their intersections; the paper's features — perimeter,
 area, number of corners, number of holes, location of the fiducial mark — where the
-fiducial is found by searching along the inward bisector of each convex corner and the
-holes by searching along the two principal axes near the centre. Everything is in pixels
+fiducial is found by searching along the inward bisector of each convex corner; the holes
+are the other dark marks inside the outline (which mark is the fiducial the pose fit checks
+against the class's template: a part with holes near its corners, ``block6``, has bisectors
+that meet holes, and a fiducial that need not sit at a corner). Everything is in pixels
 here; :mod:`iras.sensing.exemplars` classifies and turns it into a world pose.
 """
 
@@ -28,7 +30,6 @@ from iras.sensing.contour import (
 from iras.sensing.image import EIGHT, FOUR, Component, label_components, otsu_threshold
 from iras.sensing.tolerances import (
     FIDUCIAL_SEARCH_FRACTION,
-    HOLE_SEARCH_FRACTION,
     MIN_BLOB_PX_GRIPPER,
     MIN_DARK_REGION_PX,
     MIN_NEIGHBOUR_PX,
@@ -52,7 +53,7 @@ class GripperObservation:
             polygon. (The paper counts border pixels; the polygon's length does not grow
             with the raggedness that noise gives the contour.)
         n_corners: corners of the polygon.
-        n_holes: holes found along the principal axes.
+        n_holes: dark marks other than one fiducial (``n_marks - 1``, at least 0).
         fiducial_corner: index of the polygon corner whose bisector meets the fiducial
             (the paper's "location of the fiducial mark"), None when none does.
         fiducial_uv: centroid of the fiducial mark (px).
@@ -65,7 +66,9 @@ class GripperObservation:
         axes: principal axes ``(2, 2)`` (rows: unit vectors, major first) and their half
             lengths ``(2,)`` (px).
         bisector_hits: (corner index, start uv, hit uv) of every bisector search, for drawing.
-        holes_uv: centroids of the holes.
+        holes_uv: centroids of the marks other than the nearest bisector hit (drawing).
+        marks_uv: centroids of every dark mark inside the component (u, v), for the pose
+            fit, which matches them to the template's fiducial and holes.
     """
 
     threshold: int
@@ -86,6 +89,7 @@ class GripperObservation:
     axes: tuple[np.ndarray, np.ndarray] | None = field(default=None, repr=False)
     bisector_hits: tuple = field(default=(), repr=False)
     holes_uv: tuple = ()
+    marks_uv: tuple = ()
 
     @property
     def features(self) -> np.ndarray:
@@ -187,8 +191,8 @@ def analyse_gripper_image(
     fid_corner = fid_uv = None
     hits = []
     fid_labels: set[int] = set()
+    best = None
     if poly is not None and n_dark:
-        best = None
         n = len(poly.corners)
         for k in range(n):
             if not poly.convex[k]:
@@ -218,17 +222,22 @@ def analyse_gripper_image(
             fid_corner = best[1]
             ii, jj = np.nonzero(dark_sub == best[2])
             fid_uv = (float(jj.mean() + pc0), float(ii.mean() + pr0))
-    # Holes: dark regions (not fiducials) met along the principal axes near the centre.
-    holes = set()
+    # Marks: every dark region inside the component (fiducial and holes); the holes are
+    # the marks other than the fiducial. Which mark is the fiducial the pose fit decides
+    # (the exemplar's template knows where its fiducial and holes are); here the nearest
+    # bisector hit stands for it (holes near corners meet bisectors too).
+    marks_uv = []
+    mark_labels = []
     if n_dark:
-        for a, hl in zip(axes_dirs, half, strict=True):
-            ts = np.arange(-HOLE_SEARCH_FRACTION * hl, HOLE_SEARCH_FRACTION * hl + 0.5, 1.0)
-            lab = dark_at(centroid + ts[:, None] * a)
-            holes.update(int(x) for x in np.unique(lab) if x > 0 and x not in fid_labels)
-    holes_uv = []
-    for h in sorted(holes):
-        ii, jj = np.nonzero(dark_sub == h)
-        holes_uv.append((float(jj.mean() + pc0), float(ii.mean() + pr0)))
+        labs = np.flatnonzero(interior & (sizes >= MIN_DARK_REGION_PX))
+        labs = labs[labs > 0]
+        if len(labs):
+            cms = ndimage.center_of_mass(dark_sub > 0, dark_sub, labs)
+            for lab, (ci, cj) in zip(labs, cms, strict=True):
+                mark_labels.append(int(lab))
+                marks_uv.append((float(cj + pc0), float(ci + pr0)))
+    fid_label = best[2] if best is not None else None
+    holes_uv = [uv for lab, uv in zip(mark_labels, marks_uv, strict=True) if lab != fid_label]
     return GripperObservation(
         threshold=t,
         component=comp,
@@ -240,7 +249,7 @@ def analyse_gripper_image(
         if poly is None
         else float(np.linalg.norm(np.roll(poly.corners, -1, axis=0) - poly.corners, axis=1).sum()),
         n_corners=0 if poly is None else len(poly.corners),
-        n_holes=len(holes),
+        n_holes=max(len(marks_uv) - 1, 0),
         fiducial_corner=fid_corner,
         fiducial_uv=fid_uv,
         n_fiducials=len(fid_labels),
@@ -250,4 +259,5 @@ def analyse_gripper_image(
         axes=(axes_dirs, half),
         bisector_hits=tuple(hits),
         holes_uv=tuple(holes_uv),
+        marks_uv=tuple(marks_uv),
     )

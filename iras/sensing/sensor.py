@@ -1,21 +1,27 @@
 """The 2-D vision module as a :class:`~iras.interfaces.sensor.Sensor` (Sec. IX).
 
-:class:`VisionSensor` locates a part with the cell's two cameras and nothing else: one
-overhead image (blobs and their world x, y through the two-plane calibration), then, blob by
-blob (nearest the hint first, else the blob whose overhead area best fits the part), one
+:class:`VisionSensor` locates a part instance with the cell's two cameras and nothing else:
+one overhead image (blobs and their world x, y through the two-plane calibration), then,
+blob by blob (nearest the hint first, else the blob whose overhead area best fits the
+part's model; blobs at the known places of other instances of the model last), one
 gripper-camera image straight above the blob (``cell.take_image("gripper", at_xy=...)``),
-classified into a part and stable pose class by the exemplars; the first blob that is the
-asked-for part gives its pose (x, y of the centre of mass, theta, as
-:func:`iras.geometry.placement_transform` takes them). It never reads the world state.
+classified into a model and stable pose class by the exemplars of the cell's models (the
+``models`` mapping instance -> model); the first object of the instance's model that is not
+where another instance of it is known to lie (``avoid_xy``) gives its pose (x, y of the
+centre of mass, theta, as :func:`iras.geometry.placement_transform` takes them). Instances
+of one model look the same: which of them is which is the caller's bookkeeping. It never
+reads the world state.
 
 When the part is not found it raises :class:`~iras.errors.SensingFailure` with the reason,
 most telling first: ``"overlap"`` (a gripper view whose component fits no exemplar and is as
-large as a part, shows two fiducial marks, or has another object within a few pixels; the overhead image only hints at it: a blob too
+large as a part, shows dark marks the class does not have or lacks its fiducial or holes,
+or has another object within a few pixels; the overhead image only hints at it: a blob too
 large for one part is still looked at, since the gripper camera resolves gaps the overhead
-camera merges), ``"out_of_view"`` (a blob cut by the
-image border, or a gripper view that stays cut after re-centring), ``"no_match"`` (a
-component that matches no exemplar, or whose corners do not fit its class's outline),
-``"unreachable_view"`` (the arm cannot put the camera above a blob), ``"not_found"``.
+camera merges), ``"out_of_view"`` (a blob cut by the image border, or a gripper view that
+stays cut after re-centring), ``"no_match"`` (a component that matches no exemplar, or
+whose corners do not fit its class's outline), ``"unreachable_view"`` (the arm cannot put
+the camera above a blob), ``"not_found"``. A model without exemplars raises
+:class:`NoExemplars` (an :class:`~iras.errors.UnknownPart`).
 """
 
 from __future__ import annotations
@@ -23,12 +29,13 @@ from __future__ import annotations
 import json
 import math
 import time
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
-from iras.errors import IrasError, SensingFailure, UnknownPart
+from iras.errors import InvalidValue, IrasError, SensingFailure, UnknownPart
 from iras.interfaces.sensor import PartDetection
 from iras.sensing.calibration import TwoPlaneCalibration
 from iras.sensing.exemplars import (
@@ -37,7 +44,10 @@ from iras.sensing.exemplars import (
     ExemplarSet,
     PoseEstimate,
     classify,
-    estimate_pose,
+    inner_radius,
+    looks_alike,
+    pose_fits,
+    select_pose,
 )
 from iras.sensing.gripper import GripperObservation, analyse_gripper_image, segment
 from iras.sensing.overhead import Blob, analyse_overhead_image
@@ -104,6 +114,23 @@ class LocateTrace:
     overhead_ms: float = 0.0
 
 
+class NoExemplars(UnknownPart):
+    """A part model the vision module has no exemplars for (run ``iras vision train``).
+
+    Attributes:
+        name: the model; instance: the part instance asked for; known: the trained models.
+    """
+
+    def __init__(self, model: str, instance: str, known: list[str]):
+        self.name, self.instance, self.known = model, instance, sorted(known)
+        what = f"part model {model!r}" + (f" (instance {instance!r})" if instance != model else "")
+        IrasError.__init__(
+            self,
+            f"the vision module has no exemplars for {what}; run `iras vision train` "
+            f"(trained models: {', '.join(self.known) or 'none'})",
+        )
+
+
 class VisionSensor:
     """Locate parts from images (see the module docstring).
 
@@ -114,7 +141,21 @@ class VisionSensor:
         exemplars: the trained exemplars (``iras/data/exemplars/exemplars.json`` when None).
         calibration: the overhead calibration (``overhead_calibration.json`` when None).
         fixtures_xy: world x, y of fixtures whose blobs to ignore (cell.json's when None).
-        max_looks: at most this many gripper looks per ``locate``.
+        max_looks: at most this many gripper looks per ``locate`` (None: the number of part
+            instances + 2, at least 6).
+        models: the part instances in the cell, instance -> model (``{"peg_a": "peg2",
+            "peg_b": "peg2", "block2": "block2"}``); None: every model with exemplars, each
+            its own instance. Components are classified against the classes of these models
+            only (``peg`` and ``peg2`` look the same: with both, a peg2 could be taken for a
+            peg).
+
+    Attributes:
+        instances: instance -> model.
+        parts: the instance names, sorted.
+        missing_models: models of the cell without exemplars (``locate`` of one of their
+            instances raises :class:`NoExemplars`).
+        avoid_radius: per model, :func:`~iras.sensing.exemplars.inner_radius` over its
+            classes (m): a detection this close to an ``avoid_xy`` point is that instance.
     """
 
     source = "vision"
@@ -125,7 +166,8 @@ class VisionSensor:
         exemplars: ExemplarSet | None = None,
         calibration: TwoPlaneCalibration | None = None,
         fixtures_xy: list[tuple[float, float]] | None = None,
-        max_looks: int = 6,
+        max_looks: int | None = None,
+        models: Mapping[str, str] | None = None,
     ):
         self.cell = cell
         try:
@@ -141,23 +183,77 @@ class VisionSensor:
                 tuple(f["T_world_fixture"]["xyz"][:2]) for f in cell_json.get("fixtures", [])
             ]
         self.fixtures_xy = [tuple(map(float, xy)) for xy in fixtures_xy]
-        self.max_looks = int(max_looks)
-        self.parts = sorted({e.part for e in self.exemplars.exemplars})
-        self.max_part_area = max(e.overhead_area[2] for e in self.exemplars.exemplars)
-        self.min_gripper_area = min(e.mean[0] for e in self.exemplars.exemplars)
+        trained = self.exemplars.models
+        if models is None:
+            self.instances = {m: m for m in trained}
+        elif isinstance(models, Mapping):
+            self.instances = {str(k): str(v) for k, v in models.items()}
+        else:
+            raise InvalidValue("models", models, "must be a mapping instance -> part model")
+        cell_models = sorted(set(self.instances.values()))
+        self.missing_models = [m for m in cell_models if m not in trained]
+        present = [m for m in cell_models if m in trained]
+        self.parts = sorted(self.instances)
+        self.max_looks = (
+            int(max_looks) if max_looks is not None else max(6, len(self.instances) + 2)
+        )
+        # The classes each model is classified against: the cell's models' classes, without
+        # the classes of other models that look like one of its own (vision cannot tell
+        # them apart; the one looked for is the one it takes).
+        self.cell_exemplars = self.exemplars.subset(present)
+        self.look_alikes: dict[str, dict[str, list[str]]] = {}
+        self._classes_for: dict[str, ExemplarSet] = {}
+        for m in present:
+            own = [e for e in self.cell_exemplars.exemplars if e.part == m]
+            alike = {
+                a.pose_class: [
+                    e.pose_class
+                    for e in self.cell_exemplars.exemplars
+                    if e.part != m and looks_alike(a, e)
+                ]
+                for a in own
+            }
+            self.look_alikes[m] = {k: v for k, v in alike.items() if v}
+            drop = {c for v in alike.values() for c in v}
+            self._classes_for[m] = self.cell_exemplars.subset(present, drop)
+        self.avoid_radius = {
+            m: min(inner_radius(e) for e in self.exemplars.exemplars if e.part == m)
+            for m in present
+        }
+        areas = self.cell_exemplars.exemplars or self.exemplars.exemplars
+        self.max_part_area = max(e.overhead_area[2] for e in areas)
+        self.min_gripper_area = min(e.mean[0] for e in areas)
         self.last_trace: LocateTrace | None = None
 
     # -- the Sensor protocol ---------------------------------------------------------------
 
-    def locate(self, part: str, hint_xy: tuple[float, float] | None = None) -> PartDetection:
-        """Locate ``part`` (see the module docstring).
+    def locate(
+        self,
+        part: str,
+        hint_xy: tuple[float, float] | None = None,
+        avoid_xy: Sequence[tuple[float, float]] = (),
+    ) -> PartDetection:
+        """Locate the part instance ``part``: an object of its model (see the module
+        docstring).
+
+        Args:
+            part: the instance (a key of ``models``).
+            hint_xy: where to look first (m).
+            avoid_xy: table points where other instances of the same model are known to
+                lie (m): an object of the model within its ``avoid_radius`` of one of them
+                is that other instance and is not returned.
 
         Raises:
-            UnknownPart: no exemplars for ``part``.
+            UnknownPart: ``part`` is not an instance of the cell.
+            NoExemplars: no exemplars for its model (run ``iras vision train``).
             SensingFailure: the part could not be located (reason as above).
         """
-        if part not in self.parts:
+        if part not in self.instances:
             raise UnknownPart(part, self.parts)
+        model = self.instances[part]
+        if model not in self._classes_for:
+            raise NoExemplars(model, part, self.exemplars.models)
+        avoid = [(float(a[0]), float(a[1])) for a in avoid_xy]
         t_start = time.perf_counter()
         trace = LocateTrace()
         self.last_trace = trace
@@ -180,13 +276,17 @@ class VisionSensor:
                 )
         # Merged (overlap-flagged) blobs are looked at too: the gripper camera resolves
         # parts that the overhead camera cannot tell apart; it decides about overlap.
-        candidates = self._order([b for b in blobs if not b.touches_border], part, hint_xy)
+        candidates = self._order([b for b in blobs if not b.touches_border], model, hint_xy, avoid)
+        avoided: list[ComponentResult] = []
         for b in candidates[: self.max_looks]:
-            looks = self.look(b.xy, part, trace)
+            looks = self.look(b.xy, model, trace, avoid=avoid)
             for look in reversed(looks):  # the re-centred look, when there is one, first
                 for r in look.results:
-                    if r.failure is None and r.part == part:
-                        return self._detection(part, r, b, trace, t_start)
+                    if r.failure is None and r.part == model:
+                        if self._avoided(r, avoid):
+                            avoided.append(r)
+                        else:
+                            return self._detection(part, model, r, b, trace, t_start)
             for look in looks:
                 if look.failure is not None:
                     reasons.append(look.failure)
@@ -198,9 +298,25 @@ class VisionSensor:
         if reasons:
             reasons.sort(key=lambda r: _REASON_RANK.index(r[0]))
             raise SensingFailure(part, reasons[0][0], reasons[0][1])
+        if avoided:
+            at = ", ".join(f"({r.pose.xy[0]:.3f}, {r.pose.xy[1]:.3f})" for r in avoided)
+            raise SensingFailure(
+                part,
+                "not_found",
+                f"{len(trace.looks)} object(s) looked at; the {model} found (at {at}) "
+                "lie where other instances of it are known to be",
+            )
         raise SensingFailure(
-            part, "not_found", f"{len(trace.looks)} object(s) looked at, none is {part!r}"
+            part,
+            "not_found",
+            f"{len(trace.looks)} object(s) looked at, none is a {model} ({part!r})",
         )
+
+    def _avoided(self, r: ComponentResult, avoid: list[tuple[float, float]]) -> bool:
+        if not avoid or r.pose is None:
+            return False
+        rad = self.avoid_radius[r.part]
+        return any(math.dist(r.pose.xy, a) < rad for a in avoid)
 
     # -- the two pipelines on the cell's images ---------------------------------------------
 
@@ -230,12 +346,15 @@ class VisionSensor:
         want: str | None = None,
         trace: LocateTrace | None = None,
         recentre: bool = True,
+        avoid: Sequence[tuple[float, float]] = (),
     ) -> list[GripperLook]:
         """Put the gripper camera above ``xy`` and analyse its image: the components fully
-        in view, nearest the image centre first, until one is ``want`` (all when None).
-        When ``want`` was found far from the image centre, or not found while a component
-        was cut by the border or refused far from the centre, the camera is put straight
-        above that component once more.
+        in view, nearest the image centre first, until one is an object of model ``want``
+        (all when None) not within its ``avoid_radius`` of a point of ``avoid``.
+        Components are classified against the cell's models (for ``want``, without the
+        classes of other models that look like its own). When ``want`` was found far from
+        the image centre, or not found while a component was cut by the border or refused
+        far from the centre, the camera is put straight above that component once more.
 
         Returns:
             the looks taken (one, or two after re-centring).
@@ -264,6 +383,9 @@ class VisionSensor:
             if trace is not None:
                 trace.looks.append(look)
             return [look]
+        classes = self._classes_for.get(want, self.cell_exemplars) if want else self.cell_exemplars
+        if not classes.exemplars:
+            classes = self.exemplars
         pixels = np.asarray(img.pixels)
         seg = segment(pixels)
         H, W = pixels.shape
@@ -285,9 +407,14 @@ class VisionSensor:
                 )
                 continue
             obs = analyse_gripper_image(pixels, seg, comp)
-            r = self._judge(tuple(xy), img, obs)
+            r = self._judge(tuple(xy), img, obs, classes)
             results.append(r)
-            if want is not None and r.failure is None and r.part == want:
+            if (
+                want is not None
+                and r.failure is None
+                and r.part == want
+                and not self._avoided(r, avoid)
+            ):
                 break
         if not comps:
             results.append(
@@ -308,7 +435,11 @@ class VisionSensor:
         # asked for (for a view like the training views), or else the nearest component
         # that was cut by the border or refused (it may be the part, seen askew).
         cx, cy = W / 2, H / 2
-        found = [r for r in results if r.failure is None and r.part == want]
+        found = [
+            r
+            for r in results
+            if r.failure is None and r.part == want and not self._avoided(r, avoid)
+        ]
         pool = found or [
             r for r in results if r.failure is not None and r.obs.component is not None
         ]
@@ -324,10 +455,10 @@ class VisionSensor:
         new_xy = tuple(
             float(c) for c in img.camera.backproject_to_plane(np.array([[u, v]]), 0.03)[0, :2]
         )
-        return [look, *self.look(new_xy, want, trace, recentre=False)]
+        return [look, *self.look(new_xy, want, trace, recentre=False, avoid=avoid)]
 
-    def _judge(self, xy, img, obs: GripperObservation) -> ComponentResult:
-        ex, d2, ranking = classify(obs.features, self.exemplars)
+    def _judge(self, xy, img, obs: GripperObservation, classes: ExemplarSet) -> ComponentResult:
+        ex, d2, ranking = classify(obs.features, classes)
         if obs.crowded:
             return ComponentResult(
                 obs,
@@ -337,44 +468,18 @@ class VisionSensor:
                     f"at ({xy[0]:.3f}, {xy[1]:.3f}): another object touches this one, too close to measure its outline",
                 ),
             )
-        if ex is None or obs.n_fiducials > 1:
+        if ex is None:
             big = obs.area >= OVERLAP_AREA_FRACTION * self.min_gripper_area
             reason = "overlap" if (big or obs.n_fiducials > 1) else "no_match"
-            why = (
-                f"{obs.n_fiducials} fiducial marks in one component"
-                if obs.n_fiducials > 1
-                else f"features {np.round(obs.features, 1).tolist()} match no exemplar (nearest {ranking[0][0]}, d2 = {d2:.1f})"
-            )
+            why = f"features {np.round(obs.features, 1).tolist()} match no exemplar (nearest {ranking[0][0]}, d2 = {d2:.1f})"
+            if obs.n_fiducials > 1:
+                why += f"; {obs.n_fiducials} dark marks near its corners"
             return ComponentResult(
                 obs, d2=d2, failure=(reason, f"at ({xy[0]:.3f}, {xy[1]:.3f}): {why}")
             )
-        if obs.fiducial_corner is None:
-            # Every stable pose shows a fiducial from above: something covers it.
-            return ComponentResult(
-                obs,
-                ex.pose_class,
-                ex.part,
-                d2,
-                None,
-                (
-                    "overlap",
-                    f"at ({xy[0]:.3f}, {xy[1]:.3f}): looks like {ex.pose_class} but shows no fiducial mark near a corner (covered by another part?)",
-                ),
-            )
-        if obs.n_marks > obs.n_holes + 1:
-            return ComponentResult(
-                obs,
-                ex.pose_class,
-                ex.part,
-                d2,
-                None,
-                (
-                    "overlap",
-                    f"at ({xy[0]:.3f}, {xy[1]:.3f}): looks like {ex.pose_class} but shows {obs.n_marks} dark marks where one part shows {obs.n_holes + 1} (another part on it?)",
-                ),
-            )
-        pose = estimate_pose(obs, img.camera, ex)
-        if pose is None:
+        at = f"at ({xy[0]:.3f}, {xy[1]:.3f})"
+        fits = pose_fits(obs, img.camera, ex)
+        if not fits:
             return ComponentResult(
                 obs,
                 ex.pose_class,
@@ -382,6 +487,46 @@ class VisionSensor:
                 d2,
                 None,
                 ("no_match", f"{ex.pose_class}: no outline template with {obs.n_corners} corners"),
+            )
+        pose = select_pose(fits)
+        if pose is None:
+            closest = min(fits, key=lambda f: f.rms)
+            if closest.rms > MAX_CORNER_RMS:
+                failure = (
+                    "no_match",
+                    f"{ex.pose_class}: corners off its outline by {closest.rms * 1000:.2f} mm RMS",
+                )
+            else:
+                # Every stable pose shows a fiducial from above: something covers it.
+                failure = (
+                    "overlap",
+                    f"{at}: looks like {ex.pose_class} but shows no fiducial mark where the class has it (covered by another part?)",
+                )
+            return ComponentResult(obs, ex.pose_class, ex.part, d2, None, failure)
+        t = next(t for t in ex.templates if t.face == pose.face)
+        if pose.marks_unexplained:
+            return ComponentResult(
+                obs,
+                ex.pose_class,
+                ex.part,
+                d2,
+                None,
+                (
+                    "overlap",
+                    f"{at}: looks like {ex.pose_class} but shows {len(obs.marks_uv)} dark marks where one part shows {1 + len(t.holes_xy)} (another part on it?)",
+                ),
+            )
+        if pose.holes_missing:
+            return ComponentResult(
+                obs,
+                ex.pose_class,
+                ex.part,
+                d2,
+                None,
+                (
+                    "overlap",
+                    f"{at}: looks like {ex.pose_class} but {pose.holes_missing} of its {len(t.holes_xy)} holes are not seen (covered by another part?)",
+                ),
             )
         if pose.rms > MAX_CORNER_RMS:
             return ComponentResult(
@@ -398,7 +543,13 @@ class VisionSensor:
         return ComponentResult(obs, ex.pose_class, ex.part, d2, pose)
 
     def _detection(
-        self, part: str, r: ComponentResult, b: Blob, trace: LocateTrace, t_start: float
+        self,
+        part: str,
+        model: str,
+        r: ComponentResult,
+        b: Blob,
+        trace: LocateTrace,
+        t_start: float,
     ) -> PartDetection:
         pose = r.pose
         gripper_ms = sum(lk.ms for lk in trace.looks)
@@ -411,26 +562,37 @@ class VisionSensor:
             source=self.source,
             ms=trace.overhead_ms + gripper_ms,
             info={
+                "model": model,
                 "overhead_ms": trace.overhead_ms,
                 "gripper_ms": gripper_ms,
                 "looks": len(trace.looks),
                 "face": pose.face,
                 "theta_period": self.exemplars.by_class(r.pose_class).theta_period,
+                "xy_ambiguity_m": self.exemplars.by_class(r.pose_class).xy_ambiguity,
                 "corner_rms_m": pose.rms,
+                "fiducial_error_m": pose.fiducial_error,
                 "theta_all_edges": pose.theta_all_edges,
                 "d2": r.d2,
                 "features": r.obs.features.tolist(),
                 "blob_xy": list(b.xy),
+                "look_alikes": self.look_alikes.get(model, {}).get(r.pose_class, []),
                 "wall_ms": (time.perf_counter() - t_start) * 1e3,
             },
         )
 
-    def _order(self, blobs: list[Blob], part: str, hint_xy) -> list[Blob]:
+    def _order(self, blobs: list[Blob], model: str, hint_xy, avoid=()) -> list[Blob]:
+        """Blobs nearest the hint first, else best fitting the model's overhead areas; those
+        at an ``avoid`` point last."""
         if hint_xy is not None:
-            return sorted(blobs, key=lambda b: math.dist(b.xy, hint_xy))
-        areas = [e.overhead_area[1] for e in self.exemplars.exemplars if e.part == part]
+            out = sorted(blobs, key=lambda b: math.dist(b.xy, hint_xy))
+        else:
+            areas = [e.overhead_area[1] for e in self.exemplars.exemplars if e.part == model]
 
-        def misfit(b: Blob) -> float:
-            return min(abs(math.log(b.area / a)) for a in areas)
+            def misfit(b: Blob) -> float:
+                return min(abs(math.log(b.area / a)) for a in areas)
 
-        return sorted(blobs, key=misfit)
+            out = sorted(blobs, key=misfit)
+        if avoid:
+            rad = self.avoid_radius[model]
+            out.sort(key=lambda b: any(math.dist(b.xy, a) < rad for a in avoid))
+        return out

@@ -23,8 +23,9 @@ FIT_TRIM_PX = 3.0
 FIDUCIAL_SEARCH_FRACTION = 0.35
 #: Interior dark regions smaller than this are speckle, neither fiducial nor hole (px).
 MIN_DARK_REGION_PX = 12
-#: Holes are searched along the principal axes within this fraction of the half extent.
-HOLE_SEARCH_FRACTION = 0.5
+#: Pose fit: the template's fiducial (and each of its holes) must fall this close to an
+#: observed dark mark for a corner correspondence to count (m).
+MARK_MATCH_TOL = 0.003
 
 #: Another object closer than this to a component's boundary makes it unmeasurable
 #: (reason "overlap": too close to other parts) (px; 1.3 mm at the gripper camera).
@@ -60,7 +61,7 @@ CAMERA_HEIGHT_TOL = 0.005
 #: Overhead blobs within this distance of a fixture's origin are the fixture (m).
 FIXTURE_RADIUS = 0.12
 
-#: Two templates closer than this (m, every corner and the fiducial) look alike.
+#: Two templates closer than this (m, every corner, the fiducial and the holes) look alike.
 AMBIGUITY_TOL = 0.002
 
 #: Templates whose corner residuals are within this of the best are a tie (m); the tie goes
@@ -74,3 +75,10 @@ OVERHEAD_STEP = 2
 #: The gripper image is segmented at every SEGMENT_STEP-th pixel, each component then
 #: analysed at full resolution in its box.
 SEGMENT_STEP = 2
+
+#: Two pose classes whose exemplars have the same corner and hole counts and whose area and
+#: perimeter are closer than this (in units of the larger spread, squared and summed) cannot
+#: be told apart by the 2-D features: ``iras vision train`` warns about them, and a model
+#: whose every class looks like a class of another model (``peg2`` and ``peg``) is not
+#: classified against that model when it is the one looked for.
+ALIKE_D2 = 25.0

@@ -9,7 +9,14 @@ pipelines' measurements are averaged into
   vector and its spread over many views (random yaw, camera offsets as the overhead
   centroid leaves them, camera yaw, noise and lighting), one outline template per face
   variant (corners in the canonical placement frame, their heights from the renderer's
-  depth map), and the class's overhead blob areas.
+  depth map, the centroids of its fiducial mark and holes), and the class's overhead blob
+  areas.
+
+Every shipped part model is trained (:func:`iras.geometry.parts.known_parts`) unless the
+caller names some; each part's views draw from their own seeded generator
+(:func:`part_rng`), so a part's exemplars are the same whichever parts are trained with it.
+The fiducial of a view is the dark mark nearest where the part file puts the fiducial of
+the face looking up (the truth of the view), the holes are the other marks.
 
 The cameras come in through the camera port (:mod:`iras.interfaces.camera`): the caller
 hands in a :class:`~iras.interfaces.camera.TrainingStudio` (the simulator's is
@@ -21,7 +28,9 @@ imports the simulator; the run-time pipelines get images and camera models.
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
+import time
+import zlib
+from collections.abc import Callable, Sequence
 from pathlib import Path
 
 import numpy as np
@@ -29,6 +38,7 @@ import numpy as np
 from iras.errors import IrasError
 from iras.geometry import load_part, placement_transform, stable_pose_classes
 from iras.geometry.cell import load_cell
+from iras.geometry.parts import known_parts
 from iras.geometry.stable_poses import StablePoseClass, canonicalize, part_symmetries
 from iras.geometry.transforms import make_transform
 from iras.interfaces.camera import SceneObject, TrainingStudio
@@ -40,10 +50,13 @@ from iras.sensing.exemplars import (
     ExemplarSet,
     Template,
     spread_of,
+    theta_period,
     world_polygon,
+    xy_ambiguity,
 )
 from iras.sensing.gripper import analyse_gripper_image
 from iras.sensing.overhead import analyse_overhead_image
+from iras.sensing.tolerances import MARK_MATCH_TOL
 
 #: Radius of the camera offsets from the part's centre of mass in training views (m):
 #: about what the overhead centroid leaves.
@@ -97,14 +110,34 @@ def _view(studio, part, cls, S_hat, yaw, xy, cam_xy, cam_yaw, height):
     return obj, studio.gripper_camera_pose(cam_xy[0], cam_xy[1], height, cam_yaw)
 
 
+def part_rng(seed: int, part: str) -> np.random.Generator:
+    """The training views' generator of one part: from the seed and the part's name, so that
+    a part's exemplars do not depend on which other parts are trained with it."""
+    return np.random.default_rng([int(seed), zlib.crc32(part.encode("utf-8"))])
+
+
+def visible_fiducial_xy(part, T_world_part: np.ndarray) -> np.ndarray | None:
+    """World x, y of the centroid of the fiducial mark on the face looking up (None when no
+    fiducial faces up): the truth the training views are checked against."""
+    R, t = T_world_part[:3, :3], T_world_part[:3, 3]
+    for f in part.fiducials:
+        face = part.faces.get(f.face)
+        if face is None or face.kind != "plane":
+            continue
+        if (R @ face.normal)[2] > 0.99:
+            return (R @ np.asarray(f.vertices, dtype=float).mean(axis=0) + t)[:2]
+    return None
+
+
 def train_exemplars(
     studio: TrainingStudio,
     views_per_face: int = 16,
     template_views: int = 6,
     overhead_views: int = 8,
     seed: int = 0,
-    parts: tuple[str, ...] = ("block", "peg"),
+    parts: Sequence[str] | None = None,
     progress: Callable[[str], None] | None = None,
+    calibration: TwoPlaneCalibration | None = None,
 ) -> tuple[ExemplarSet, TwoPlaneCalibration]:
     """Render training views of every stable pose class and average them into exemplars.
 
@@ -113,111 +146,171 @@ def train_exemplars(
         views_per_face: gripper views per face variant (features).
         template_views: of those, how many also give the outline template (depth render).
         overhead_views: overhead views per class (blob areas).
-        seed: seed of the poses, offsets and image noise.
-        parts: the parts to train.
-        progress: called with a line per class.
+        seed: seed of the poses, offsets and image noise (each part's views draw from
+            :func:`part_rng`).
+        parts: the part models to train (every shipped model,
+            :func:`iras.geometry.parts.known_parts`, when None).
+        progress: called with a line per class and one per part (with its seconds).
+        calibration: the overhead calibration to use (calibrated from ``studio`` when None).
+
+    The set's ``meta["seconds_per_part"]`` holds each part's training time.
 
     Raises:
         TrainingError: a view gives no polygon or fiducial, or the corner count is unstable.
     """
-    rng = np.random.default_rng(seed)
-    gr = studio.gripper
-    oh = studio.overhead
-    calib = calibrate_overhead(studio, seed)
+    parts = list(known_parts() if parts is None else parts)
+    calib = calibration or calibrate_overhead(studio, seed)
     height = gripper_camera_height()
     region = load_cell().area("throw_region")
     out = []
+    seconds = {}
     for name in parts:
+        t0 = time.perf_counter()
         part = load_part(name)
+        rng = part_rng(seed, name)
         for cls in stable_pose_classes(part):
-            feats, templates, faces_done = [], [], []
-            for face, S_hat in face_variants(part, cls):
-                acc = []
-                for k in range(views_per_face):
-                    yaw = float(rng.uniform(-math.pi, math.pi))
-                    xy = np.array([rng.uniform(0.6, 0.9), rng.uniform(-0.2, 0.2)])
-                    r, a = TRAIN_OFFSET * math.sqrt(rng.uniform()), rng.uniform(0, 2 * math.pi)
-                    cam_xy = xy + r * np.array([math.cos(a), math.sin(a)])
-                    cam_yaw = float(rng.choice([0.0, math.pi / 2, -math.pi / 2, math.pi])) + float(
-                        rng.normal(0, 0.02)
-                    )
-                    obj, Tc = _view(studio, part, cls, S_hat, yaw, xy, cam_xy, cam_yaw, height)
-                    T = obj.T_world_object
-                    got_cls, got_yaw, _ = canonicalize(part, T)
-                    if (
-                        got_cls.name != cls.name
-                        or abs(math.remainder(got_yaw - yaw, 2 * math.pi)) > 1e-6
-                    ):
-                        raise TrainingError(
-                            f"{cls.name}/{face}: the view does not canonicalize to its class and yaw"
-                        )
-                    img = gr.render([obj], Tc, rng)
-                    obs = analyse_gripper_image(img.pixels)
-                    if (
-                        obs.polygon is None
-                        or obs.fiducial_corner is None
-                        or obs.component.touches_border
-                    ):
-                        raise TrainingError(
-                            f"{cls.name}/{face}: view {k} shows no polygon, fiducial or is cut off"
-                        )
-                    feats.append(obs.features)
-                    if k < template_views:
-                        _, depth = gr.render_depth([obj], Tc)
-                        acc.append(_template_sample(obs, img.camera, depth, xy, yaw))
-                n_mode = int(np.bincount([len(a[0]) for a in acc]).argmax())
-                good = [a for a in acc if len(a[0]) == n_mode]
-                if len(good) < max(2, len(acc) // 2):
-                    raise TrainingError(
-                        f"{cls.name}/{face}: corner counts vary across views: {[len(a[0]) for a in acc]}"
-                    )
-                corners = np.mean([g[0] for g in good], axis=0)
-                heights = np.mean([g[1] for g in good], axis=0)
-                convex = np.mean([g[2] for g in good], axis=0) > 0.5
-                fid = np.mean([g[3] for g in good], axis=0)
-                templates.append(Template(face, corners, heights, convex, fid))
-                faces_done.append(face)
-            F = np.array(feats)
-            mean = F.mean(axis=0)
-            areas = []
-            for _ in range(overhead_views):
-                yaw = float(rng.uniform(-math.pi, math.pi))
-                xy = (
-                    rng.uniform(region.x_min, region.x_max),
-                    rng.uniform(region.y_min, region.y_max),
+            out.append(
+                _train_class(
+                    studio,
+                    part,
+                    cls,
+                    rng,
+                    calib,
+                    height,
+                    region,
+                    views_per_face,
+                    template_views,
+                    overhead_views,
+                    progress,
                 )
-                obj = SceneObject(name, part.mesh, placement_transform(cls, yaw, xy), part)
-                _, blobs = analyse_overhead_image(oh.render([obj], None, rng).pixels, calib)
-                areas.append(blobs[0].area)
-            ex = Exemplar(
-                cls.name,
-                name,
-                mean,
-                spread_of(F, mean),
-                float(cls.height),
-                tuple(templates),
-                (float(min(areas)), float(np.mean(areas)), float(max(areas))),
-                len(F),
             )
-            out.append(ex)
-            if progress:
-                progress(
-                    f"{cls.name}: faces {','.join(faces_done)}, features {np.round(mean, 1).tolist()} "
-                    f"± {np.round(ex.spread, 2).tolist()}, corners {len(templates[0].corners)}, "
-                    f"overhead area {ex.overhead_area[1]:.0f} px"
-                )
+        seconds[name] = round(time.perf_counter() - t0, 2)
+        if progress:
+            progress(f"{name}: {seconds[name]:.1f} s")
     meta = {
         "views_per_face": views_per_face,
         "template_views": template_views,
         "seed": seed,
         "overhead_views": overhead_views,
         "train_offset_m": TRAIN_OFFSET,
+        "seconds_per_part": seconds,
     }
     return ExemplarSet(tuple(out), height, meta), calib
 
 
-def _template_sample(obs, camera, depth, xy, yaw):
-    """One view's outline in the canonical frame: corners, heights, convexity, fiducial."""
+def _train_class(
+    studio,
+    part,
+    cls,
+    rng,
+    calib,
+    height,
+    region,
+    views_per_face,
+    template_views,
+    overhead_views,
+    progress,
+) -> Exemplar:
+    gr = studio.gripper
+    oh = studio.overhead
+    name = part.name
+    feats, templates, faces_done = [], [], []
+    for face, S_hat in face_variants(part, cls):
+        acc = []
+        for k in range(views_per_face):
+            yaw = float(rng.uniform(-math.pi, math.pi))
+            xy = np.array([rng.uniform(0.6, 0.9), rng.uniform(-0.2, 0.2)])
+            r, a = TRAIN_OFFSET * math.sqrt(rng.uniform()), rng.uniform(0, 2 * math.pi)
+            cam_xy = xy + r * np.array([math.cos(a), math.sin(a)])
+            cam_yaw = float(rng.choice([0.0, math.pi / 2, -math.pi / 2, math.pi])) + float(
+                rng.normal(0, 0.02)
+            )
+            obj, Tc = _view(studio, part, cls, S_hat, yaw, xy, cam_xy, cam_yaw, height)
+            T = obj.T_world_object
+            got_cls, got_yaw, _ = canonicalize(part, T)
+            if got_cls.name != cls.name or abs(math.remainder(got_yaw - yaw, 2 * math.pi)) > 1e-6:
+                raise TrainingError(
+                    f"{cls.name}/{face}: the view does not canonicalize to its class and yaw"
+                )
+            fid_true = visible_fiducial_xy(part, T)
+            if fid_true is None:
+                raise TrainingError(f"{cls.name}/{face}: no fiducial mark faces up")
+            img = gr.render([obj], Tc, rng)
+            obs = analyse_gripper_image(img.pixels)
+            if obs.polygon is None or not obs.marks_uv or obs.component.touches_border:
+                raise TrainingError(
+                    f"{cls.name}/{face}: view {k} shows no polygon or no mark, or is cut off"
+                )
+            feats.append(obs.features)
+            if k < template_views:
+                _, depth = gr.render_depth([obj], Tc)
+                acc.append(_template_sample(obs, img.camera, depth, xy, yaw, fid_true, cls.name))
+        n_mode = int(np.bincount([len(a[0]) for a in acc]).argmax())
+        h_mode = int(np.bincount([len(a[4]) for a in acc]).argmax())
+        good = [a for a in acc if len(a[0]) == n_mode and len(a[4]) == h_mode]
+        if len(good) < max(2, len(acc) // 2):
+            raise TrainingError(
+                f"{cls.name}/{face}: corner or hole counts vary across views: "
+                f"{[(len(a[0]), len(a[4])) for a in acc]}"
+            )
+        corners = np.mean([g[0] for g in good], axis=0)
+        heights = np.mean([g[1] for g in good], axis=0)
+        convex = np.mean([g[2] for g in good], axis=0) > 0.5
+        fid = np.mean([g[3] for g in good], axis=0)
+        holes = _mean_points([g[4] for g in good])
+        templates.append(Template(face, corners, heights, convex, fid, holes))
+        faces_done.append(face)
+    F = np.array(feats)
+    mean = F.mean(axis=0)
+    areas = []
+    for _ in range(overhead_views):
+        yaw = float(rng.uniform(-math.pi, math.pi))
+        xy = (
+            rng.uniform(region.x_min, region.x_max),
+            rng.uniform(region.y_min, region.y_max),
+        )
+        obj = SceneObject(name, part.mesh, placement_transform(cls, yaw, xy), part)
+        _, blobs = analyse_overhead_image(oh.render([obj], None, rng).pixels, calib)
+        areas.append(blobs[0].area)
+    ex = Exemplar(
+        cls.name,
+        name,
+        mean,
+        spread_of(F, mean),
+        float(cls.height),
+        tuple(templates),
+        (float(min(areas)), float(np.mean(areas)), float(max(areas))),
+        len(F),
+        theta_period(tuple(templates)),
+        xy_ambiguity(tuple(templates)),
+    )
+    if progress:
+        progress(
+            f"{cls.name}: faces {','.join(faces_done)}, features {np.round(mean, 1).tolist()} "
+            f"± {np.round(ex.spread, 2).tolist()}, corners {len(templates[0].corners)}, "
+            f"holes {len(templates[0].holes_xy)}, overhead area {ex.overhead_area[1]:.0f} px"
+        )
+    return ex
+
+
+def _mean_points(views: list[np.ndarray]) -> np.ndarray:
+    """Average point sets of several views, each matched point by point (nearest) to the
+    first view's."""
+    ref = np.asarray(views[0], dtype=float).reshape(-1, 2)
+    if not len(ref):
+        return ref
+    acc = np.zeros_like(ref)
+    for v in views:
+        v = np.asarray(v, dtype=float).reshape(-1, 2)
+        d = np.linalg.norm(ref[:, None, :] - v[None, :, :], axis=2)
+        acc += v[np.argmin(d, axis=1)]
+    return acc / len(views)
+
+
+def _template_sample(obs, camera, depth, xy, yaw, fid_true_xy, cls_name):
+    """One view's outline in the canonical frame: corners (starting at the convex corner
+    nearest the fiducial), heights, convexity, fiducial, holes. The fiducial is the mark
+    nearest the true one (``fid_true_xy``, world)."""
     poly = obs.polygon
     n = len(poly.corners)
     cam_z = camera.T_world_camera[2, 3]
@@ -227,14 +320,27 @@ def _template_sample(obs, camera, depth, xy, yaw):
         i, j = round(v), round(u)
         win = depth[max(i - 3, 0) : min(i + 4, H), max(j - 3, 0) : min(j + 4, W)]
         h_img[k] = cam_z - float(win.min()) if np.isfinite(win.min()) else 0.0
-    _, _, _, f, perm = world_polygon(obs, camera, h_img)
+    _, _, _, _, perm = world_polygon(obs, camera, h_img)
     Cw = camera.backproject_to_plane(poly.corners, h_img)[:, :2][perm]
     c, s = math.cos(-yaw), math.sin(-yaw)
     R = np.array([[c, -s], [s, c]])
     M = (Cw - xy) @ R.T
+    marks_w = camera.backproject_to_plane(np.asarray(obs.marks_uv), float(h_img.max()))[:, :2]
+    marks = (marks_w - xy) @ R.T
+    fid_true = (np.asarray(fid_true_xy) - xy) @ R.T
+    d = np.linalg.norm(marks - fid_true, axis=1)
+    jf = int(np.argmin(d))
+    if d[jf] > MARK_MATCH_TOL:
+        raise TrainingError(
+            f"{cls_name}: no dark mark where the fiducial is ({1000 * d[jf]:.1f} mm off)"
+        )
+    fid = marks[jf]
+    holes = np.delete(marks, jf, axis=0)
+    convex = poly.convex[perm]
+    cand = [k for k in range(n) if convex[k]] or list(range(n))
+    f = min(cand, key=lambda k: float(np.linalg.norm(M[k] - fid)))
     order = [(f + k) % n for k in range(n)]
-    fid_w = camera.backproject_to_plane(np.array([obs.fiducial_uv]), float(h_img.max()))[0, :2]
-    return M[order], h_img[perm][order], poly.convex[perm][order].astype(float), (fid_w - xy) @ R.T
+    return M[order], h_img[perm][order], convex[order].astype(float), fid, holes
 
 
 def train(
@@ -244,10 +350,28 @@ def train(
     exemplar_path: str | Path = EXEMPLAR_FILE,
     calibration_path: str | Path = CALIBRATION_FILE,
     progress: Callable[[str], None] | None = None,
+    parts: Sequence[str] | None = None,
 ) -> tuple[ExemplarSet, TwoPlaneCalibration]:
     """Calibrate with ``studio``'s cameras, train and store both results
-    (``iras/data/exemplars/`` by default)."""
-    ex, calib = train_exemplars(studio, views_per_face=views_per_face, seed=seed, progress=progress)
+    (``iras/data/exemplars/`` by default).
+
+    ``parts`` None trains every shipped model and replaces the stored set; a list of models
+    trains those only and replaces their exemplars in the stored set, keeping the others'
+    (when the stored set was trained at the same camera height).
+    """
+    ex, calib = train_exemplars(
+        studio, views_per_face=views_per_face, seed=seed, parts=parts, progress=progress
+    )
+    if parts is not None:
+        try:
+            old = ExemplarSet.load(exemplar_path)
+        except (OSError, ValueError, KeyError):
+            old = None
+        if old is not None and abs(old.camera_height - ex.camera_height) < 1e-9:
+            seconds = dict(old.meta.get("seconds_per_part", {}))
+            seconds.update(ex.meta["seconds_per_part"])
+            ex = old.merged(ex)
+            ex.meta["seconds_per_part"] = seconds
     ex.save(exemplar_path)
     Path(calibration_path).parent.mkdir(parents=True, exist_ok=True)
     calib.save(calibration_path)
