@@ -28,6 +28,8 @@ from collections.abc import Iterator, Mapping
 from dataclasses import asdict, dataclass, field
 from typing import Any
 
+import numpy as np
+
 from iras.errors import IrasError, SensingFailure
 from iras.execution.belief import Belief
 from iras.execution.constraints import kind_of
@@ -147,7 +149,8 @@ class Execution:
         try:
             return pose_entry(str(v)).T_world_part
         except UnknownName:
-            return None
+            rows = self.net.plan.poses.get(str(v))  # a pose of the plan (from another process)
+            return None if rows is None else np.array(rows, dtype=float)
 
     def constraints_of(self, action: PlannedAction) -> list[Term]:
         """The kinematic constraints the task planner posted for ``action``."""
