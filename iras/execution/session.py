@@ -220,8 +220,18 @@ class Execution:
             self.recover("lift_transfers", part=part, why=why)
             self.monitor.lift_transfers = True
             return
+        # alike instances (one model) cannot be told apart by a real cell: the obstacle is one
+        # of them that execution does not know where it lies (unseen, or moved)
+        alike = [p for p in self.alike(part) if not self.fresh(p)]
+        if part not in alike and alike:
+            part = alike[0]
         self.recover("relocate_obstacle", part=part, why=why)
         self.sense(part)
+
+    def alike(self, part: str) -> list[str]:
+        """``part`` and the other instances of its model in the cell (``part`` first)."""
+        model = self.belief.models[part].name
+        return [part] + [p for p, m in self.belief.models.items() if p != part and m.name == model]
 
     # -- sensing -----------------------------------------------------------------------------
     def _hints(self, part: str) -> list[tuple[float, float] | None]:
@@ -256,7 +266,7 @@ class Execution:
             tried.append(hint)
             try:
                 with self.timing("sensing"):
-                    det = self.sensor.locate(part, hint_xy=hint)
+                    det = self._locate(part, hint)
                 break
             except SensingFailure as e:
                 failure = e
@@ -278,6 +288,19 @@ class Execution:
             f"     sensed {part}: {det.pose_class} at ({det.x:.4f}, {det.y:.4f}) m, "
             f"theta {math.degrees(det.theta):.1f} deg [{det.source}] -> {b.pose_id}"
         )
+
+    def _locate(self, part: str, hint):
+        """``sensor.locate``; where other instances of the part's model are known to lie on the
+        table, a sensor that takes ``avoid_xy`` is told so (they look alike)."""
+        avoid = []
+        for p in self.alike(part)[1:]:
+            b = self.belief[p]
+            if b.state == "table" and b.T_world_part is not None and not b.stale:
+                lo, hi = self.belief.aabb(p)
+                avoid.append((float(lo[0] + hi[0]) / 2, float(lo[1] + hi[1]) / 2))
+        if avoid and getattr(self.sensor, "accepts_avoid_xy", False):
+            return self.sensor.locate(part, hint_xy=hint, avoid_xy=avoid)
+        return self.sensor.locate(part, hint_xy=hint)
 
     def relocate(self, part: str, var: str, why: str) -> None:
         self.sense(part)

@@ -57,7 +57,7 @@ from iras.sensing.tolerances import (
 EXEMPLAR_DIR = Path(__file__).resolve().parents[1] / "data" / "exemplars"
 EXEMPLAR_FILE = EXEMPLAR_DIR / "exemplars.json"
 CALIBRATION_FILE = EXEMPLAR_DIR / "overhead_calibration.json"
-FORMAT = "iras-exemplars/1"
+FORMAT = "iras-exemplars/2"
 
 
 @dataclass(frozen=True)

@@ -420,3 +420,27 @@ def test_a_user_judge_replaces_a_builtin_and_its_failures_are_reported(loose):
     assert not boom.ok and "raised ZeroDivisionError" in boom.detail
     [odd] = judge_goal([("on", "a", "b")], loose, {"on/2": lambda t, c: True})
     assert not odd.ok and "returned bool, not a GoalCheck" in odd.detail
+
+
+def test_alike_instances_are_matched_one_to_one():
+    # two pegs of one model: the goal's peg_a may be whichever of them went there
+    cell = KinematicCell(parts={"peg_a": "peg2", "peg_b": "peg2", "block2": "block2"}, seed=0)
+    cell.place("peg_b", "peg2_bottom", 0.70, -0.55, 0.2)  # in the regrasp area
+    cell.place("peg_a", "peg2_bottom", 0.75, 0.0, 0.3)  # in the throw region
+    goal = (
+        placed("peg_a", "regrasp_area", "peg2_bottom"),
+        placed("peg_b", "throw_region", "peg2_bottom", pose="pos_w"),
+    )
+    checks = judge_goal(goal, cell)
+    assert [c.ok for c in checks] == [True, True]
+    assert "alike instances: peg_a as peg_b" in checks[0].detail
+    assert checks[0].condition.startswith("placed(peg_a")
+    # one to one: both conditions cannot take the same peg
+    goal2 = (
+        placed("peg_a", "regrasp_area", "peg2_bottom"),
+        placed("peg_b", "regrasp_area", "peg2_bottom", pose="pos_w"),
+    )
+    assert [c.ok for c in judge_goal(goal2, cell)] == [True, False]
+    # a part of another model is never taken for it
+    goal3 = (placed("block2", "regrasp_area", "block2_bottom"),)
+    assert not judge_goal(goal3, cell)[0].ok

@@ -70,11 +70,11 @@ def test_v2_with_a_list_of_names_takes_the_models_from_the_cell(tmp_path):
     f = write(tmp_path, "s.json", v2(parts=["block_kh", "peg_1", "peg_a", "peg", "peg_3"]))
     sc = load_scenario(str(f))
     assert dict(sc.parts) == {
-        "block_kh": "block",
-        "peg_1": "peg",
+        "block_kh": "block6",
+        "peg_1": "peg6",
         "peg_a": "peg2",
         "peg": "peg",
-        "peg_3": "peg",
+        "peg_3": "peg6",
     }
     assert list(sc.parts) == ["block_kh", "peg_1", "peg_a", "peg", "peg_3"]
 
@@ -316,7 +316,7 @@ def test_run_list_json(capsys):
     assert [s["name"] for s in obj["scenarios"]] == scenario_names()
     by = {s["name"]: s for s in obj["scenarios"]}
     assert by[DEFAULT]["goal"] == DEFAULT
-    assert by["kpeg_2"]["parts"] == {"block_kh": "block", "peg_1": "peg", "peg_2": "peg"}
+    assert by["kpeg_2"]["parts"] == {"block_kh": "block6", "peg_1": "peg6", "peg_2": "peg6"}
 
 
 def test_run_list_human(capsys):
