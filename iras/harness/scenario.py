@@ -16,8 +16,7 @@ mate) still load; ``held`` and ``base`` are not needed any more: the goal says w
 
 A part given by name alone (a list of names) stands for its model: the name itself when it
 is a part model (``iras/data/parts/<name>.json``), else the instance's model in the cell
-database (``instances`` of ``iras/data/cell.json``), else ``<model>_<k>`` (``peg_3`` ->
-``peg``).
+database (``instances`` of ``iras/data/cell.json``); any other name is an error.
 
 The default scenario is the paper's: the peg into the block held in the clamp.
 """
@@ -393,9 +392,6 @@ def _model_of(name: str, known: Sequence[str]) -> str | None:
     model = _cell_instances().get(name)
     if model is not None:
         return model if model in known else None
-    stem, sep, k = name.rpartition("_")
-    if sep and k.isdigit() and stem in known:
-        return stem
     return None
 
 

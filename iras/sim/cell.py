@@ -230,7 +230,7 @@ class KinematicCell(CellInterface):
         if not isinstance(self.faults, FaultRates):
             raise InvalidValue("faults", faults, "must be a FaultRates")
         self.robot: Puma762 = load_puma762(json.loads(self.cell.path.read_text()))
-        self.parts: dict[str, PartModel] = _load_instances(parts)
+        self.parts: dict[str, PartModel] = _load_instances(parts, self.cell)
         self._seed_seq = np.random.SeedSequence(int(seed))
         s_throw, s_fault, s_noise, s_render = self._seed_seq.spawn(4)
         self._rng_throw = np.random.default_rng(s_throw)
@@ -1573,9 +1573,9 @@ def _update_held(scene: CollisionScene, held: str | None, mesh, T_tcp_held: Mat4
     scene.hold(held, mesh, T_tcp_held)
 
 
-def _load_instances(parts) -> dict[str, PartModel]:
-    """Part instances of the cell: a sequence of names (a model name, or an instance name
-    ``<model>_<k>`` such as ``peg_1``) or a mapping instance -> model name."""
+def _load_instances(parts, cell: CellModel) -> dict[str, PartModel]:
+    """Part instances of the cell: a sequence of names (a model name, or an instance of the
+    cell database, ``cell.instances``: ``peg_a`` of ``peg2``) or a mapping instance -> model."""
     from iras.geometry.parts import known_parts
 
     if isinstance(parts, str):
@@ -1589,11 +1589,7 @@ def _load_instances(parts) -> dict[str, PartModel]:
     for name, model in items:
         name = str(name)
         if model is None:
-            model = name
-            if model not in known:
-                stem, sep, k = name.rpartition("_")
-                if sep and k.isdigit() and stem in known:
-                    model = stem
+            model = cell.model_of(name)
         if model not in known:
             raise UnknownPart(str(model), known)
         out[name] = load_part(model)

@@ -69,7 +69,8 @@ def test_part_instances_and_unknown_parts():
     from iras.errors import UnknownPart
 
     c = KinematicCell(parts=("block", "peg_1", "peg_2"), seed=2)
-    assert c.parts["peg_1"].name == "peg" and c.parts["peg_2"].name == "peg"
+    # instance names come from the cell database (cell.json: peg_1, peg_2 of peg6)
+    assert c.parts["peg_1"].name == "peg6" and c.parts["peg_2"].name == "peg6"
     out = c.throw(seed=4)
     assert set(out) == {"block", "peg_1", "peg_2"}
     F = _footprints(c)
@@ -79,3 +80,13 @@ def test_part_instances_and_unknown_parts():
     assert c2.mate_error("p", "b")[0] > 0.0  # a mate joins the instances by their models
     with pytest.raises(UnknownPart):
         KinematicCell(parts=("gear",))
+
+
+def test_an_instance_name_the_cell_database_does_not_know_is_refused():
+    import pytest
+
+    from iras.errors import UnknownPart
+
+    # one naming convention: instances come from the cell database, not from a name pattern
+    with pytest.raises(UnknownPart):
+        KinematicCell(parts=("block", "peg_77"))
