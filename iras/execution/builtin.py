@@ -101,7 +101,7 @@ def run_pickup(ctx, a: PlannedAction) -> str | None:
                 ctx.scene,
                 [grasp],
                 b.T_world_part,
-                approach=ctx.posted_number(a, "reachable", 3, table_approach(ctx)),
+                approach=ctx.posted_approach(a, "reachable", 3, table_approach(ctx)),
                 q_ref=ctx.q(),
                 check_line=True,
             )
@@ -135,7 +135,7 @@ def run_putdown(ctx, a: PlannedAction) -> str | None:
     pose_id = ctx.net.bindings[pvar]
     T = pose_entry(pose_id).T_world_part
     cls = ctx.net.variables[pvar][0] if ctx.net.variables.get(pvar) else b.pose_class
-    approach = ctx.posted_number(a, "reachable", 3, table_approach(ctx))
+    approach = ctx.posted_approach(a, "reachable", 3, table_approach(ctx))
     moved = _reachable_slot(ctx, a, grasp, T, approach)
     if moved is not None:
         slot, T = moved
@@ -244,7 +244,9 @@ def run_fixture(ctx, a: PlannedAction) -> str:
             ctx.scene,
             [grasp],
             T_release,
-            approach=ctx.cell_model.fixture(fixture).approach_point_world,
+            approach=ctx.posted_approach(
+                a, "reachable", 3, ctx.cell_model.fixture(fixture).approach_point_world
+            ),
             q_ref=ctx.q(),
             check_line=True,
         )
@@ -285,8 +287,8 @@ def run_assemble(ctx, a: PlannedAction) -> str:
     grasp = grasp_by_id(model, b.grasp)
     mate = mated_pose(mate_id)
     T_fixed = ctx.belief[fixed].T_world_part
-    approach = ctx.posted_number(
-        a, "mate_reachable", 4, default=ctx.cell_model.approach_distances["mate"]
+    approach = ctx.posted_approach(
+        a, "mate_reachable", 4, ctx.cell_model.approach_distances["mate"]
     )
     with ctx.timing("execution_planning"):
         rr = mate_reachable(
@@ -295,7 +297,7 @@ def run_assemble(ctx, a: PlannedAction) -> str:
             [grasp],
             T_fixed,
             mate.T_other_part,
-            approach=-mate.insertion * approach,
+            approach=-mate.insertion * approach if np.ndim(approach) == 0 else approach,
             fixed_name=fixed,
             held=(held, model.mesh),
             q_ref=ctx.q(),

@@ -12,7 +12,7 @@ through :class:`~iras.interfaces.cell.CellInterface` and a :class:`~iras.interfa
 
 It is also the context every executor and constraint evaluator receives: the belief and its
 collision scene, the monitor, the arm, the networks, sensing with its retries, the pose of a
-plan variable (:meth:`pose_of`), the numbers posted in a constraint (:meth:`posted_number`),
+plan variable (:meth:`pose_of`), the approach posted in a constraint (:meth:`posted_approach`),
 the slots of the cell's areas and what lies in them.
 
 Nothing here knows the simulator: wiring a simulated cell and judging an episode is the
@@ -156,14 +156,17 @@ class Execution:
         """The kinematic constraints the task planner posted for ``action``."""
         return self.net.constraints_of(action.id)
 
-    def posted_number(self, action: PlannedAction, name: str, index: int, default: float):
-        """Argument ``index`` (1-based) of the constraint ``name`` posted for ``action``, when
-        it is a number; else ``default``."""
+    def posted_approach(self, action: PlannedAction, name: str, index: int, default):
+        """The approach posted for ``action`` in its constraint ``name`` (argument ``index``,
+        1-based): a distance (m, float) or a world point (m, array (3,)); ``default`` when
+        nothing of that form was posted."""
         for c in self.constraints_of(action):
             if isinstance(c, tuple) and c[0] == name and len(c) > index:
                 v = c[index]
                 if isinstance(v, (int, float)) and not isinstance(v, bool):
                     return float(v)
+                if isinstance(v, tuple) and v and v[0] == "[]" and len(v) == 4:
+                    return np.array([float(x) for x in v[1:]])
         return default
 
     def evaluate(self, action: PlannedAction, term: Term, grasps, check_line: bool = True):
