@@ -156,9 +156,13 @@ def _train(args) -> int:
         )
     if half_turn:
         warn(
-            "note: theta is known modulo a half turn only for "
-            + ", ".join(half_turn)
-            + " (two faces look alike after a half turn)"
+            "warning: theta is known modulo a half turn only for "
+            + ", ".join(
+                f"{c} (centre of mass {1000 * ex.by_class(c).xy_ambiguity:.1f} mm off when it "
+                "rests on the other face)"
+                for c in half_turn
+            )
+            + ": two faces look alike after a half turn"
         )
     out = {
         "ok": True,
@@ -170,6 +174,7 @@ def _train(args) -> int:
         "alike_within_model": within,
         "alike_across_models": across,
         "theta_modulo_half_turn": half_turn,
+        "xy_ambiguity_m": {c: ex.by_class(c).xy_ambiguity for c in half_turn},
         "classes": [
             {
                 "pose_class": e.pose_class,

@@ -380,6 +380,9 @@ class Monitor:
             approach_path, self.scene, q_grasp, q_approach, self.opening, (), touching
         )
         self._move(Q, part)
+        width = float(self.cell.gripper_opening())
+        if abs(width - grasp.width) > JAW_WIDTH_TOL:
+            self._after_failed_pickup(part, action, width, grasp.width, "rising from the fixture")
 
     def read_wrench_world(self) -> np.ndarray:
         """The F/T reading with force and torque turned into the world frame."""

@@ -460,7 +460,13 @@ def pose_fits(obs: GripperObservation, camera, exemplar: Exemplar) -> list[PoseE
             if len(marks_uv)
             else np.zeros((0, 2))
         )
-        for f in range(n):
+        # Correspondences that put convex corners on convex ones (all when none does: a
+        # corner misjudged).
+        convex_w = np.asarray(poly.convex, dtype=bool)[perm]
+        shifts = [
+            f for f in range(n) if np.array_equal(np.roll(convex_w, -f), t.convex.astype(bool))
+        ] or list(range(n))
+        for f in shifts:
             # Correspondence: template corner k <-> observed corner (f + k) mod n.
             order = [(f + k) % n for k in range(n)]
             # The two edges adjacent to the template's first corner: edges n-1 and 0.

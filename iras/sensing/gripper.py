@@ -220,8 +220,6 @@ def analyse_gripper_image(
                 hits.append((k, tuple(cpt), tuple(samples[-1]) if len(samples) else tuple(cpt)))
         if best is not None:
             fid_corner = best[1]
-            ii, jj = np.nonzero(dark_sub == best[2])
-            fid_uv = (float(jj.mean() + pc0), float(ii.mean() + pr0))
     # Marks: every dark region inside the component (fiducial and holes); the holes are
     # the marks other than the fiducial. Which mark is the fiducial the pose fit decides
     # (the exemplar's template knows where its fiducial and holes are); here the nearest
@@ -229,13 +227,17 @@ def analyse_gripper_image(
     marks_uv = []
     mark_labels = []
     if n_dark:
-        labs = np.flatnonzero(interior & (sizes >= MIN_DARK_REGION_PX))
-        labs = labs[labs > 0]
-        if len(labs):
-            cms = ndimage.center_of_mass(dark_sub > 0, dark_sub, labs)
-            for lab, (ci, cj) in zip(labs, cms, strict=True):
-                mark_labels.append(int(lab))
-                marks_uv.append((float(cj + pc0), float(ci + pr0)))
+        ii, jj = np.nonzero(dark_sub)
+        lab_ij = dark_sub[ii, jj]
+        cnt = np.bincount(lab_ij, minlength=len(sizes))
+        sum_i = np.bincount(lab_ij, weights=ii, minlength=len(sizes))
+        sum_j = np.bincount(lab_ij, weights=jj, minlength=len(sizes))
+        for lab in np.flatnonzero(cnt):
+            uv = (float(sum_j[lab] / cnt[lab] + pc0), float(sum_i[lab] / cnt[lab] + pr0))
+            mark_labels.append(int(lab))
+            marks_uv.append(uv)
+            if best is not None and lab == best[2]:
+                fid_uv = uv
     fid_label = best[2] if best is not None else None
     holes_uv = [uv for lab, uv in zip(mark_labels, marks_uv, strict=True) if lab != fid_label]
     return GripperObservation(

@@ -52,9 +52,11 @@ from iras.sensing.exemplars import (
 from iras.sensing.gripper import GripperObservation, analyse_gripper_image, segment
 from iras.sensing.overhead import Blob, analyse_overhead_image
 from iras.sensing.tolerances import (
+    AVOID_MARGIN,
     CAMERA_HEIGHT_TOL,
     FIXTURE_RADIUS,
     MAX_CORNER_RMS,
+    OVERHEAD_PLANE_Z,
     OVERLAP_AREA_FRACTION,
     RECENTRE_PX,
 )
@@ -155,10 +157,13 @@ class VisionSensor:
         missing_models: models of the cell without exemplars (``locate`` of one of their
             instances raises :class:`NoExemplars`).
         avoid_radius: per model, :func:`~iras.sensing.exemplars.inner_radius` over its
-            classes (m): a detection this close to an ``avoid_xy`` point is that instance.
+            classes (m): overhead blobs this close to an ``avoid_xy`` point are looked at
+            last.
     """
 
     source = "vision"
+    #: ``locate`` takes ``avoid_xy`` (the execution layer asks before passing it).
+    accepts_avoid_xy = True
 
     def __init__(
         self,
@@ -240,8 +245,10 @@ class VisionSensor:
             part: the instance (a key of ``models``).
             hint_xy: where to look first (m).
             avoid_xy: table points where other instances of the same model are known to
-                lie (m): an object of the model within its ``avoid_radius`` of one of them
-                is that other instance and is not returned.
+                lie (m; any point of theirs inside their outline on the table: centre of
+                mass, bounding-box centre): an object of the model whose outline holds one
+                of them, or passes within :data:`AVOID_MARGIN` of it, is that other instance
+                and is not returned.
 
         Raises:
             UnknownPart: ``part`` is not an instance of the cell.
@@ -278,6 +285,7 @@ class VisionSensor:
         # parts that the overhead camera cannot tell apart; it decides about overlap.
         candidates = self._order([b for b in blobs if not b.touches_border], model, hint_xy, avoid)
         avoided: list[ComponentResult] = []
+        failed: list[tuple[tuple[str, str], tuple[float, float] | None]] = []
         for b in candidates[: self.max_looks]:
             looks = self.look(b.xy, model, trace, avoid=avoid)
             for look in reversed(looks):  # the re-centred look, when there is one, first
@@ -289,21 +297,31 @@ class VisionSensor:
                             return self._detection(part, model, r, b, trace, t_start)
             for look in looks:
                 if look.failure is not None:
-                    reasons.append(look.failure)
-                reasons.extend(r.failure for r in look.results if r.failure is not None)
+                    failed.append((look.failure, None))
+                failed.extend(
+                    (r.failure, _component_xy(look, r)) for r in look.results if r.failure
+                )
         if not blobs:
             raise SensingFailure(
                 part, "not_found", "the overhead image shows no object on the table"
             )
+        # A component refused in one view (seen askew at the view's edge, say) that another
+        # view showed to be an instance known elsewhere is no failure.
+        outlines = [np.asarray(r.pose.corners_world, dtype=float) for r in avoided]
+        reasons.extend(
+            f
+            for f, xy in failed
+            if xy is None or not any(_in_polygon(o, xy, 2 * AVOID_MARGIN) for o in outlines)
+        )
         if reasons:
             reasons.sort(key=lambda r: _REASON_RANK.index(r[0]))
             raise SensingFailure(part, reasons[0][0], reasons[0][1])
         if avoided:
-            at = ", ".join(f"({r.pose.xy[0]:.3f}, {r.pose.xy[1]:.3f})" for r in avoided)
+            at = ", ".join(sorted({f"({r.pose.xy[0]:.3f}, {r.pose.xy[1]:.3f})" for r in avoided}))
             raise SensingFailure(
                 part,
                 "not_found",
-                f"{len(trace.looks)} object(s) looked at; the {model} found (at {at}) "
+                f"{len(trace.looks)} view(s) taken; the {model} found (at {at}) "
                 "lie where other instances of it are known to be",
             )
         raise SensingFailure(
@@ -313,10 +331,12 @@ class VisionSensor:
         )
 
     def _avoided(self, r: ComponentResult, avoid: list[tuple[float, float]]) -> bool:
+        """The detection's outline (its corners on the table) holds a point of ``avoid``, or
+        passes within :data:`AVOID_MARGIN` of it: it is the instance known to lie there."""
         if not avoid or r.pose is None:
             return False
-        rad = self.avoid_radius[r.part]
-        return any(math.dist(r.pose.xy, a) < rad for a in avoid)
+        poly = np.asarray(r.pose.corners_world, dtype=float)
+        return any(_in_polygon(poly, a, AVOID_MARGIN) for a in avoid)
 
     # -- the two pipelines on the cell's images ---------------------------------------------
 
@@ -350,7 +370,7 @@ class VisionSensor:
     ) -> list[GripperLook]:
         """Put the gripper camera above ``xy`` and analyse its image: the components fully
         in view, nearest the image centre first, until one is an object of model ``want``
-        (all when None) not within its ``avoid_radius`` of a point of ``avoid``.
+        (all when None) whose outline holds no point of ``avoid`` (see :meth:`locate`).
         Components are classified against the cell's models (for ``want``, without the
         classes of other models that look like its own). When ``want`` was found far from
         the image centre, or not found while a component was cut by the border or refused
@@ -596,3 +616,32 @@ class VisionSensor:
             rad = self.avoid_radius[model]
             out.sort(key=lambda b: any(math.dist(b.xy, a) < rad for a in avoid))
         return out
+
+
+def _in_polygon(poly: np.ndarray, pt: tuple[float, float], margin: float = 0.0) -> bool:
+    """``pt`` inside the closed polygon ``poly`` ``(n, 2)`` (even-odd rule), or within
+    ``margin`` of its boundary."""
+    x, y = float(pt[0]), float(pt[1])
+    P, Q = poly, np.roll(poly, -1, axis=0)
+    E = Q - P
+    t = np.clip(
+        ((x - P[:, 0]) * E[:, 0] + (y - P[:, 1]) * E[:, 1])
+        / np.maximum(np.sum(E * E, axis=1), 1e-18),
+        0.0,
+        1.0,
+    )
+    if np.hypot(P[:, 0] + t * E[:, 0] - x, P[:, 1] + t * E[:, 1] - y).min() <= margin:
+        return True
+    crosses = (P[:, 1] > y) != (Q[:, 1] > y)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        x_at = P[:, 0] + (y - P[:, 1]) * E[:, 0] / E[:, 1]
+    return bool(np.count_nonzero(crosses & (x < x_at)) % 2)
+
+
+def _component_xy(look: GripperLook, r: ComponentResult) -> tuple[float, float] | None:
+    """Table x, y under a component's centroid in ``look``'s image (None without one)."""
+    if look.image is None or r.obs.component is None:
+        return None
+    uv = np.array([r.obs.component.centroid], dtype=float)
+    xy = look.image.camera.backproject_to_plane(uv, OVERHEAD_PLANE_Z)[0, :2]
+    return float(xy[0]), float(xy[1])

@@ -82,3 +82,7 @@ SEGMENT_STEP = 2
 #: whose every class looks like a class of another model (``peg2`` and ``peg``) is not
 #: classified against that model when it is the one looked for.
 ALIKE_D2 = 25.0
+
+#: ``locate(..., avoid_xy=...)``: an object whose outline passes within this of an avoid
+#: point is the other instance known to lie there (m).
+AVOID_MARGIN = 0.003

@@ -351,16 +351,23 @@ def train(
     calibration_path: str | Path = CALIBRATION_FILE,
     progress: Callable[[str], None] | None = None,
     parts: Sequence[str] | None = None,
+    **options,
 ) -> tuple[ExemplarSet, TwoPlaneCalibration]:
     """Calibrate with ``studio``'s cameras, train and store both results
     (``iras/data/exemplars/`` by default).
 
     ``parts`` None trains every shipped model and replaces the stored set; a list of models
     trains those only and replaces their exemplars in the stored set, keeping the others'
-    (when the stored set was trained at the same camera height).
+    (when the stored set was trained at the same camera height). ``options`` go to
+    :func:`train_exemplars` (``template_views``, ``overhead_views``, ``calibration``).
     """
     ex, calib = train_exemplars(
-        studio, views_per_face=views_per_face, seed=seed, parts=parts, progress=progress
+        studio,
+        views_per_face=views_per_face,
+        seed=seed,
+        parts=parts,
+        progress=progress,
+        **options,
     )
     if parts is not None:
         try:

@@ -50,8 +50,25 @@ def part_object(part: str, cls_name: str, yaw: float, xy) -> SceneObject:
     return SceneObject(part, p.mesh, placement_transform(cls, yaw, xy), p)
 
 
-def all_classes() -> list[tuple[str, str]]:
-    return [(n, c.name) for n in ("block", "peg") for c in stable_pose_classes(load_part(n))]
+#: The part models that share a cell (a scenario): the classification of one of them is
+#: against these (``peg`` and ``peg2`` look alike and never share one).
+CELL_MODELS = (("block", "peg"), ("block2", "peg2"), ("block6", "peg6"))
+
+
+def cell_models(part: str) -> tuple[str, ...]:
+    """The models of the cell ``part`` is tested in."""
+    return next(c for c in CELL_MODELS if part in c)
+
+
+def all_classes(parts=("block", "peg")) -> list[tuple[str, str]]:
+    return [(n, c.name) for n in parts for c in stable_pose_classes(load_part(n))]
+
+
+def every_class() -> list[tuple[str, str]]:
+    """(model, class) of every shipped part model."""
+    from iras.geometry.parts import known_parts
+
+    return all_classes(tuple(known_parts()))
 
 
 def angle_error(a: float, b: float) -> float:

@@ -44,3 +44,9 @@ def test_show_refuses_a_file_as_folder(tmp_path, capsys):
 def test_vision_without_subcommand_is_bad_input(capsys):
     assert main(["vision"]) == 2
     assert "iras vision train" in capsys.readouterr().err
+
+
+def test_train_refuses_unknown_parts(capsys):
+    assert main(["vision", "train", "--parts", "peg,washer"]) == 2
+    err = capsys.readouterr().err
+    assert "--parts" in err and "peg6" in err

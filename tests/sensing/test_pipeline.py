@@ -14,7 +14,7 @@ from iras.sensing.contour import split_segments
 from iras.sensing.image import otsu_threshold
 from iras.sim.cameras import gripper_camera_pose
 
-from .conftest import all_classes, angle_error, part_object
+from .conftest import angle_error, cell_models, every_class, part_object
 
 
 def test_otsu_separates_two_levels():
@@ -54,19 +54,23 @@ def test_overhead_blobs_are_where_the_parts_are(overhead_renderer, calibration, 
     assert not any(b.overlap or b.touches_border for b in blobs)
 
 
-@pytest.mark.parametrize(("part", "cls_name"), all_classes())
+@pytest.mark.parametrize(("part", "cls_name"), every_class())
 def test_gripper_pipeline_finds_class_and_pose(part, cls_name, gripper_renderer, exemplars, rng):
+    cell_set = exemplars.subset(cell_models(part))
     for yaw, off, cam_yaw in ((0.7, (0.006, -0.004), 0.0), (-2.4, (-0.009, 0.005), math.pi / 2)):
         xy = np.array([0.72, 0.05])
         obj = part_object(part, cls_name, yaw, xy)
         img = gripper_renderer.render([obj], gripper_camera_pose(*(xy + off), 0.45, cam_yaw), rng)
         obs = analyse_gripper_image(img.pixels)
-        ex, d2, _ = classify(obs.features, exemplars)
+        ex, d2, _ = classify(obs.features, cell_set)
         assert ex is not None and ex.pose_class == cls_name, (cls_name, d2)
-        assert obs.n_fiducials == 1
+        if part in ("block", "peg"):
+            assert obs.n_fiducials == 1  # (block6's corner bisectors meet holes too)
+        assert len(obs.marks_uv) == 1 + len(ex.templates[0].holes_xy)
         pose = estimate_pose(obs, img.camera, ex)
         assert np.linalg.norm(pose.xy - xy) < 0.001
         assert angle_error(pose.theta, yaw) < math.radians(0.5)
+        assert pose.marks_unexplained == 0 and pose.holes_missing == 0
 
 
 def test_symmetric_face_variant_gives_the_canonical_yaw(gripper_renderer, exemplars, rng):
@@ -90,7 +94,7 @@ def test_symmetric_face_variant_gives_the_canonical_yaw(gripper_renderer, exempl
         [SceneObject("block", part.mesh, T, part)], gripper_camera_pose(0.705, -0.1, 0.45), rng
     )
     obs = analyse_gripper_image(img.pixels)
-    ex, _, _ = classify(obs.features, exemplars)
+    ex, _, _ = classify(obs.features, exemplars.subset(cell_models("block")))
     pose = estimate_pose(obs, img.camera, ex)
     assert pose.face == "ypos"
     assert angle_error(pose.theta, yaw) < math.radians(0.5)
@@ -99,11 +103,18 @@ def test_symmetric_face_variant_gives_the_canonical_yaw(gripper_renderer, exempl
 
 def test_stored_exemplars_cover_every_class(exemplars):
     names = {e.pose_class for e in exemplars.exemplars}
-    assert names == {c for _, c in all_classes()}
+    assert names == {c for _, c in every_class()}
     holes = {e.pose_class: round(e.mean[3]) for e in exemplars.exemplars}
     assert holes["block_bottom"] == 1 and holes["block_top"] == 0
-    # Only block_xneg's two faces carry marks that a half turn maps onto each other.
-    assert {e.pose_class for e in exemplars.exemplars if e.theta_period < 6} == {"block_xneg"}
+    assert holes["block2_bottom"] == 2 and holes["block6_bottom"] == 6
+    for e in exemplars.exemplars:
+        assert all(len(t.holes_xy) == holes[e.pose_class] for t in e.templates)
+    # Only the xneg classes' two faces carry marks that a half turn maps onto each other.
+    assert {e.pose_class for e in exemplars.exemplars if e.theta_period < 6} == {
+        "block_xneg",
+        "block2_xneg",
+        "block6_xneg",
+    }
 
 
 @pytest.mark.parametrize(
@@ -117,13 +128,14 @@ def test_pipeline_copes_with_other_noise_blur_and_light(settings, exemplars, rng
         ("block", "block_bottom"),
         ("peg", "peg_yneg"),
         ("peg", "peg_shaft_tip"),
+        ("block6", "block6_bottom"),
     ):
         xy = np.array([0.7, -0.05])
         img = g.render(
             [part_object(part, cls_name, 2.0, xy)], gripper_camera_pose(0.707, -0.046, 0.45), rng
         )
         obs = analyse_gripper_image(img.pixels)
-        ex, _, _ = classify(obs.features, exemplars)
+        ex, _, _ = classify(obs.features, exemplars.subset(cell_models(part)))
         assert ex is not None and ex.pose_class == cls_name
         pose = estimate_pose(obs, img.camera, ex)
         assert np.linalg.norm(pose.xy - xy) < 0.001

@@ -1,10 +1,14 @@
-"""A short training session reproduces the stored exemplars."""
+"""A short training session reproduces the stored exemplars; a part trains the same whichever
+parts come with it; training some parts keeps the others' exemplars."""
 
 from __future__ import annotations
 
 import numpy as np
 
-from iras.sensing.training import train_exemplars
+from iras.geometry.parts import known_parts
+from iras.sensing import ExemplarSet
+from iras.sensing.exemplars import alike_classes
+from iras.sensing.training import train, train_exemplars
 
 
 def test_short_training_agrees_with_stored_exemplars(studio, exemplars):
@@ -28,3 +32,50 @@ def test_short_training_agrees_with_stored_exemplars(studio, exemplars):
             assert np.abs(t.corners - r.corners)[r.convex].max() < 0.0008
             assert np.abs(t.corners - r.corners).max() < 0.003
             assert np.abs(t.heights - r.heights)[r.convex].max() < 0.003
+            assert np.linalg.norm(t.fiducial_xy - r.fiducial_xy) < 0.001
+
+
+def test_stored_exemplars_hold_every_shipped_model(exemplars):
+    assert exemplars.models == known_parts()
+    assert set(exemplars.meta["seconds_per_part"]) == set(known_parts())
+    alike = alike_classes(exemplars)
+    # No two classes of one model look alike; peg and peg2 (block and block2, but for the
+    # bottom classes' holes) have the same shape.
+    assert all(a.split("_")[0] != b.split("_")[0] for a, b, _ in alike)
+    pairs = {(a, b) for a, b, _ in alike}
+    assert ("peg_yneg", "peg2_yneg") in pairs and ("block_top", "block2_top") in pairs
+    assert ("block_bottom", "block2_bottom") not in pairs
+
+
+def test_a_part_trains_the_same_whichever_parts_come_with_it(studio, calibration):
+    kw = dict(views_per_face=2, template_views=2, overhead_views=1, seed=5, calibration=calibration)
+    alone, _ = train_exemplars(studio, parts=("peg6",), **kw)
+    again, _ = train_exemplars(studio, parts=("peg", "peg6"), **kw)
+    for e in alone.exemplars:
+        f = again.by_class(e.pose_class)
+        assert np.array_equal(e.mean, f.mean) and np.array_equal(e.spread, f.spread)
+        assert np.array_equal(e.templates[0].corners, f.templates[0].corners)
+
+
+def test_training_some_parts_keeps_the_others(studio, calibration, exemplars, tmp_path):
+    path = tmp_path / "exemplars.json"
+    exemplars.save(path)
+    got, _ = train(
+        studio,
+        views_per_face=2,
+        exemplar_path=path,
+        calibration_path=tmp_path / "calibration.json",
+        parts=["peg6"],
+        template_views=2,
+        overhead_views=1,
+        calibration=calibration,
+    )
+    stored = ExemplarSet.load(path)
+    assert stored.models == exemplars.models
+    for e in stored.exemplars:
+        ref = exemplars.by_class(e.pose_class)
+        if e.part == "peg6":
+            assert e.n_views == 2 * len(e.templates) and e.n_views != ref.n_views
+        else:
+            assert np.array_equal(e.mean, ref.mean) and e.n_views == ref.n_views
+    assert got.by_class("peg6_bottom").n_views == 2
