@@ -238,6 +238,17 @@ def _show(args) -> int:
         ]
         try:
             d = vs.locate(part, avoid_xy=avoid)
+            # Instances of one model look alike: the truth is the nearest thrown instance of
+            # the model not taken yet.
+            used = {e.get("truth_instance") for e in parts}
+            twin = min(
+                (o for o in truth if models[o] == models[part] and o not in used),
+                key=lambda o: math.hypot(d.x - truth[o][1], d.y - truth[o][2]),
+                default=part,
+            )
+            cls, x, y, theta = truth[twin]
+            entry["truth_instance"] = twin
+            entry["truth"] = {"pose_class": cls, "x": x, "y": y, "theta": theta}
             entry["detection"] = {
                 "pose_class": d.pose_class,
                 "x": d.x,
@@ -266,13 +277,16 @@ def _show(args) -> int:
             if look.image is None:
                 continue
             obs = look.results[0].obs if look.results else None
+            pose = None
             for r in look.results:
                 if r.part == models[part]:
-                    obs = r.obs
+                    obs, pose = r.obs, r.pose
             if obs is None:
                 continue
             name = f"gripper_{part}.png" if i == 0 else f"gripper_{part}_{i}.png"
-            files.append(_write(out_dir / name, write_png, draw_gripper(look.image.pixels, obs)))
+            files.append(
+                _write(out_dir / name, write_png, draw_gripper(look.image.pixels, obs, pose))
+            )
         parts.append(entry)
     if args.json:
         emit_json({"ok": True, "seed": args.seed, "files": files, "parts": parts})

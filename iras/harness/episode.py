@@ -137,7 +137,7 @@ class EpisodeRunner:
             )
         from iras.sensing import VisionSensor
 
-        return VisionSensor(cell)
+        return VisionSensor(cell, models=self.parts)
 
     # -- the episode -----------------------------------------------------------------------
     def execution(self, cell, seed: int, res: EpisodeResult) -> Execution:

@@ -53,10 +53,12 @@ def polyline(img: np.ndarray, pts: np.ndarray, colour, closed: bool = True, widt
         line(img, tuple(P[k]), tuple(P[(k + 1) % len(P)]), colour, width)
 
 
-def draw_gripper(pixels: np.ndarray, obs: GripperObservation) -> np.ndarray:
+def draw_gripper(pixels: np.ndarray, obs: GripperObservation, pose=None) -> np.ndarray:
     """The gripper image with the boundary (green), fitted edges and corners (red), the
     bisector searches (yellow), the fiducial (magenta), holes (blue) and the principal axes
-    (cyan), as Fig. 16(c)."""
+    (cyan), as Fig. 16(c). With the ``pose`` fitted to ``obs``
+    (:class:`~iras.sensing.exemplars.PoseEstimate`), the fiducial is the mark the fit took
+    for it and the holes the other marks; else the nearest corner-bisector hit."""
     img = to_rgb(pixels)
     if obs.component is None:
         return img
@@ -72,10 +74,16 @@ def draw_gripper(pixels: np.ndarray, obs: GripperObservation) -> np.ndarray:
     if obs.polygon is not None:
         polyline(img, obs.polygon.corners, RED)
         for k, p in enumerate(obs.polygon.corners):
-            cross(img, tuple(p), 6, MAGENTA if k == obs.fiducial_corner else RED, 3)
-    if obs.fiducial_uv is not None:
-        cross(img, obs.fiducial_uv, 5, MAGENTA, 2)
-    for h in obs.holes_uv:
+            at_fid = pose is None and k == obs.fiducial_corner
+            cross(img, tuple(p), 6, MAGENTA if at_fid else RED, 3)
+    fid_uv, holes_uv = obs.fiducial_uv, obs.holes_uv
+    k = getattr(pose, "fiducial_mark", -1)
+    if 0 <= k < len(obs.marks_uv):
+        fid_uv = obs.marks_uv[k]
+        holes_uv = [uv for j, uv in enumerate(obs.marks_uv) if j != k]
+    if fid_uv is not None:
+        cross(img, fid_uv, 5, MAGENTA, 2)
+    for h in holes_uv:
         cross(img, h, 8, BLUE, 2)
     return img
 

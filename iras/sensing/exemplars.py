@@ -373,6 +373,8 @@ class PoseEstimate:
         holes_missing: holes of the template that no observed mark shows.
         marks_unexplained: observed marks that are neither the fiducial nor a hole.
         shift: the observed corner (world CCW order) taken for the template's first one.
+        fiducial_mark: index in ``obs.marks_uv`` of the mark taken for the fiducial (-1:
+            none within :data:`MARK_MATCH_TOL`).
     """
 
     xy: np.ndarray
@@ -385,6 +387,7 @@ class PoseEstimate:
     holes_missing: int = 0
     marks_unexplained: int = 0
     shift: int = 0
+    fiducial_mark: int = -1
 
 
 def _wrap(a: float) -> float:
@@ -485,11 +488,13 @@ def pose_fits(obs: GripperObservation, camera, exemplar: Exemplar) -> list[PoseE
             res = Cw - model - xy
             rms = float(np.sqrt((np.sum(res**2, axis=1) * w).sum() / w.sum()))
             fid_err, missing, unexplained = math.inf, len(t.holes_xy), len(marks)
+            fid_mark = -1
             if len(marks):
                 d_fid = np.linalg.norm(marks - (xy + R @ t.fiducial_xy), axis=1)
                 j = int(np.argmin(d_fid))
                 fid_err = float(d_fid[j])
                 explained = {j} if fid_err <= MARK_MATCH_TOL else set()
+                fid_mark = j if fid_err <= MARK_MATCH_TOL else -1
                 missing = 0
                 for hp in xy + t.holes_xy @ R.T:
                     d = np.linalg.norm(marks - hp, axis=1)
@@ -511,6 +516,7 @@ def pose_fits(obs: GripperObservation, camera, exemplar: Exemplar) -> list[PoseE
                     missing,
                     unexplained,
                     f,
+                    fid_mark,
                 )
             )
     return fits
