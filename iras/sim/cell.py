@@ -53,9 +53,10 @@ from iras.interfaces.errors import (
     PlacementRefused,
 )
 from iras.kinematics.collision import CollisionScene, interpolate_joint_path
-from iras.kinematics.errors import NotWithinJointLimits
+from iras.kinematics.errors import KinematicsError, NotWithinJointLimits
 from iras.kinematics.ik import solve_batch
 from iras.kinematics.model import JOINT_NAMES, Q_READY, Puma762, load_puma762
+from iras.kinematics.motion import joint_path
 from iras.sim import footprint as fp
 from iras.sim.contact import PegHoleState, contact_wrench, peg_hole_state
 from iras.sim.events import Event
@@ -1395,6 +1396,18 @@ class KinematicCell(CellInterface):
         for _, _, q, _T in candidates:
             try:
                 self.move(q[None])
+                return self._T_world_tcp()
+            except PathRefused as e:
+                last = e
+        # the straight joint move is refused (the arm low beside parts): the cell's controller
+        # plans the camera move as its arm moves are planned, rising first (joint_path)
+        for _, _, q, _T in candidates:
+            try:
+                path = joint_path(self._scene, self._w.q, q, self._w.gripper_opening)
+            except (KinematicsError, IrasError):
+                continue
+            try:
+                self.move(path.q)
                 return self._T_world_tcp()
             except PathRefused as e:
                 last = e
