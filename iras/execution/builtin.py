@@ -144,18 +144,7 @@ def run_putdown(ctx, a: PlannedAction) -> str | None:
     for k in range(3):
         # released a little above its resting pose; higher again when the cell finds the
         # part (held a little lower in the hand than sensed) would touch the table
-        T_release = np.array(T)
-        T_release[2, 3] += SETDOWN_CLEARANCE * (1 + k)
-        with ctx.timing("execution_planning"):
-            rr = reachable(
-                ctx.robot,
-                ctx.scene,
-                [grasp],
-                T_release,
-                approach=approach,
-                q_ref=ctx.q(),
-                check_line=True,
-            )
+        rr = _release_reach(ctx, grasp, T, approach, SETDOWN_CLEARANCE * (1 + k))
         if not rr.feasible[0]:
             raise IrasError(f"putdown of {part} at {pose_id} is not reachable: {rr.reason[0]}")
         try:
@@ -176,6 +165,22 @@ def run_putdown(ctx, a: PlannedAction) -> str | None:
     return f"{cls} in {slot}"
 
 
+def _release_reach(ctx, grasp, T_place, approach, clearance: float):
+    """``reachable`` of the held part's grasp at ``T_place`` raised by ``clearance`` (m)."""
+    T_release = np.array(T_place)
+    T_release[2, 3] += clearance
+    with ctx.timing("execution_planning"):
+        return reachable(
+            ctx.robot,
+            ctx.scene,
+            [grasp],
+            T_release,
+            approach=approach,
+            q_ref=ctx.q(),
+            check_line=True,
+        )
+
+
 def _reachable_slot(ctx, a: PlannedAction, grasp, T, approach):
     """When the putdown pose is not reachable in the scene as it is now (a part located since
     the decision lies in the way), the same stable placement turned about the vertical
@@ -186,19 +191,7 @@ def _reachable_slot(ctx, a: PlannedAction, grasp, T, approach):
     part, area, slot, _pvar = (str(x) for x in a.args)
 
     def ok(T_place) -> bool:
-        T_release = np.array(T_place)
-        T_release[2, 3] += SETDOWN_CLEARANCE
-        with ctx.timing("execution_planning"):
-            rr = reachable(
-                ctx.robot,
-                ctx.scene,
-                [grasp],
-                T_release,
-                approach=approach,
-                q_ref=ctx.q(),
-                check_line=True,
-            )
-        return bool(rr.feasible[0])
+        return bool(_release_reach(ctx, grasp, T_place, approach, SETDOWN_CLEARANCE).feasible[0])
 
     if ok(T):
         return None
