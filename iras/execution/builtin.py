@@ -273,7 +273,7 @@ def run_unfixture(ctx, a: PlannedAction) -> str:
     return f"grasp {dec.grasp}, out of {fixture}"
 
 
-def run_assemble(ctx, a: PlannedAction) -> str:
+def run_assemble(ctx, a: PlannedAction) -> str | None:
     held, fixed, mate_id = str(a.args[0]), str(a.args[1]), str(a.args[2])
     b = ctx.belief[held]
     model = ctx.belief.models[held]
@@ -313,6 +313,15 @@ def run_assemble(ctx, a: PlannedAction) -> str:
     note = "seated"
     try:
         m.move_checked(m.line(T_tcp_stop, held_ignore=(f"part/{fixed}",)), held)
+    except PathRefused as e:
+        # refused before it began (the cell is unchanged): a part execution did not know lies
+        # in the way; located, the mate is planned again from the approach pose
+        obstacle = str(e.obstacle or "")
+        other = obstacle.split("/", 1)[1] if obstacle.startswith("part/") else None
+        if other is None or other == fixed or other not in ctx.belief.parts:
+            raise
+        ctx.on_refused(other, str(e), m.where(e))
+        return None
     except MatingJammed as jam:
         seen = ctx.res.faults.setdefault("injected", {})
         seen["jam_seen"] = seen.get("jam_seen", 0) + 1

@@ -109,7 +109,8 @@ class Monitor:
         self.gripper = gripper
         self.stats = MonitorStats()
         self.opening = float(cell.gripper_opening())
-        #: called with (part, why) when the cell refuses a motion because of that part
+        #: called with (part, why, near) when the cell refuses a motion because of that part
+        #: (``near``: a table point close to the collision, or None)
         self.on_obstacle = None
         #: transfers go through the lifted vias (set after a refusal by a part whose pose
         #: cannot be sensed again, e.g. one clamped in a fixture)
@@ -199,8 +200,19 @@ class Monitor:
             part = obstacle.split("/", 1)[1] if obstacle.startswith("part/") else None
             if part is None or part not in self.belief.parts or self.on_obstacle is None:
                 raise
-            self.on_obstacle(part, str(e))
+            self.on_obstacle(part, str(e), self.where(e))
             raise Replan(f"the cell refused the {what} because of {part}") from None
+
+    def where(self, e: PathRefused) -> tuple[float, float] | None:
+        """Table point (m) near the collision the cell reported: the colliding link's frame at
+        the refused configuration (the TCP for the gripper and the held part)."""
+        if not e.config or len(e.config) != 6:
+            return None
+        frame = str(e.link or "").split("/", 1)[0]
+        if frame not in self.robot.frame_ids:
+            frame = "tcp"
+        T = self.robot.fk(np.asarray(e.config, dtype=float), frame)
+        return (float(T[0, 3]), float(T[1, 3]))
 
     def approach(
         self, q_approach, q_target, ignore=(), held_ignore=(), acting_on: str | None = None

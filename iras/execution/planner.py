@@ -29,6 +29,7 @@ from iras.execution.regrasp import RegraspChain, RegraspPlanner
 from iras.execution.tolerances import PUTDOWN_GAP, REGRASP_YAW_STEP
 from iras.geometry import grasp_by_id, pickup_grasps, placement_transform
 from iras.geometry.cell import CellModel
+from iras.geometry.errors import NoRegraspPath
 from iras.geometry.poses import register_pose
 from iras.geometry.stable_poses import pose_class
 from iras.kinematics.model import Puma762
@@ -298,7 +299,13 @@ class ExecutionPlanner:
                 f"{part} needs a regrasp but every slot of {self.regrasp_area} is taken"
             )
         rp = self.regrasp_planner(part, model.name, slot)
-        for _ in range(8):
+        while True:  # each grasp that cannot be used here leaves the start set: this ends
+            if not at_pose:
+                raise NoRegraspPath(
+                    part,
+                    "every grasp reachable where it lies has its approach line blocked or "
+                    "another part between the jaws",
+                )
             chain = rp.search(b.T_world_part, at_pose.keys(), goal.grasps.keys())
             first = chain.steps[0][0] if chain.steps else chain.final_grasp
             if usable(first):

@@ -121,7 +121,7 @@ class Execution:
         self.decided: dict[str, Any] = {}
         #: slot -> the part lying in it (put there by this execution)
         self.slot_occupant: dict[str, str] = {}
-        self.monitor.on_obstacle = self._obstacle
+        self.monitor.on_obstacle = self.on_refused
 
     # -- context for executors and evaluators --------------------------------------------------
     def q(self):
@@ -202,20 +202,22 @@ class Execution:
         )
         self.log(f"{action.id:>4} {action.text:<62} {ms:8.1f} ms{('  ' + note) if note else ''}")
 
-    def recover(self, kind: str, **data) -> None:
-        self.recoveries += 1
+    def recover(self, kind: str, counted: bool = True, **data) -> None:
+        """Record a recovery; the execution gives up after MAX_RECOVERIES counted ones."""
+        self.recoveries += int(counted)
         self.res.recoveries.append({"kind": kind, **data})
         self.log(f"     recovery: {kind} {data}")
         if self.recoveries > MAX_RECOVERIES:
             raise IrasError(f"gave up after {MAX_RECOVERIES} recoveries")
 
-    def _obstacle(self, part: str | None, why: str) -> None:
+    def on_refused(self, part: str | None, why: str, near=None) -> None:
         """The cell refused a motion because of ``part``: locate it (it was never sensed, or
         it moved) so the next plan of the motion avoids it. ``part`` None: the cell stopped
         the motion (a jam reported away from a mate); the action is simply planned again."""
         if part is None:
             self.recover("motion_stopped", why=why)
             return
+        part = self._obstacle_instance(part)
         if self.belief[part].state in ("held", "fixtured", "mated"):
             # it cannot be sensed where it is: keep further away from it from now on
             if self.monitor.lift_transfers:
@@ -223,13 +225,25 @@ class Execution:
             self.recover("lift_transfers", part=part, why=why)
             self.monitor.lift_transfers = True
             return
-        # alike instances (one model) cannot be told apart by a real cell: the obstacle is one
-        # of them that execution does not know where it lies (unseen, or moved)
-        alike = [p for p in self.alike(part) if not self.fresh(p)]
-        if part not in alike and alike:
-            part = alike[0]
-        self.recover("relocate_obstacle", part=part, why=why)
-        self.sense(part)
+        # locating a part never seen yet is sensing on demand, not a recovery from an error
+        counted = self.belief[part].state != "unknown"
+        self.recover("relocate_obstacle", counted=counted, part=part, why=why)
+        self.sense(part, near=near)
+
+    def _obstacle_instance(self, part: str) -> str:
+        """The instance a refusal names, as execution knows it: alike instances (one model)
+        cannot be told apart, so the obstacle is one of them execution does not know where it
+        lies (never seen, then disturbed since), if there is one; else the named one."""
+        unknown = [p for p in self.alike(part) if self.belief[p].state == "unknown"]
+        stale = [
+            p for p in self.alike(part) if self.belief[p].state == "table" and self.belief[p].stale
+        ]
+        for group in (unknown, stale):
+            if part in group:
+                return part
+            if group:
+                return group[0]
+        return part
 
     def alike(self, part: str) -> list[str]:
         """``part`` and the other instances of its model in the cell (``part`` first)."""
@@ -237,11 +251,12 @@ class Execution:
         return [part] + [p for p, m in self.belief.models.items() if p != part and m.name == model]
 
     # -- sensing -----------------------------------------------------------------------------
-    def _hints(self, part: str) -> list[tuple[float, float] | None]:
-        """Where to look for ``part``, in turn: where it was last believed (when known),
-        then wherever the sensor finds it unaided, then (a sensor with an overhead view) the
-        objects the overhead image shows, each looked at first in turn."""
-        hints: list[tuple[float, float] | None] = []
+    def _hints(self, part: str, near=None) -> list[tuple[float, float] | None]:
+        """Where to look for ``part``, in turn: ``near`` (where a motion met it), where it
+        was last believed (when known), then wherever the sensor finds it unaided, then (a
+        sensor with an overhead view) the objects the overhead image shows, each looked at
+        first in turn."""
+        hints: list[tuple[float, float] | None] = [] if near is None else [tuple(near)]
         if self.belief[part].T_world_part is not None:
             lo, hi = self.belief.aabb(part)
             hints.append((float(lo[0] + hi[0]) / 2, float(lo[1] + hi[1]) / 2))
@@ -257,11 +272,11 @@ class Execution:
         except IrasError:
             return []
 
-    def sense(self, part: str) -> None:
+    def sense(self, part: str, near=None) -> None:
         """Locate ``part`` and update the belief. A :class:`SensingFailure` makes the
         planner look again (:meth:`_hints`); when every look fails, the execution ends with
         the reason ``sensing: <reason> (...)``."""
-        hints = self._hints(part)
+        hints = self._hints(part, near)
         tried: list[tuple[float, float] | None] = []
         det, failure = None, None
         while hints:
@@ -274,7 +289,7 @@ class Execution:
             except SensingFailure as e:
                 failure = e
                 self.log(f"     sensing {part} failed ({e.reason}: {e.detail}); hint {hint}")
-                if len(tried) == 1 + (self.belief[part].T_world_part is not None):
+                if len(tried) == len(self._hints(part, near)):
                     hints += [h for h in self._overhead_hints() if h not in tried]
             finally:
                 self.res.sensing_requests += 1
@@ -286,24 +301,46 @@ class Execution:
             raise failure
         if len(tried) > 1:
             self.recover("sensed_again", part=part, looks=len(tried), reason=failure.reason)
+        self._forget_alike_at(part, det.x, det.y)
         b = self.belief.sensed(det)
         self.log(
             f"     sensed {part}: {det.pose_class} at ({det.x:.4f}, {det.y:.4f}) m, "
             f"theta {math.degrees(det.theta):.1f} deg [{det.source}] -> {b.pose_id}"
         )
 
-    def _locate(self, part: str, hint):
-        """``sensor.locate``; where other instances of the part's model are known to lie on the
-        table, a sensor that takes ``avoid_xy`` is told so (they look alike)."""
-        avoid = []
+    def _forget_alike_at(self, part: str, x: float, y: float) -> None:
+        """An alike instance believed on the table where ``part`` was just found is not there
+        (two beliefs cannot hold one object): it is unknown again, to be located anew."""
         for p in self.alike(part)[1:]:
             b = self.belief[p]
-            if b.state == "table" and b.T_world_part is not None and not b.stale:
+            if b.state != "table" or b.T_world_part is None:
+                continue
+            lo, hi = self.belief.aabb(p)
+            if lo[0] <= x <= hi[0] and lo[1] <= y <= hi[1]:
+                self.log(f"     {p} is not where it was believed: {part} lies there")
+                self.belief.lost(p)
+                self.left_slot(p)
+
+    def _locate(self, part: str, hint):
+        """``sensor.locate``; where other instances of the part's model are believed on the
+        table, a sensor that takes ``avoid_xy`` is told so (they look alike): first all of
+        them, then, if that finds nothing, only those not disturbed since (a disturbed one
+        may have moved away from where it was believed)."""
+        firm, stale = [], []
+        for p in self.alike(part)[1:]:
+            b = self.belief[p]
+            if b.state == "table" and b.T_world_part is not None:
                 lo, hi = self.belief.aabb(p)
-                avoid.append((float(lo[0] + hi[0]) / 2, float(lo[1] + hi[1]) / 2))
-        if avoid and getattr(self.sensor, "accepts_avoid_xy", False):
-            return self.sensor.locate(part, hint_xy=hint, avoid_xy=avoid)
-        return self.sensor.locate(part, hint_xy=hint)
+                xy = (float(lo[0] + hi[0]) / 2, float(lo[1] + hi[1]) / 2)
+                (stale if b.stale else firm).append(xy)
+        if not (firm or stale) or not getattr(self.sensor, "accepts_avoid_xy", False):
+            return self.sensor.locate(part, hint_xy=hint)
+        try:
+            return self.sensor.locate(part, hint_xy=hint, avoid_xy=firm + stale)
+        except SensingFailure:
+            if not stale:
+                raise
+            return self.sensor.locate(part, hint_xy=hint, avoid_xy=firm)
 
     def relocate(self, part: str, var: str, why: str) -> None:
         self.sense(part)
