@@ -73,7 +73,7 @@ def run_pickup(ctx, a: PlannedAction) -> str | None:
         if a.id not in net.spliced:
             net.bindings.pop(gvar, None)
     checked = None  # the line-checked reach of the grasp just decided, if any
-    if a.id not in net.spliced and gvar not in net.bindings:
+    if gvar not in net.bindings:
         with ctx.timing("execution_planning"):
             dec = ctx.planner.decide(ctx, a)
         ctx.decided[a.id] = dec
@@ -297,7 +297,17 @@ def run_assemble(ctx, a: PlannedAction) -> str | None:
             check_line=True,
         )
     if not rr.feasible[0]:
-        raise IrasError(f"mate of {held} with {grasp.id} not reachable: {rr.reason[0]}")
+        # the scene changed since the grasp was chosen (a part located since lies in the
+        # way): set the part down and pick it up again with a grasp that serves the mate
+        tries = ctx.decided.get(("set_down", a.id), 0)
+        if tries >= 2:
+            raise IrasError(f"mate of {held} with {grasp.id} not reachable: {rr.reason[0]}")
+        ctx.decided[("set_down", a.id)] = tries + 1
+        with ctx.timing("execution_planning"):
+            new = ctx.planner.set_down_for(ctx, a, held)
+        ctx.recover("regrasp_held", part=held, grasp=grasp.id, why=rr.reason[0])
+        ctx.log(f"     spliced {', '.join(ctx.net.actions[i].text for i in new)}")
+        return None
     # the hole axis out of the hole, in the world
     axis_out = -(T_fixed[:3, :3] @ mate.insertion)
     T_mated = T_fixed @ mate.T_other_part

@@ -368,6 +368,65 @@ class ExecNetwork:
             a = replace(a, add=(*a.add, ("slot_free", area, slot)))
         return a
 
+    def splice_set_down(
+        self, consumer_id: str, part: str, area: str, slot: str, pose_class: str, pose_id: str
+    ) -> list[str]:
+        """Put the held ``part`` down and pick it up again before ``consumer_id`` (a regrasp of
+        a held part: the grasp it is held with does not serve the consumer any more).
+
+        A putdown into ``slot`` at ``pose_id`` (class ``pose_class``) and a pickup with a new
+        grasp variable (the old one's label set, left unbound: the execution planner decides
+        it) are added; the consumer then needs what the new pickup holds, and its posted
+        constraints follow the new grasp variable. Returns the two new ids.
+
+        Raises:
+            SpliceError: the consumer does not need ``part`` held.
+        """
+        consumer = self.actions[consumer_id]
+        old = next(
+            (
+                t
+                for t in consumer.pre
+                if isinstance(t, tuple) and t[0] == "holding" and t[1] == part
+            ),
+            None,
+        )
+        if old is None:
+            raise SpliceError(f"{consumer.text} does not need {part} held")
+        _, _, g_old, from_pos = old
+        p = self.new_var("pos")
+        g = self.new_var("grasp")
+        self.variables[p] = (pose_class,)
+        self.variables[g] = self.variables.get(g_old)
+        self.bindings[p] = pose_id
+        put = self._add(
+            instantiate(
+                "putdown",
+                (part, area, slot, p),
+                anchors=[old, ("placed", part, area, pose_class, p)],
+            )
+        )
+        self.slot_of[p] = (area, slot)
+        pick = self._add(self._pickup(part, g, p))
+        new = ("holding", part, g, p)
+        swap = {g_old: g, from_pos: p}
+        self.actions[consumer_id] = replace(
+            consumer,
+            pre=tuple(new if t == old else t for t in consumer.pre),
+            delete=tuple(new if t == old else t for t in consumer.delete),
+            uncertainty_check=rename(consumer.uncertainty_check, swap),
+        )
+        if consumer_id in self.kinematic:
+            self.kinematic[consumer_id] = [rename(c, swap) for c in self.kinematic[consumer_id]]
+        for i, a in self.actions.items():  # after whatever established the old grasp
+            if old in a.add and i not in (put.id, pick.id):
+                self.prior_to.add((i, put.id))
+        self.prior_to.add((put.id, pick.id))
+        self.prior_to.add((pick.id, consumer_id))
+        pos = self.order.index(consumer_id)
+        self.order[pos:pos] = [put.id, pick.id]
+        return [put.id, pick.id]
+
     def move_putdown(self, action_id: str, slot: str, pose_id: str) -> None:
         """Put the pending putdown ``action_id`` into another slot of its area, at
         ``pose_id`` (same pose class): its name, preconditions and delete list follow."""

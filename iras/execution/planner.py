@@ -26,12 +26,12 @@ from iras.execution.belief import Belief
 from iras.execution.constraints import Satisfying, grasp_var_of
 from iras.execution.network import RegraspStep
 from iras.execution.regrasp import RegraspChain, RegraspPlanner
-from iras.execution.tolerances import PUTDOWN_GAP, REGRASP_YAW_STEP
+from iras.execution.tolerances import PUTDOWN_GAP, REGRASP_YAW_STEP, SETDOWN_CLEARANCE
 from iras.geometry import grasp_by_id, pickup_grasps, placement_transform
 from iras.geometry.cell import CellModel
 from iras.geometry.errors import NoRegraspPath
 from iras.geometry.poses import register_pose
-from iras.geometry.stable_poses import pose_class
+from iras.geometry.stable_poses import pose_class, stable_pose_classes
 from iras.kinematics.model import Puma762
 from iras.planning.plan import PlannedAction
 from iras.planning.terms import LIST, Term, to_text
@@ -325,6 +325,52 @@ class ExecutionPlanner:
             return PickupDecision(g, at_pose[g][0], at_pose[g][1], goal)
         first = chain.steps[0][0]
         return PickupDecision(first, at_pose[first][0], at_pose[first][1], goal, chain, new_ids)
+
+    def set_down_for(self, ctx, consumer: PlannedAction, part: str) -> list[str]:
+        """Splice a putdown of the held ``part`` and a new pickup before ``consumer`` (the
+        grasp it is held with does not serve ``consumer`` in the scene as it is now): a free
+        slot of the regrasp area, a stable placement in which the held grasp is a table grasp,
+        the first yaw at which the arm sets it down. Returns the new action ids.
+
+        Raises:
+            ExecutionPlanningError: no free slot, or no placement the held grasp reaches.
+        """
+        from iras.kinematics.reach import reachable
+
+        b = ctx.belief[part]
+        model = ctx.belief.models[part]
+        grasp = grasp_by_id(model, b.grasp)
+        approach = self.cell.approach_distances["table"]
+        area = self.cell.area(self.regrasp_area)
+        for slot in ctx.free_slots(self.regrasp_area):
+            spot = area.slot_center(slot)
+            if not self.spot_is_free(ctx.belief, part, (float(spot[0]), float(spot[1]))):
+                continue
+            for cls in stable_pose_classes(model):
+                if grasp.id not in {g.id for g in pickup_grasps(model, cls)}:
+                    continue
+                for k in range(round(2 * math.pi / REGRASP_YAW_STEP)):
+                    T = placement_transform(cls, k * REGRASP_YAW_STEP, spot[:2])
+                    T_release = np.array(T)
+                    T_release[2, 3] += SETDOWN_CLEARANCE
+                    rr = reachable(
+                        self.robot,
+                        ctx.scene,
+                        [grasp],
+                        T_release,
+                        approach=approach,
+                        q_ref=ctx.q(),
+                        check_line=True,
+                    )
+                    if rr.feasible[0]:
+                        pid = register_pose(T, part=part, kind="placed")
+                        return ctx.net.splice_set_down(
+                            consumer.id, part, self.regrasp_area, slot, cls.name, pid
+                        )
+        raise ExecutionPlanningError(
+            f"{consumer.text}: {part} held with {grasp.id} cannot serve it, and no free spot of "
+            f"{self.regrasp_area} takes it to regrasp"
+        )
 
     def decide_unfixture(self, ctx, unfixture: PlannedAction) -> PickupDecision:
         """The grasp for ``unfixture(Part, Fixture, Grasp, FPos)``: one its posted constraints

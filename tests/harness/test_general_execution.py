@@ -107,3 +107,12 @@ def test_a_blocked_regrasp_putdown_is_moved_not_given_up():
     res = EpisodeRunner(load_scenario("two_pegs_two_holes"), sensor="truth").run(10011)
     assert res.success, res.reason
     assert "putdown_moved" in [r["kind"] for r in res.recoveries]
+
+
+def test_a_held_part_whose_grasp_no_longer_serves_the_mate_is_set_down_and_regrasped():
+    # seed 10027, vision: peg_a is picked up before peg_b is seen; peg_b then lies where the
+    # arm's wrist would be at the mate with that grasp
+    res = EpisodeRunner(load_scenario("two_pegs_two_holes"), sensor="vision").run(10027)
+    assert res.success, res.reason
+    assert "regrasp_held" in [r["kind"] for r in res.recoveries]
+    assert not res.plan_problems  # the augmented plan still validates
