@@ -74,6 +74,7 @@ def run_pickup(ctx, a: PlannedAction) -> str | None:
             net.bindings.pop(gvar, None)
     checked = None  # the line-checked reach of the grasp just decided, if any
     if gvar not in net.bindings:
+        ctx.reveal_near(part)
         with ctx.timing("execution_planning"):
             dec = ctx.planner.decide(ctx, a)
         ctx.decided[a.id] = dec

@@ -305,9 +305,27 @@ class Monitor:
         if abs(width - grasp.width) > JAW_WIDTH_TOL:
             self._after_failed_pickup(part, action, width, grasp.width, "closing")
         self.belief.held(part, grasp.id, grasp.T_part_tcp)
-        self.retreat(
-            LIFT_HEIGHT, direction=np.array([0.0, 0.0, 1.0]), held_ignore=("table",), acting_on=part
-        )
+        try:
+            self.retreat(
+                LIFT_HEIGHT,
+                direction=np.array([0.0, 0.0, 1.0]),
+                held_ignore=("table",),
+                acting_on=part,
+            )
+        except PathRefused as e:
+            # the lift is refused because of a part execution did not know was there (the
+            # fingers closed beside it): let go, back out, have it located; the pickup is
+            # then planned anew
+            self.open_to(min(grasp.pregrasp_opening, self.gripper.max_opening))
+            self.belief.lost(part)
+            with contextlib.suppress(IrasError):
+                self.retreat(RETREAT_DISTANCE)
+            obstacle = str(e.obstacle or "")
+            other = obstacle.split("/", 1)[1] if obstacle.startswith("part/") else None
+            if other is None or other not in self.belief.parts or self.on_obstacle is None:
+                raise
+            self.on_obstacle(other, str(e), self.where(e))
+            raise PickupFailed(action, f"the lift was refused: {e}") from None
         width = float(self.cell.gripper_opening())
         if abs(width - grasp.width) > JAW_WIDTH_TOL:
             self._after_failed_pickup(part, action, width, grasp.width, "lifting")

@@ -37,7 +37,7 @@ from iras.execution.executors import Registry
 from iras.execution.monitor import Monitor, Replan
 from iras.execution.network import ExecNetwork
 from iras.execution.planner import ExecutionPlanner
-from iras.execution.tolerances import MAX_RECOVERIES, MAX_SENSING_LOOKS
+from iras.execution.tolerances import MAX_RECOVERIES, MAX_SENSING_LOOKS, REVEAL_RADIUS
 from iras.geometry.cell import CellModel
 from iras.geometry.errors import UnknownName
 from iras.geometry.poses import pose_entry
@@ -341,6 +341,54 @@ class Execution:
             if not stale:
                 raise
             return self.sensor.locate(part, hint_xy=hint, avoid_xy=firm)
+
+    def reveal_near(self, part: str) -> None:
+        """Before ``part`` is grasped: an object the overhead view shows within REVEAL_RADIUS
+        that no belief accounts for is one of the parts not located yet; it is located now,
+        so the grasp is chosen with it in the scene. Only sensors with an overhead view."""
+        overhead = getattr(self.sensor, "overhead", None)
+        unknown = [p for p, b in self.belief.parts.items() if b.state == "unknown" and p != part]
+        if overhead is None or not unknown or self.belief[part].T_world_part is None:
+            return
+        lo, hi = self.belief.aabb(part)
+        centre = ((lo[0] + hi[0]) / 2, (lo[1] + hi[1]) / 2)
+        try:
+            with self.timing("sensing"):
+                blobs = overhead()
+        except IrasError:
+            return
+        self.res.sensing_requests += 1
+        for blob in blobs:
+            xy = (float(blob.xy[0]), float(blob.xy[1]))
+            if math.dist(xy, centre) > REVEAL_RADIUS or self._accounted(xy):
+                continue
+            for p in dict.fromkeys(unknown):  # the first whose model is seen there
+                if self.belief[p].state != "unknown":
+                    continue
+                try:
+                    with self.timing("sensing"):
+                        det = self._locate(p, xy)
+                except SensingFailure:
+                    continue
+                finally:
+                    self.res.sensing_requests += 1
+                if math.dist((det.x, det.y), xy) <= REVEAL_RADIUS / 2:
+                    b = self.belief.sensed(det)
+                    self.log(
+                        f"     sensed {p} beside {part}: {det.pose_class} at ({det.x:.4f}, "
+                        f"{det.y:.4f}) m [{det.source}] -> {b.pose_id}"
+                    )
+                    break
+
+    def _accounted(self, xy) -> bool:
+        """Some believed part lies at table point ``xy``."""
+        for b in self.belief.parts.values():
+            if b.T_world_part is None:
+                continue
+            lo, hi = self.belief.aabb(b.name)
+            if lo[0] - 0.01 <= xy[0] <= hi[0] + 0.01 and lo[1] - 0.01 <= xy[1] <= hi[1] + 0.01:
+                return True
+        return False
 
     def relocate(self, part: str, var: str, why: str) -> None:
         self.sense(part)

@@ -68,3 +68,8 @@ MAX_RECOVERIES = 6
 #: how many more places (objects of the overhead image) the planner looks at for a part
 #: after the sensor failed to locate it where it was believed and unaided
 MAX_SENSING_LOOKS = 3
+
+#: Before a pickup, an object the overhead view shows this close to the part (centre to
+#: centre, m) that no belief accounts for is located first: the jaws must not close beside an
+#: unseen part (a gripper's opening plus a finger and a part's size).
+REVEAL_RADIUS = 0.12

@@ -45,14 +45,23 @@ def fixture_ok_grasps(part: PartModel, pose: FixturePose) -> list[Grasp]:
 def _fixture_pose(
     part_name: str, fixture_name: str, pairs: tuple[tuple[str, str], ...]
 ) -> FixturePose:
-    return solve_fixture_pose(load_part(part_name), load_cell().fixture(fixture_name), pairs)
+    return solve_fixture_pose(
+        load_part(part_name), load_cell().fixture(fixture_name), pairs, check_contact=True
+    )
 
 
 def fixture_pose_for(
     part_name: str, fixture_name: str, pairs: Sequence[tuple[str, str]]
 ) -> FixturePose:
     """The (cached) fixture pose of a part for contact pairs given by face ids (part faces may
-    be given bare, ``"bottom"``, or prefixed, ``"block_bottom"``)."""
+    be given bare, ``"bottom"``, or prefixed, ``"block_bottom"``); each pair's faces must
+    overlap by :data:`~iras.geometry.tolerances.MIN_FIXTURE_CONTACT_AREA`
+    (``check_contact`` of :func:`~iras.geometry.fixture_pose.solve_fixture_pose`).
+
+    Raises:
+        FixturePoseError: no pose for the pairs (its subclass ``InsufficientContact`` when
+            a pair's faces overlap too little, naming the pair and the area).
+    """
     part = load_part(part_name)
     norm = tuple((part.face(a).id, str(b)) for a, b in pairs)
     return _fixture_pose(part.name, fixture_name, norm)

@@ -763,7 +763,9 @@ def gstar_key(
     )
     h = hashlib.sha256()
     h.update(f"gstar/{GSTAR_FORMAT}".encode())
-    h.update(_part_path(part).read_bytes())
+    from iras.geometry.parts import part_content
+
+    h.update(part_content(_part_path(part)))  # the part file and its mesh file, if any
     h.update(
         repr(
             (

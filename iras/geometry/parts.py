@@ -3,8 +3,10 @@
 A part file (``iras/data/parts/<name>.json``, format ``iras-part/1``, described in
 ``docs/geometry.md``) holds, in the part frame (metres):
 
-- ``shape``: a parametric solid (``box_with_round_feature``, :mod:`iras.geometry.meshgen`) or
-  an explicit ``mesh`` (``vertices``, ``faces``);
+- ``shape``: a parametric solid (``box_with_round_feature``, :mod:`iras.geometry.meshgen`),
+  an explicit ``mesh`` (``vertices``, ``faces``), or a ``mesh_file``: an STL, OBJ or PLY file
+  named by ``path`` relative to the part file, its coordinates times ``scale`` (default 1)
+  giving metres in the part frame;
 - ``faces``: named faces, ``plane`` (outward unit normal, a point) or ``cylinder`` (axis
   point, axis, radius, length); every mesh triangle must lie on exactly one named face;
 - ``fiducials``: triangular marks (three vertices on a named planar face), Fig. 15;
@@ -14,13 +16,20 @@ A part file (``iras/data/parts/<name>.json``, format ``iras-part/1``, described 
 
 :func:`load_part` validates all of it and raises :class:`ModelFileError` naming the file and
 the problem (missing key, NaN, a face named twice, a non-watertight mesh, a face the mesh does
-not have, a mesh triangle on no named face, ...).
+not have, a mesh triangle on no named face, a mesh file that is missing or unreadable, ...).
+A mesh file is part of the part's content: :func:`load_part` reads the part again when either
+file changes, and :func:`part_content` / :func:`part_source_files` give the bytes and files a
+cache keyed by a part's content must digest.
 """
 
 from __future__ import annotations
 
+import contextlib
 import functools
+import io
+import json
 import os
+from collections import OrderedDict
 from dataclasses import dataclass, field
 from pathlib import Path
 from stat import S_ISREG
@@ -45,6 +54,10 @@ FORMAT = "iras-part/1"
 
 #: Most polygon sections a parametric round feature may have (mesh size stays small).
 MAX_SECTIONS = 256
+
+#: Mesh file formats a ``mesh_file`` shape may name, by lower-case file suffix (trimesh's
+#: loaders; the suffix picks the format).
+MESH_FILE_TYPES = {".stl": "stl", ".obj": "obj", ".ply": "ply"}
 
 
 @dataclass(frozen=True)
@@ -170,6 +183,7 @@ class PartModel:
         mates: mates by id.
         density: kg/m³ (uniform).
         shape: the parametric shape entry of the file (``None`` for an explicit mesh).
+        mesh_file: the mesh file a ``mesh_file`` shape names (resolved), else ``None``.
     """
 
     name: str
@@ -183,6 +197,12 @@ class PartModel:
     mates: dict[str, Mate] = field(repr=False)
     density: float = 2700.0
     shape: dict[str, Any] | None = field(default=None, repr=False)
+    mesh_file: Path | None = field(default=None, repr=False)
+
+    @property
+    def source_files(self) -> tuple[Path, ...]:
+        """The files the model was read from: the part file, then its mesh file if any."""
+        return (self.path,) if self.mesh_file is None else (self.path, self.mesh_file)
 
     @functools.cached_property
     def center_mass(self) -> Vec3:
@@ -335,8 +355,8 @@ def known_parts() -> list[str]:
 
 
 def load_part(name_or_path: str | Path) -> PartModel:
-    """Load a part by name (``"block"``) or from a file path; cached per file (a file
-    that changed on disk, by modification time or size, is read again).
+    """Load a part by name (``"block"``) or from a file path; cached per file (a part file
+    or its mesh file that changed on disk, by modification time or size, is read again).
 
     Raises:
         UnknownPart: no part file of that name.
@@ -356,7 +376,19 @@ def load_part(name_or_path: str | Path) -> PartModel:
         if str(name_or_path).endswith(".json"):
             raise ModelFileError(path, "no such part file")
         raise UnknownPart(str(name_or_path), known_parts())
-    return _load_part(path, stat.st_mtime_ns, stat.st_size)
+    stamp = (stat.st_mtime_ns, stat.st_size)
+    hit = _CACHE.get(path)
+    if hit is not None and hit[0] == stamp and all(_stamp(f) == s for f, s in hit[1]):
+        with contextlib.suppress(KeyError):  # another thread may have dropped it meanwhile
+            _CACHE.move_to_end(path)
+        return hit[2]
+    deps: list[tuple[str, tuple[int, int] | None]] = []
+    model = _load_part(path, deps)
+    _CACHE[path] = (stamp, tuple(deps), model)
+    while len(_CACHE) > _CACHE_SIZE:
+        with contextlib.suppress(KeyError):
+            _CACHE.popitem(last=False)
+    return model
 
 
 def load_parts() -> dict[str, PartModel]:
@@ -364,8 +396,23 @@ def load_parts() -> dict[str, PartModel]:
     return {name: load_part(name) for name in known_parts()}
 
 
-@functools.lru_cache(maxsize=32)
-def _load_part(path_str: str, _mtime: int, _size: int) -> PartModel:
+#: Loaded models: part file -> ((mtime_ns, size), ((mesh file, its stamp), ...), model).
+_CACHE: OrderedDict[str, tuple[tuple[int, int], tuple, PartModel]] = OrderedDict()
+_CACHE_SIZE = 32
+
+
+def _stamp(path: str) -> tuple[int, int] | None:
+    """(mtime_ns, size) of a file, or None when it cannot be stat'ed."""
+    try:
+        st = os.stat(path)
+    except (OSError, ValueError):
+        return None
+    return (st.st_mtime_ns, st.st_size)
+
+
+def _load_part(path_str: str, deps: list) -> PartModel:
+    """Read and check the part file; appends ``(file, stamp)`` of each other file read (the
+    mesh file, stamped before it is read) to ``deps``."""
     path = Path(path_str)
     r = Reader(path, read_json(path))
     if r.str("format") != FORMAT:
@@ -373,8 +420,12 @@ def _load_part(path_str: str, _mtime: int, _size: int) -> PartModel:
     name = r.str("name")
     if name != path.stem:
         r.fail(f"name {name!r} differs from the file name {path.stem!r}")
-    mesh, shape = _read_shape(r)
-    faces = _read_faces(r, mesh)
+    mesh, shape, mesh_file = _read_shape(r, deps)
+    hint = ""
+    if mesh_file is not None:  # a face off a mesh file's mesh is often a wrong scale
+        lo, hi = (np.round(b, 6).tolist() for b in mesh.bounds)
+        hint = f" (the mesh file's mesh spans {lo} to {hi} m; check shape.scale)"
+    faces = _read_faces(r, mesh, hint)
     fiducials = _read_fiducials(r, faces, mesh)
     grasp_features = _read_grasp_features(r, faces)
     mate_features = _read_mate_features(r, faces)
@@ -393,13 +444,18 @@ def _load_part(path_str: str, _mtime: int, _size: int) -> PartModel:
         mates=mates,
         density=r.number("density_kg_m3", 2700.0, positive=True),
         shape=shape,
+        mesh_file=mesh_file,
     )
 
 
-def _read_shape(r: Reader) -> tuple[trimesh.Trimesh, dict[str, Any] | None]:
+def _read_shape(
+    r: Reader, deps: list
+) -> tuple[trimesh.Trimesh, dict[str, Any] | None, Path | None]:
     s = r.sub("shape")
     kind = s.str("kind")
     shape: dict[str, Any] | None = None
+    mesh_file: Path | None = None
+    what = "mesh"  # how the checks below name the mesh
     if kind == "box_with_round_feature":
         size = s.vector("size")
         feat = s.sub("feature")
@@ -424,19 +480,113 @@ def _read_shape(r: Reader) -> tuple[trimesh.Trimesh, dict[str, Any] | None]:
             s.fail("shape.vertices contains NaN or infinity")
         if tris.min() < 0 or tris.max() >= len(vertices):
             s.fail("shape.faces refers to a vertex that does not exist")
+    elif kind == "mesh_file":
+        mesh_file, vertices, tris = _read_mesh_file(s, deps)
+        what = f"the mesh of mesh file {str(s.raw('path'))!r} ({mesh_file})"
     else:
-        s.fail(f"shape.kind {kind!r} is not 'box_with_round_feature' or 'mesh'")
+        s.fail(f"shape.kind {kind!r} is not 'box_with_round_feature', 'mesh' or 'mesh_file'")
     mesh = trimesh.Trimesh(vertices, tris, process=True, validate=False)
+    if len(mesh.faces) == 0:
+        r.fail(f"{what} has no triangles")
     if not mesh.is_watertight:
-        r.fail("mesh is not watertight (some edge is not shared by exactly two triangles)")
+        r.fail(f"{what} is not watertight (some edge is not shared by exactly two triangles)")
     if not mesh.is_winding_consistent:
-        r.fail("mesh winding is not consistent")
+        r.fail(f"{what}: the winding is not consistent")
     if mesh.volume <= 0:
-        r.fail(f"mesh encloses no positive volume ({mesh.volume:.3g} m^3): normals point inward")
-    return mesh, shape
+        r.fail(f"{what} encloses no positive volume ({mesh.volume:.3g} m^3): normals point inward")
+    return mesh, shape, mesh_file
 
 
-def _read_faces(r: Reader, mesh: trimesh.Trimesh) -> dict[str, Face]:
+def _mesh_file_path(part_file: Path, name: str) -> Path:
+    """The mesh file ``name`` of a ``mesh_file`` shape: relative to the part file's folder
+    (an absolute path is taken as it is)."""
+    return (part_file.parent / name).resolve()
+
+
+def _read_mesh_file(s: Reader, deps: list) -> tuple[Path, np.ndarray, np.ndarray]:
+    """Vertices (m, times ``scale``) and triangles of the mesh file a ``mesh_file`` shape
+    names; every problem raises :class:`ModelFileError` naming the part file, the mesh file
+    and the problem."""
+    name = s.str("path")
+    scale = s.number("scale", 1.0, positive=True)
+    path = _mesh_file_path(s.path, name)
+    where = f"shape.path {name!r} ({path})"
+    file_type = MESH_FILE_TYPES.get(path.suffix.lower())
+    if file_type is None:
+        s.fail(
+            f"{where}: unknown mesh file type {path.suffix!r}; "
+            f"expected one of {', '.join(sorted(MESH_FILE_TYPES))}"
+        )
+    stamp = _stamp(str(path))
+    deps.append((str(path), stamp))
+    if stamp is None or not path.is_file():
+        s.fail(f"{where}: no such mesh file")
+    try:
+        data = path.read_bytes()
+    except OSError as exc:
+        s.fail(f"{where}: cannot read the mesh file: {exc.strerror or exc}")
+    if not data.strip():
+        s.fail(f"{where}: the mesh file is empty")
+    try:
+        loaded = trimesh.load_mesh(io.BytesIO(data), file_type=file_type, process=False)
+        vertices = np.asarray(loaded.vertices, dtype=float) * scale
+        tris = np.asarray(loaded.faces, dtype=np.int64)
+    except Exception as exc:  # a parser of user data may raise anything
+        why = f"{type(exc).__name__}: {exc}".rstrip(": ")
+        s.fail(f"{where}: cannot be read as {file_type.upper()}: {why}")
+    if vertices.ndim != 2 or vertices.shape[1:] != (3,) or tris.ndim != 2 or tris.shape[1:] != (3,):
+        s.fail(f"{where}: the mesh file holds no triangle mesh")
+    if len(tris) == 0:
+        s.fail(f"{where}: the mesh file holds no triangles")
+    if not np.all(np.isfinite(vertices)):
+        s.fail(f"{where}: the mesh file has a vertex with NaN or infinity")
+    if tris.min() < 0 or tris.max() >= len(vertices):
+        s.fail(f"{where}: a triangle of the mesh file refers to a vertex that does not exist")
+    return path, vertices, tris
+
+
+def part_source_files(name_or_path: str | Path | PartModel) -> list[Path]:
+    """The files a part's model is made from, without loading it: the part file and, for a
+    ``mesh_file`` shape, the mesh file (which may be missing). A cache keyed by a part's
+    content digests these (or :func:`part_content`)."""
+    if isinstance(name_or_path, PartModel):
+        return list(name_or_path.source_files)
+    path = Path(name_or_path)
+    if path.suffix != ".json":
+        path = part_path(str(name_or_path))
+    path = path.resolve()
+    out = [path]
+    try:
+        shape = json.loads(path.read_text(encoding="utf-8")).get("shape")
+    except (OSError, ValueError, AttributeError):
+        return out
+    if isinstance(shape, dict) and shape.get("kind") == "mesh_file":
+        name = shape.get("path")
+        if isinstance(name, str) and name:
+            out.append(_mesh_file_path(path, name))
+    return out
+
+
+def part_content(name_or_path: str | Path | PartModel) -> bytes:
+    """The content a part's model is made from, as bytes: the part file's bytes and, for a
+    ``mesh_file`` shape, the mesh file's name and bytes (``<missing>`` when it cannot be
+    read). Editing either file changes it; it does not load the part.
+
+    Raises:
+        OSError: the part file cannot be read.
+    """
+    files = part_source_files(name_or_path)
+    chunks = [files[0].read_bytes()]
+    for f in files[1:]:
+        try:
+            body = f.read_bytes()
+        except OSError:
+            body = b"<missing>"
+        chunks.append(b"\0mesh_file\0" + f.name.encode() + b"\0" + body)
+    return b"".join(chunks)
+
+
+def _read_faces(r: Reader, mesh: trimesh.Trimesh, hint: str = "") -> dict[str, Face]:
     faces: dict[str, Face] = {}
     normals = mesh.face_normals
     tris = mesh.triangles
@@ -469,7 +619,7 @@ def _read_faces(r: Reader, mesh: trimesh.Trimesh) -> dict[str, Face]:
         if len(face.triangles) == 0:
             fr.fail(
                 f"face {fid!r} ({kind}) matches no triangle of the mesh: check its "
-                "normal/axis, point and radius"
+                f"normal/axis, point and radius{hint}"
             )
         twice = [i for i in face.triangles if claimed[i]]
         if twice:

@@ -87,3 +87,14 @@ FIXTURE_PLACEMENT_OFFSET = 0.004
 #: Fixture and part surfaces that touch in a fixtured pose are shrunk by this much before the
 #: penetration check, so that contact does not count as collision (m).
 CONTACT_SHRINK = 1e-4
+
+#: Each contact face pair of a fixtured pose must overlap: the part face, at the fixtured pose
+#: (FTm), must cover at least this area (m², 20 mm²) of its fixture face's rectangle, or the
+#: pair is refused (:func:`iras.geometry.fixture_pose.check_contact_areas`). Faces that meet
+#: only along an edge or a corner give zero; a face that reaches a jaw's edge by less than
+#: :data:`CONTACT_SHRINK` gives a sliver of at most 0.1 mm × 140 mm (the clamp's jaw length) =
+#: 14 mm², which must not count either. Any contact that can hold a part is far larger: the
+#: shipped goals' pairs overlap by 4050 mm² (the block's bottom on the base plate) and
+#: 2250 mm² (its side on the 25 mm high fixed jaw; block6: 6300 and 2250 mm²), and the
+#: smallest head side of a shipped peg on a jaw by 750 mm² (peg6, 30 mm × 25 mm).
+MIN_FIXTURE_CONTACT_AREA = 2e-5

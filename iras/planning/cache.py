@@ -59,7 +59,11 @@ def plan_key(goal: str, cell_signature: str, rule_files: Sequence[str], options:
             }
         ).encode()
     )
-    data = sorted((_ROOT / "iras" / "data").rglob("*.json"))
+    data = sorted(
+        f
+        for f in (_ROOT / "iras" / "data").rglob("*")
+        if f.suffix.lower() in (".json", ".stl", ".obj", ".ply")  # parts and their mesh files
+    )
     data += sorted((_ROOT / "iras" / "geometry").glob("*.py"))
     _digest_files(h, [_ROOT / s for s in _SOURCES] + data)
     _digest_files(h, [Path(r) for r in rule_files])
