@@ -368,6 +368,12 @@ why_not(G, unknown_part(P)) :-
     compound(G),
     goal_part(G, P),
     atom(P), \+ part(P), !.
+why_not(G, geometry(Call, Message)) :-     % a failure of a call the goal itself makes first
+    compound(G),
+    geo_failure(Call, Message),
+    forall(( sub_term(A, Call), atom(A), A \== [] ),
+           ( sub_term(B, G), atom(B), ( B == A ; model_of(B, A) ) )),
+    !.
 why_not(G, geometry(Call, Message)) :-
     geo_failure(Call, Message),
     \+ \+ ( sub_term(A, Call), atom(A), sub_term(B, G), B == A ),

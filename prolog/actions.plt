@@ -58,7 +58,8 @@ test(why_not_names_the_unknown_part_of_an_assembly_not_its_name,
                       mate_faces([]), mate_transform(peg_in_block_hole),
                       mate_vector([0, 0, -1])), R).
 
-test(why_not_gives_the_text_of_a_python_error) :-
+test(why_not_gives_the_text_of_a_python_error,
+     [cleanup(actions:clear_geometry_memo)]) :-  % leave no remembered failure behind
     actions:clear_geometry_memo,
     \+ actions:geo(mate_grasps(peg, no_such_mate, none, []), _),
     why_not(assembled(x, gripper_held_object(peg),

@@ -615,9 +615,7 @@ record_dead_end(Reason0) :-
     assertz(dead_end(Reason, N)).
 
 failure_reason(Goals, Options, Reason) :-
-    (   dead_end(node_limit(N), _)
-    ->  Reason = node_limit(N)
-    ;   dead_end(unachievable_goal(G), _)
+    (   dead_end(unachievable_goal(G), _)
     ->  (   actions:why_not(G, Why)
         ->  Reason = unachievable(G, Why)
         ;   findall(W, dead_end(rule_error(_, W), _), Ws),
@@ -625,6 +623,10 @@ failure_reason(Goals, Options, Reason) :-
         ->  Reason = unachievable(G, W1)
         ;   Reason = unachievable(G, no_rule_applies)
         )
+    ;   empty_label_sets(Goals, Options, Empties)
+    ->  empty_label_reason(Empties, Reason)
+    ;   dead_end(node_limit(N), _)
+    ->  Reason = node_limit(N)
     ;   (   option(max_actions(Max), Options) -> true ; default_bound(Goals, Max) ),
         findall(C-N, dead_end(no_rule(C, _), N), Cs),
         (   Cs == []
@@ -632,6 +634,115 @@ failure_reason(Goals, Options, Reason) :-
         ;   Reason = no_plan_within(max_actions(Max), unestablished(Cs))
         )
     ).
+
+%  Empty label sets. A rule whose geometric computation gives an empty set (no grasp of the
+%  held part is free of its mate partner: geo(mate_grasps(...), [])) still applies, so the
+%  relaxed check passes it; posting `member(Grasp, [])` then fails every branch and the
+%  search ends at its bound. Once the search has failed, empty_label_sets/3 looks for a goal
+%  that no step can establish because every rule for it posts an empty label set, or needs
+%  a precondition that is so blocked (up to depth 3; relaxed as relaxed/3 is: delete lists
+%  and shared variables ignored). Such a goal has no plan under any bound, and the reason
+%  names each empty set:
+%
+%      empty_label_set('no grasp of peg3 permits the mate peg3_in_block3_hole',
+%                      [empty(grasp, peg3, mate(peg3_in_block3_hole))])
+%
+%  `empty(Kind, Object, For)`: the plan variable's kind (plan_var/2), the object of the
+%  precondition it is an argument of, and what the step is for: `mate(MateId)` (assemble),
+%  `fixture(Fixture, ContactFacePairs)` (fixture) or `step(ActionName)`.
+empty_label_sets(Goals, Options, Empties) :-
+    catch(empty_label_sets_(Goals, Options, Empties), _, fail).
+
+empty_label_sets_(Goals, Options, Empties) :-
+    (   option(initial(Init), Options)
+    ->  true
+    ;   actions:initial_state(Goals, Init)
+    ),
+    findall(E, ( member(G, Goals), blocked(G, Init, 3, Es), member(E, Es) ), Es0),
+    lists:list_to_set(Es0, Empties),
+    Empties \== [].
+
+%  blocked(+Cond, +Init, +Depth, -Empties): no step can establish Cond: it is not initial,
+%  only rules for it add it (no other rule has it as a side effect), some rule applies, and
+%  each rule that applies is dead (dead_rule/4).
+blocked(C, Init, D, Empties) :-
+    D > 0,
+    \+ memberchk_unifiable(C, Init),
+    only_heads_add(C),
+    copy_term(C, C1),
+    findall(T-P, actions:apply_rule(C1, T, P), TPs),
+    TPs \== [],
+    D1 is D - 1,
+    maplist(dead_rule(Init, D1), TPs, Ess),
+    lists:append(Ess, Empties).
+
+%  No rule adds a fluent that may unify with C other than as its goal (a rule whose add list
+%  is not given in its head might: then C is not claimed blocked).
+only_heads_add(C) :-
+    \+ ( clause(actions:rule(H, template(_, _, _, _, Add, _), _), _),
+         (   \+ is_list(Add)
+         ;   member(A, Add), A \== H, \+ A \= C
+         ) ).
+
+%  dead_rule(+Init, +Depth, +Template-Posted, -Empties): the rule posts a label constraint
+%  with an empty set (Empties describes each), or a precondition is blocked.
+dead_rule(Init, D, T-P, Empties) :-
+    T = template(_, Name, Pre, _, _, _),
+    findall(E, ( posted_constraint(P, Pre, K),
+                 empty_constraint(K, V),
+                 describe_empty(V, Name, Pre, P, E) ),
+            Es),
+    (   Es \== []
+    ->  Empties = Es
+    ;   member(goal(_, _, Cs, _, _), Pre),
+        member(C, Cs),
+        blocked(C, Init, D, Empties)
+    ->  true
+    ).
+
+posted_constraint(Posted, _, K) :-
+    member(K, Posted).
+posted_constraint(_, Pre, K) :-
+    member(goal(_, _, _, Geo, _), Pre),
+    member(K, Geo).
+
+memberchk_unifiable(C, Init) :-
+    \+ \+ member(C, Init).
+
+empty_constraint(K, V) :-
+    catch(actions:label_constraint(K, V, L), _, fail),
+    L == [].
+
+describe_empty(V, Name, Pre, Posted, empty(Kind, Object, For)) :-
+    (   member(plan_var(X, K0), Posted), X == V -> Kind = K0 ; Kind = value ),
+    (   member(goal(_, _, Cs, _, _), Pre), member(C, Cs), compound(C),
+        C =.. [_, O|Args], atomic(O), member(A, Args), A == V
+    ->  Object = O
+    ;   compound(Name), arg(1, Name, O), atomic(O)
+    ->  Object = O
+    ;   Object = unknown
+    ),
+    step_purpose(Name, For0),
+    copy_term(For0, For),
+    numbervars(For, 0, _, [singletons(true)]).
+
+step_purpose(assemble(_, _, Mate, _), mate(Mate)) :- atomic(Mate), !.
+step_purpose(fixture(_, F, Pairs, _, _), fixture(F, Pairs)) :- !.
+step_purpose(Name, step(F)) :- functor(Name, F, _).
+
+empty_label_reason(Empties, empty_label_set(Text, Empties)) :-
+    maplist(empty_text, Empties, Texts),
+    atomic_list_concat(Texts, '; ', Text).
+
+empty_text(empty(Kind, Object, mate(M)), T) :-
+    !,
+    format(atom(T), "no ~w of ~w permits the mate ~w", [Kind, Object, M]).
+empty_text(empty(Kind, Object, fixture(F, Pairs)), T) :-
+    !,
+    format(atom(T), "no ~w of ~w permits fixturing it in ~w with contact pairs ~q",
+           [Kind, Object, F, Pairs]).
+empty_text(empty(Kind, Object, step(F)), T) :-
+    format(atom(T), "no ~w of ~w permits its ~w step", [Kind, Object, F]).
 
 % -- from a node to a plan --------------------------------------------------------------
 

@@ -37,11 +37,40 @@ toy_rule(rule(t_k(X),
                        uncertainty_check(none, []), [t_k(X)], []),
               [])).
 
+%  Empty label sets: t_mate's only rule posts an empty grasp set (as the assemble rule does
+%  when geo(mate_grasps(...)) is []); t_top needs t_fix, whose only rule posts one too;
+%  t_alt has a second rule without one (but its preconditions clobber each other).
+toy_rule(rule(t_mate(P),
+              template(Id, assemble(P, t_base, t_mate_1, [0, 0, -1]),
+                       [goal(_, Id, [t_hold(P, G)], [member(G, [])], [])],
+                       uncertainty_check(none, []), [t_mate(P)], []),
+              [plan_var(G, grasp)])).
+toy_rule(rule(t_fix(P),
+              template(Id, fixture(P, t_vise, [t_a-t_b], _, _),
+                       [goal(_, Id, [t_hold(P, G)], [member(G, [])], [])],
+                       uncertainty_check(none, []), [t_fix(P)], []),
+              [plan_var(G, grasp)])).
+toy_rule(rule(t_top,
+              template(Id, t_finish_top, [goal(_, Id, [t_fix(t_part)], [], [])],
+                       uncertainty_check(none, []), [t_top], []),
+              [])).
+toy_rule(rule(t_hold(P, G),
+              template(_, t_take(P, G), [], uncertainty_check(none, []), [t_hold(P, G)], []),
+              [plan_var(G, grasp)])).
+toy_rule(rule(t_alt,
+              template(_, t_alt_empty, [], uncertainty_check(none, []), [t_alt], []),
+              [plan_var(S, slot), member(S, [])])).
+toy_rule(rule(t_alt,
+              template(Id, t_alt_other, [goal(_, Id, [t_x, t_y], [], [])],
+                       uncertainty_check(none, []), [t_alt], []),
+              [])).
+
 toy_domain :-
     forall(toy_rule(R), assertz(actions:R)).
 
 no_toy_domain :-
-    forall(member(H, [t_p(_), t_q, t_done, t_r, t_x, t_y, t_k(_)]),
+    forall(member(H, [t_p(_), t_q, t_done, t_r, t_x, t_y, t_k(_), t_mate(_), t_fix(_),
+                      t_top, t_alt, t_hold(_, _)]),
            retractall(actions:rule(H, _, _))).
 
 plan_of(Goal, Init, Plan) :-
@@ -122,6 +151,24 @@ test(missing_fixture_reason,
 test(node_limit_is_reported, R = no_plan(node_limit(3))) :-
     plan_result([t_x, t_y], R, [initial([]), max_actions(5), max_nodes(3)]).
 
+%  A rule whose label set is empty names it in the reason, not the bound the search hit.
+test(empty_mate_grasp_set_is_the_reason,
+     Reason == empty_label_set('no grasp of t_peg permits the mate t_mate_1',
+                               [empty(grasp, t_peg, mate(t_mate_1))])) :-
+    plan_result([t_mate(t_peg)], no_plan(Reason), [initial([])]).
+
+%  ... also when the empty set is on the only rule of a precondition.
+test(empty_set_of_a_precondition_is_the_reason,
+     Reason = empty_label_set(Text, [empty(grasp, t_part, fixture(t_vise, [t_a-t_b]))])) :-
+    plan_result([t_top], no_plan(Reason), [initial([]), max_actions(4)]),
+    Reason = empty_label_set(Text, _),
+    sub_atom(Text, _, _, _, 'no grasp of t_part permits fixturing it in t_vise').
+
+%  An empty set on one of two rules is not the reason: the other might have served.
+test(empty_set_on_one_of_two_rules_is_not_the_reason,
+     Reason == no_plan_within(max_actions(4))) :-
+    plan_result([t_alt], no_plan(Reason), [initial([]), max_actions(4)]).
+
 test(plan_fails_when_no_plan, [fail]) :-
     plan([t_nothing], _, [initial([])]).
 
@@ -176,5 +223,22 @@ test(paper_goal, [nondet, Names == [assemble, fixture, locate, locate, pickup, p
     length(PriorTo, N),
     memberchk(fpos_0-[_], Vars),
     memberchk(fpos_1-[_], Vars).
+
+%  The paper's goal with the geometry faked to give no grasp of the peg that is free of the
+%  fixtured block at the mate (geo/2 answers from its memo): the reason names the mate.
+test(paper_goal_without_mate_grasps,
+     [ setup(fake_no_mate_grasps(Call)), cleanup(retractall(actions:geo_memo(Call, _))),
+       Reason == empty_label_set('no grasp of peg permits the mate peg_in_block_hole',
+                                 [empty(grasp, peg, mate(peg_in_block_hole))]) ]) :-
+    once(goals:goal(peg_in_block_clamp, G)),
+    plan_result(G, no_plan(Reason), []).
+
+fake_no_mate_grasps(Call) :-
+    once(goals:goal(peg_in_block_clamp, [G])),
+    arg(7, G, fixture(F)),
+    arg(8, G, contact_face_pairs(Pairs)),
+    Call = mate_grasps(peg, peg_in_block_hole, F, Pairs),
+    retractall(actions:geo_memo(Call, _)),
+    assertz(actions:geo_memo(Call, [])).
 
 :- end_tests(planner).

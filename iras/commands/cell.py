@@ -4,7 +4,12 @@ With ``--json`` one object: ``parts`` (each ``name``, ``faces``, ``stable_pose_c
 (``[{name, probability}]``), ``grasps`` (count), ...), ``fixtures`` (each ``name``,
 ``opening_m``), ``mate`` (the peg and hole radii of the first mate) and ``mates`` (all).
 ``--check FILE`` loads one part, fixture or cell file (a copy a user is editing; the kind is
-read from its ``format``) and reports it, or the problem with it (exit 2).
+read from its ``format``) and reports it, or the problem with it (exit 2). For a part it also
+reports, for each of its mates, how many grasps are free of the mate partner at the mate
+(``mate_grasps``, as the planner's assemble rule computes them) alone and for each named goal
+that uses the mate (with the goal's fixture and contact face pairs), and warns (on stderr,
+and as ``warnings`` in the JSON; the exit code stays 0) about pose classes with no pickup
+grasp and mates or goals whose mate-grasp set is empty (no plan can exist for them).
 """
 
 from __future__ import annotations
@@ -12,7 +17,7 @@ from __future__ import annotations
 import argparse
 from typing import Any
 
-from iras.commands._output import emit_json, say
+from iras.commands._output import emit_json, say, warn
 
 HELP = "show the part, fixture and mate models of the cell (or check one model file)"
 
@@ -118,13 +123,165 @@ def _check_cell(path) -> tuple[dict[str, Any], list[str]]:
     return entry, [f"cell {c.path}: fixtures {', '.join(c.fixtures)}; areas {', '.join(c.areas)}"]
 
 
+def _mated_pose(part, mate):
+    """``(MatedPose, in_database)`` for ``mate`` of ``part``, with ``part``'s own peg
+    feature, or ``(reason, False)`` when there is none. ``in_database``: the database's mate
+    of that id is declared by this very file (then ``mates.mated_pose`` resolves it); a copy
+    outside the database, which ``mated_pose`` would not find or would read from the
+    installed file, is resolved here as ``mated_pose`` does (round peg into round hole)."""
+    import numpy as np
+
+    from iras.geometry.errors import UnknownName
+    from iras.geometry.mates import MatedPose, _frame, find_mate, mated_pose
+    from iras.geometry.parts import load_part
+    from iras.geometry.transforms import make_transform, rot_axis, unit
+
+    try:
+        owner, _ = find_mate(mate.id)
+    except UnknownName:
+        owner = None
+    if owner is not None and owner.path == part.path:
+        return mated_pose(mate.id), True
+    other = load_part(mate.other_part)
+    peg = part.mate_features.get(mate.feature)
+    hole = other.mate_features.get(mate.other_feature)
+    if peg is None or hole is None or (peg.kind, hole.kind) != ("round_peg", "round_hole"):
+        return "only a round peg into a round hole is checked here", False
+    if peg.radius >= hole.radius:
+        return (
+            f"the peg (R_p = {peg.radius} m) does not fit the hole (R_h = {hole.radius} m)",
+            False,
+        )
+    if peg.length > hole.length + 1e-12:
+        return f"the shaft ({peg.length} m) is longer than the hole ({hole.length} m)", False
+    R = rot_axis(-hole.axis, mate.angle) @ _frame(-hole.axis) @ _frame(peg.axis).T
+    mp = MatedPose(
+        mate=mate,
+        peg=peg,
+        hole=hole,
+        T_other_part=make_transform(R, np.asarray(hole.point) - R @ np.asarray(peg.point)),
+        insertion=-unit(hole.axis),
+        clearance=hole.radius - peg.radius,
+    )
+    return mp, False
+
+
+def _mate_goals() -> list[dict[str, Any]]:
+    """The assembled goals of the named goals (``prolog/goals.pl``): goal name, held
+    instance, mate id, fixture (``None`` for a base placed on the table) and contact pairs."""
+    from iras.planning.planner import engine
+
+    q = (
+        "goals:goal_name(N), goals:goal(N, _Gs), member(_G, _Gs), "
+        "_G =.. [assembled, _, gripper_held_object(H), _B | _Rest], "
+        "memberchk(mate_transform(M), _Rest), "
+        "(   _B = fixtured_object(_), memberchk(fixture(F), _Rest), "
+        "    memberchk(contact_face_pairs(_Ps), _Rest) "
+        "->  findall([_X, _Y], member(_X-_Y, _Ps), PL) "
+        ";   F = none, PL = [] )"
+    )
+    return [
+        {
+            "goal": str(r["N"]),
+            "held": str(r["H"]),
+            "fixture": None if str(r["F"]) == "none" else str(r["F"]),
+            "contact_face_pairs": [[str(a), str(b)] for a, b in r["PL"]],
+            "mate": str(r["M"]),
+        }
+        for r in engine().query(q)
+    ]
+
+
+def _mate_report(part) -> tuple[list[dict[str, Any]], list[str]]:
+    """Per mate of ``part``: the number of grasps free of the partner at the mate, alone
+    and as each named goal with the mate places it (``mate_grasps``, the assemble rule's
+    predicate); and a warning for each empty set."""
+    from iras.errors import IrasError
+    from iras.geometry.grasp_sets import fixture_pose_for, mate_grasps, mate_ok_grasps
+
+    if not part.mates:
+        return [], []
+    goals = _mate_goals()
+    out: list[dict[str, Any]] = []
+    warnings: list[str] = []
+    for mate in part.mates.values():
+        mp, in_db = _mated_pose(part, mate)
+        mine = [g for g in goals if g["mate"] == mate.id]
+        names = sorted({g["goal"] for g in mine})
+        if isinstance(mp, str):
+            warnings.append(f"mate {mate.id}: not checked: {mp}")
+            out.append({"id": mate.id, "other_part": mate.other_part, "grasps": None})
+            continue
+
+        def count(fixture, pairs, mate=mate, mp=mp, in_db=in_db) -> int:
+            pairs = [tuple(p) for p in pairs or ()]
+            if in_db:  # the planner's predicate itself (cached)
+                return len(mate_grasps(part.name, mate.id, fixture, pairs or None))
+            fp = None if fixture is None else fixture_pose_for(mate.other_part, fixture, pairs)
+            return len(mate_ok_grasps(part, mp, fp))
+
+        n = count(None, None)
+        entry = {"id": mate.id, "other_part": mate.other_part, "grasps": n, "goals": []}
+        if n == 0:
+            warnings.append(
+                f"mate {mate.id}: no grasp of {part.name} permits the mate (each grasp's "
+                f"gripper hits {mate.other_part}): "
+                + (
+                    f"goals {', '.join(names)} have no plan"
+                    if names
+                    else "no goal with it has a plan"
+                )
+                + " (finer grasp_steps in the part file may give some)"
+            )
+        counts: dict[tuple, int | str] = {}
+        for g in mine:
+            key = (g["fixture"], tuple(map(tuple, g["contact_face_pairs"])))
+            if key not in counts:
+                try:
+                    counts[key] = count(*key) if n else 0
+                except IrasError as exc:  # the geometry refuses the goal's fixturing
+                    counts[key] = f"not checked: {exc}"
+                    warnings.append(f"goal {g['goal']} ({mate.id}): {counts[key]}")
+                else:
+                    where = f"{key[0]} with {list(key[1])}" if key[0] else "the table"
+                    if counts[key] == 0 and n:
+                        warnings.append(
+                            f"goal {g['goal']}: no grasp of {part.name} permits the mate "
+                            f"{mate.id} with {mate.other_part} in {where}: no plan"
+                        )
+            entry["goals"].append({**g, "grasps": counts[key]})
+        out.append(entry)
+    return out, warnings
+
+
 def _check_part(path) -> tuple[dict[str, Any], list[str]]:
     from iras.geometry import load_part
     from iras.geometry.parts import check_model
 
     check_model(path)  # the file, and that its mates name existing parts and holes
-    entry = _part_entry(load_part(path))
-    return entry, _part_lines(entry)
+    part = load_part(path)
+    entry = _part_entry(part)
+    warnings = [
+        f"pose class {c['name']} (p = {c['probability']:.3f}) has no pickup grasp: "
+        f"{part.name} resting in it cannot be picked up"
+        for c in entry["stable_pose_classes"]
+        if c["pickup_grasps"] == 0
+    ]
+    mates, mate_warnings = _mate_report(part)
+    entry["mates"] = mates
+    entry["warnings"] = warnings + mate_warnings
+    lines = _part_lines(entry)
+    for m in mates:
+        if m["grasps"] is None:
+            continue
+        line = f"  mate {m['id']}: {m['grasps']} grasps free of {m['other_part']}"
+        by_count: dict[Any, list[str]] = {}
+        for g in m["goals"]:
+            by_count.setdefault(g["grasps"], []).append(g["goal"])
+        for k, names in by_count.items():
+            line += f"; goal{'s' if len(names) > 1 else ''} {', '.join(names)}: {k}"
+        lines.append(line)
+    return entry, lines
 
 
 _CHECKS = {"fixture": _check_fixture, "cell": _check_cell, "part": _check_part}
@@ -149,6 +306,8 @@ def run(args: argparse.Namespace) -> int:
         else:
             for line in lines:
                 say(line)
+            for w in entry.get("warnings", []):
+                warn(f"warning: {w}")
         return 0
 
     cell = load_cell()

@@ -5,12 +5,29 @@ A grasp is a TCP pose in the part frame, ``T_part_tcp``, in the gripper conventi
 from the part's grasp features (Sec. VIII quantizes the grasp space):
 
 - ``parallel_faces`` (faces f1, f2 with opposite normals): closing axis y = normal of f1,
-  grasp points on a grid of :data:`GRASP_POSITION_STEP` on the mid-plane, approach
-  directions in the mid-plane every :data:`GRASP_APPROACH_STEP`;
-- ``cylinder``: closing axis perpendicular to the cylinder axis every
-  :data:`GRASP_CYLINDER_ROLL_STEP` (over half a turn), grasp points on the axis every
-  :data:`GRASP_POSITION_STEP`, approach directions perpendicular to the closing axis every
-  :data:`GRASP_APPROACH_STEP`.
+  grasp points on a grid on the mid-plane (centred in the faces' overlap, one step along
+  each of its two axes), approach directions in the mid-plane every approach step;
+- ``cylinder``: closing axis perpendicular to the cylinder axis every roll step (over half a
+  turn), grasp points on the axis every position step (at most a third of the cylinder's
+  length, so a short one still gets three), approach directions perpendicular to the closing
+  axis every approach step.
+
+The steps are chosen per grasp feature by :func:`feature_steps`, each from the first of:
+the :class:`GraspQuantization` passed in (a field that is not ``None``), the part file's
+``grasp_steps`` (:func:`part_grasp_steps`), the fit to the feature's size:
+
+- position step along an axis of a face pair's overlap of extent L:
+  ``GRASP_POSITION_STEP`` (15 mm) when L ≥ (MIN_GRASP_POSITIONS − 1) × 15 mm = 30 mm, else
+  ``L / (MIN_GRASP_POSITIONS − 1)`` (L / 2: the two edges and the centre), so every face
+  pair gets at least three grasp points each way (the plain 15 mm grid gives a face under
+  30 mm only its centre);
+- approach step: ``GRASP_APPROACH_STEP`` (45°), or ``GRASP_FINE_APPROACH_STEP`` (15°) for a
+  face pair with an extent under 30 mm;
+- for a cylinder, ``GRASP_POSITION_STEP`` and ``GRASP_APPROACH_STEP``; roll step
+  ``GRASP_CYLINDER_ROLL_STEP`` (45°) for every feature.
+
+Every face pair of the shipped parts is at least 30 mm each way, so their grasps (ids and
+poses) are those of the plain 15 mm / 45° quantization.
 
 A candidate becomes a grasp (with a stable id ``<part>_g<k>``, k counting from 1 in
 enumeration order) when both jaw pads touch their faces (at least :data:`MIN_CONTACT_AREA`,
@@ -47,10 +64,15 @@ from iras.geometry.tolerances import (
     FINGER_PREGRASP_CLEARANCE,
     GRASP_APPROACH_STEP,
     GRASP_CYLINDER_ROLL_STEP,
+    GRASP_FINE_APPROACH_STEP,
     GRASP_POSITION_STEP,
     MIN_CONTACT_AREA,
     MIN_CONTACT_LENGTH,
+    MIN_GRASP_ANGLE_STEP,
+    MIN_GRASP_POSITION_STEP,
+    MIN_GRASP_POSITIONS,
     PAD_SAMPLES,
+    POINT_TOL,
 )
 from iras.geometry.transforms import (
     check_finite,
@@ -64,18 +86,161 @@ from iras.types import Mat4
 
 @dataclass(frozen=True)
 class GraspQuantization:
-    """The steps that quantize the grasp space (m, rad); part of the G* cache key."""
+    """The steps that quantize the grasp space (m, rad); part of the G* cache key.
 
-    position_step: float = GRASP_POSITION_STEP
-    approach_step: float = GRASP_APPROACH_STEP
-    roll_step: float = GRASP_CYLINDER_ROLL_STEP
+    A field left ``None`` (the default) is chosen per grasp feature: from the part file's
+    ``grasp_steps``, else fitted to the feature's size (module docstring,
+    :func:`feature_steps`). ``GraspQuantization()`` is therefore "the part's own steps"; a
+    number forces that step on every feature of every part.
+    """
 
-    def key(self) -> tuple[float, float, float]:
-        return (
-            round(self.position_step, 12),
-            round(self.approach_step, 12),
-            round(self.roll_step, 12),
+    position_step: float | None = None
+    approach_step: float | None = None
+    roll_step: float | None = None
+
+    def key(self) -> tuple:
+        """The steps, and for a fitted (``None``) step the constants of the fit (the part
+        file, whose ``grasp_steps`` the fit reads, is keyed by its content)."""
+        fit = (
+            "fit",
+            round(GRASP_POSITION_STEP, 12),
+            MIN_GRASP_POSITIONS,
+            round(GRASP_APPROACH_STEP, 12),
+            round(GRASP_FINE_APPROACH_STEP, 12),
+            round(GRASP_CYLINDER_ROLL_STEP, 12),
         )
+        return tuple(
+            fit if x is None else round(float(x), 12)
+            for x in (self.position_step, self.approach_step, self.roll_step)
+        )
+
+
+#: The keys of a part file's ``grasp_steps`` object and the step each sets.
+GRASP_STEP_KEYS = {"position_m": "position", "approach_deg": "approach", "roll_deg": "roll"}
+
+
+@dataclass(frozen=True)
+class FeatureSteps:
+    """The steps one grasp feature is enumerated with (m, rad).
+
+    Attributes:
+        position: grid steps along the two axes of a face pair's overlap (the
+            ``perpendicular_basis`` of its first face's normal), or ``(step, step)`` for a
+            cylinder (along its axis; capped at a third of its length when enumerated).
+        approach: step of the approach directions about the closing axis.
+        roll: step of a cylinder grasp's closing axis about the cylinder axis.
+        source: where each of position, approach and roll came from: ``"given"`` (the
+            :class:`GraspQuantization`), ``"part file"`` or ``"fitted"``.
+    """
+
+    position: tuple[float, float]
+    approach: float
+    roll: float
+    source: tuple[str, str, str]
+
+
+@functools.lru_cache(maxsize=64)
+def part_grasp_steps(part: PartModel) -> dict[str, float]:
+    """The steps the part file sets in its optional ``grasp_steps`` object (m, rad):
+    ``{"position": m, "approach": rad, "roll": rad}``, only the keys the file gives.
+
+    The file keys are ``position_m`` (grid step of the grasp points, m, at least
+    :data:`MIN_GRASP_POSITION_STEP`), ``approach_deg`` and ``roll_deg`` (degrees, from
+    :data:`MIN_GRASP_ANGLE_STEP` up to a turn, half a turn for the roll; that turn is split
+    into the nearest whole number of steps).
+
+    Raises:
+        ModelFileError: ``grasp_steps`` is not an object, has another key, or a step that is
+            not a positive number or is finer than the minimum (naming the file and key).
+    """
+    from iras.geometry._io import Reader, read_json
+
+    if not part.path.is_file():  # a model not read from a file (or the file since removed)
+        return {}
+    r = Reader(part.path, read_json(part.path))
+    if not r.has("grasp_steps"):
+        return {}
+    s = r.sub("grasp_steps")
+    unknown = sorted(set(s.data) - set(GRASP_STEP_KEYS))
+    if unknown:
+        s.fail(f"grasp_steps has unknown key(s) {unknown}; known: {sorted(GRASP_STEP_KEYS)}")
+    out: dict[str, float] = {}
+    for key, name in GRASP_STEP_KEYS.items():
+        if not s.has(key):
+            continue
+        value = s.number(key, positive=True)
+        if key == "position_m":
+            if value < MIN_GRASP_POSITION_STEP:
+                s.fail(
+                    f"grasp_steps.{key} is {value!r}; must be at least {MIN_GRASP_POSITION_STEP} m"
+                )
+            out[name] = value
+        else:
+            lo = math.degrees(MIN_GRASP_ANGLE_STEP)
+            if value < lo - 1e-9 or value > (180.0 if key == "roll_deg" else 360.0):
+                s.fail(
+                    f"grasp_steps.{key} is {value!r}; must be between {lo:g} and "
+                    f"{180 if key == 'roll_deg' else 360} degrees"
+                )
+            out[name] = math.radians(value)
+    return out
+
+
+def _fitted_position(extent: float) -> float:
+    """The fitted grid step along an extent (module docstring)."""
+    n = MIN_GRASP_POSITIONS - 1
+    if extent <= POINT_TOL or extent >= n * GRASP_POSITION_STEP - POINT_TOL:
+        return GRASP_POSITION_STEP
+    return float(extent) / n
+
+
+def _face_extents(part: PartModel, feat: GraspFeature) -> tuple[float, float]:
+    """Extents of a face pair's overlap along the two axes of its grid (m)."""
+    f1, f2 = part.face(feat.faces[0]), part.face(feat.faces[1])
+    u, v = perpendicular_basis(f1.normal)
+    lo_u, hi_u = _overlap(part, (f1, f2), u)
+    lo_v, hi_v = _overlap(part, (f1, f2), v)
+    return max(0.0, float(hi_u - lo_u)), max(0.0, float(hi_v - lo_v))
+
+
+def feature_steps(
+    part: PartModel, feature: str | GraspFeature, quantization: GraspQuantization | None = None
+) -> FeatureSteps:
+    """The steps grasp feature ``feature`` of ``part`` is enumerated with: each from the
+    first of ``quantization`` (a field not ``None``), the part file's ``grasp_steps``, the fit
+    to the feature's size (the module docstring states the rule).
+
+    Raises:
+        UnknownName: no such grasp feature.
+        ModelFileError: a malformed ``grasp_steps`` (:func:`part_grasp_steps`).
+    """
+    if isinstance(feature, str):
+        if feature not in part.grasp_features:
+            raise UnknownName(f"grasp feature of {part.name}", feature, list(part.grasp_features))
+        feature = part.grasp_features[feature]
+    q = quantization or GraspQuantization()
+    file_steps = part_grasp_steps(part)
+    if feature.kind == "parallel_faces":
+        extents = _face_extents(part, feature)
+        fit_pos = (_fitted_position(extents[0]), _fitted_position(extents[1]))
+        small = min(extents) < (MIN_GRASP_POSITIONS - 1) * GRASP_POSITION_STEP - POINT_TOL
+        fit_approach = GRASP_FINE_APPROACH_STEP if small else GRASP_APPROACH_STEP
+    else:
+        fit_pos = (GRASP_POSITION_STEP, GRASP_POSITION_STEP)
+        fit_approach = GRASP_APPROACH_STEP
+
+    def pick(given, name, fitted):
+        if given is not None:
+            return given, "given"
+        if name in file_steps:
+            return file_steps[name], "part file"
+        return fitted, "fitted"
+
+    pos, pos_src = pick(q.position_step, "position", None)
+    position = fit_pos if pos is None else (float(pos), float(pos))
+    approach, app_src = pick(q.approach_step, "approach", fit_approach)
+    roll, roll_src = pick(q.roll_step, "roll", GRASP_CYLINDER_ROLL_STEP)
+    return FeatureSteps(position, float(approach), float(roll), (pos_src, app_src, roll_src))
 
 
 @dataclass(frozen=True, eq=False)
@@ -145,7 +310,7 @@ def _pad_area(gripper: GripperModel) -> float:
 
 
 def _face_candidates(
-    part: PartModel, feat: GraspFeature, gripper: GripperModel, q: GraspQuantization
+    part: PartModel, feat: GraspFeature, gripper: GripperModel, q: FeatureSteps
 ) -> Iterator[tuple[Mat4, float]]:
     f1, f2 = part.face(feat.faces[0]), part.face(feat.faces[1])
     n = f1.normal
@@ -157,14 +322,14 @@ def _face_candidates(
     pad_pos = _pad_points(gripper, 1.0, width / 2.0)
     pad_neg = _pad_points(gripper, -1.0, width / 2.0)
     need = MIN_CONTACT_AREA / _pad_area(gripper) * len(pad_pos)
-    for su in _grid(lo_u, hi_u, q.position_step):
-        for sv in _grid(lo_v, hi_v, q.position_step):
+    for su in _grid(lo_u, hi_u, q.position[0]):
+        for sv in _grid(lo_v, hi_v, q.position[1]):
             p = mid * n + su * u + sv * v
             if not (
                 part.points_on_face(f1.id, p[None])[0] and part.points_on_face(f2.id, p[None])[0]
             ):
                 continue
-            for phi in _angles(q.approach_step):
+            for phi in _angles(q.approach):
                 a = math.cos(phi) * u + math.sin(phi) * v
                 R = np.column_stack([np.cross(n, a), n, a])
                 T = make_transform(R, p)
@@ -183,7 +348,7 @@ def _overlap(part: PartModel, faces: tuple[Face, Face], axis: np.ndarray) -> tup
 
 
 def _cylinder_candidates(
-    part: PartModel, feat: GraspFeature, gripper: GripperModel, q: GraspQuantization
+    part: PartModel, feat: GraspFeature, gripper: GripperModel, q: FeatureSteps
 ) -> Iterator[tuple[Mat4, float]]:
     f = part.face(feat.faces[0])
     ax = f.normal
@@ -193,13 +358,13 @@ def _cylinder_candidates(
     z0, z1 = gripper.pad_z
     ts = np.linspace(0.0, f.length, 201)
     dt = ts[1] - ts[0]
-    for alpha in _angles(q.roll_step, math.pi):
+    for alpha in _angles(q.roll, math.pi):
         y = math.cos(alpha) * e1 + math.sin(alpha) * e2
         w = np.cross(y, ax)
         # at least three positions along a short cylinder, so one lies near each end
-        for t in _grid(0.0, f.length, min(q.position_step, f.length / 3.0)):
+        for t in _grid(0.0, f.length, min(q.position[0], f.length / 3.0)):
             p = f.point + t * ax
-            for phi in _angles(q.approach_step):
+            for phi in _angles(q.approach):
                 a = unit(math.cos(phi) * ax + math.sin(phi) * w)
                 R = np.column_stack([np.cross(y, a), y, a])
                 # contact line of each pad: axis points at distance r along ±y, TCP frame
@@ -219,7 +384,7 @@ def _candidates(
 ) -> Iterator[tuple[str, Mat4, float]]:
     for feat in part.grasp_features.values():
         gen = _face_candidates if feat.kind == "parallel_faces" else _cylinder_candidates
-        for T, width in gen(part, feat, gripper, q):
+        for T, width in gen(part, feat, gripper, feature_steps(part, feat, q)):
             yield feat.id, T, width
 
 
@@ -238,7 +403,9 @@ def gripper_boxes_for(
 def enumerate_grasps(
     part: PartModel, gripper: GripperModel, quantization: GraspQuantization | None = None
 ) -> list[Grasp]:
-    """All grasps of ``part`` for ``gripper`` (see the module docstring), in id order."""
+    """All grasps of ``part`` for ``gripper`` (see the module docstring), in id order;
+    ``quantization`` None or ``GraspQuantization()``: the part's own steps
+    (:func:`feature_steps`)."""
     q = quantization or GraspQuantization()
     collider = PartCollider(part)
     out: list[Grasp] = []
@@ -271,7 +438,8 @@ def _cached_grasps(part: PartModel, q: GraspQuantization) -> tuple[Grasp, ...]:
 
 
 def grasps(part: PartModel, quantization: GraspQuantization | None = None) -> list[Grasp]:
-    """The grasps of ``part`` with the cell's gripper (cached per part and quantization)."""
+    """The grasps of ``part`` with the cell's gripper (cached per part and quantization;
+    None: the part's own steps, :func:`feature_steps`)."""
     return list(_cached_grasps(part, quantization or GraspQuantization()))
 
 

@@ -75,6 +75,23 @@ GRASP_APPROACH_STEP = math.radians(45.0)
 #: Rotations of a cylindrical grasp's closing axis about the cylinder axis (rad).
 GRASP_CYLINDER_ROLL_STEP = math.radians(45.0)
 
+#: Grasp steps fitted to a small grasp feature (:func:`iras.geometry.grasps.feature_steps`):
+#: a parallel face pair gets at least this many grasp points along each axis of the faces'
+#: overlap. Along an extent L shorter than (MIN_GRASP_POSITIONS - 1) x GRASP_POSITION_STEP
+#: (30 mm) the grid step is L / (MIN_GRASP_POSITIONS - 1), so the points are both edges and
+#: the centre; longer extents keep GRASP_POSITION_STEP (every shipped face pair is at least
+#: 30 mm each way, so its grasps are those of the plain 15 mm grid).
+MIN_GRASP_POSITIONS = 3
+
+#: Approach directions of a face pair with an extent below 30 mm (above) are quantized at
+#: this finer step (rad): a divisor of GRASP_APPROACH_STEP, so the 45° directions stay.
+GRASP_FINE_APPROACH_STEP = math.radians(15.0)
+
+#: The finest steps a part file may ask for in ``grasp_steps`` (m, rad): finer grids multiply
+#: the candidates (and the G* build time) without giving grasps a real gripper could tell apart.
+MIN_GRASP_POSITION_STEP = 0.001
+MIN_GRASP_ANGLE_STEP = math.radians(5.0)
+
 #: Placement orientations (rotation about world Z) of each stable pose class are quantized at
 #: this step for regrasping (rad).
 PLACEMENT_YAW_STEP = math.radians(30.0)
