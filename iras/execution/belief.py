@@ -138,6 +138,22 @@ class Belief:
         b.state, b.T_world_part, b.pose_class, b.pose_id = "unknown", None, None, None
         b.grasp, b.T_tcp_part, b.stale = None, None, False
 
+    def swap(self, a: str, b: str) -> None:
+        """Exchange what is believed of two alike instances (one model) lying on the table:
+        which physical object is called ``a`` and which ``b`` is execution's choice."""
+        pa, pb = self.parts[a], self.parts[b]
+        if self.models[a].name != self.models[b].name:
+            raise ValueError(f"{a} and {b} are not instances of one model")
+        for f in ("state", "T_world_part", "pose_class", "pose_id", "grasp", "T_tcp_part", "stale"):
+            va, vb = getattr(pa, f), getattr(pb, f)
+            setattr(pa, f, vb)
+            setattr(pb, f, va)
+        for name, pbel in ((a, pa), (b, pb)):
+            if pbel.T_world_part is None:
+                self.scene.remove_part(name)
+            else:
+                self.scene.set_part(name, self.models[name].mesh, pbel.T_world_part)
+
     def riders_of(self, base: str) -> dict[str, Mat4]:
         """The parts mated with ``base`` (directly or through another), with their pose in
         ``base``'s frame."""

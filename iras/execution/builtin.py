@@ -29,8 +29,14 @@ from iras.errors import IrasError
 from iras.execution.monitor import ActionFailed, PickupFailed
 from iras.execution.planner import jaws_clear, pairs_of
 from iras.execution.recovery import insert_with_search
-from iras.execution.tolerances import MATE_STOP_SHORT, REGRASP_YAW_STEP, SETDOWN_CLEARANCE
+from iras.execution.tolerances import (
+    MATE_STOP_SHORT,
+    REGRASP_YAW_STEP,
+    RETREAT_DISTANCE,
+    SETDOWN_CLEARANCE,
+)
 from iras.geometry import grasp_by_id
+from iras.geometry.errors import NoRegraspPath
 from iras.geometry.grasp_sets import fixture_pose_for
 from iras.geometry.mates import mated_pose
 from iras.geometry.poses import pose_entry, register_pose
@@ -75,8 +81,17 @@ def run_pickup(ctx, a: PlannedAction) -> str | None:
     checked = None  # the line-checked reach of the grasp just decided, if any
     if gvar not in net.bindings:
         ctx.reveal_near(part)
-        with ctx.timing("execution_planning"):
-            dec = ctx.planner.decide(ctx, a)
+        try:
+            with ctx.timing("execution_planning"):
+                dec = ctx.planner.decide(ctx, a)
+        except NoRegraspPath as e:
+            # alike instances are interchangeable: another one lying free may be picked instead
+            other = ctx.swap_for_alike(part)
+            if other is None:
+                raise
+            ctx.recover("swap_alike", part=part, other=other, why=str(e))
+            ctx.net.bindings[pvar] = ctx.belief[part].pose_id
+            return None
         ctx.decided[a.id] = dec
         ctx.res.regrasps.setdefault(part, 0)
         if dec.chain is not None and dec.chain.regrasps:
@@ -357,7 +372,7 @@ def run_assemble(ctx, a: PlannedAction) -> str | None:
         )
     m.open_to(min(grasp.pregrasp_opening, ctx.cell_model.gripper.max_opening))
     ctx.belief.mated(held, fixed, T_mated)
-    m.retreat(0.08, acting_on=held)
+    m.leave(RETREAT_DISTANCE, acting_on=held)
     return note
 
 

@@ -45,7 +45,7 @@ from iras.geometry.gripper import named_gripper_boxes
 from iras.interfaces.cell import CellInterface
 from iras.interfaces.errors import MatingJammed, PathRefused
 from iras.kinematics.collision import interpolate_joint_path as densify
-from iras.kinematics.errors import CollisionError, DiscontinuousPath
+from iras.kinematics.errors import CollisionError, DiscontinuousPath, KinematicsError
 from iras.kinematics.ik import solve_batch
 from iras.kinematics.model import Puma762
 from iras.kinematics.motion import approach_path, joint_path, linear_path
@@ -241,6 +241,30 @@ class Monitor:
         Q = self.line(goal, ignore, held_ignore)
         self._move(Q, acting_on)
 
+    def leave(self, distance: float, acting_on: str | None = None) -> None:
+        """Retreat ``distance`` back along the approach axis after letting go; when the cell
+        refuses because of a part execution did not know (it is located through
+        ``on_obstacle``) or the line is not free, straight up instead, then along the
+        approach axis again once the part is known."""
+        try:
+            self.retreat(distance, acting_on=acting_on)
+            return
+        except PathRefused as e:
+            obstacle = str(e.obstacle or "")
+            other = obstacle.split("/", 1)[1] if obstacle.startswith("part/") else None
+            if other is None or other not in self.belief.parts or self.on_obstacle is None:
+                raise
+            self.on_obstacle(other, str(e), self.where(e))
+        last: Exception | None = None
+        for direction in (None, np.array([0.0, 0.0, 1.0])):
+            try:
+                self.retreat(distance, direction=direction, acting_on=acting_on)
+                return
+            except (IrasError, KinematicsError) as e:
+                last = e
+        assert last is not None
+        raise last
+
     def open_to(self, opening: float | None) -> float:
         t0 = time.perf_counter()
         w = self.cell.open_gripper(opening)
@@ -352,7 +376,7 @@ class Monitor:
         self.approach(q_approach, q_target, acting_on=part)
         self.open_to(min(grasp.pregrasp_opening, self.gripper.max_opening))
         self.belief.rest(part, T_world_part, pose_class)
-        self.retreat(RETREAT_DISTANCE, acting_on=part)
+        self.leave(RETREAT_DISTANCE, acting_on=part)
 
     def fixture(
         self,
@@ -374,7 +398,7 @@ class Monitor:
         self.scene.set_fixture_opening(fixture, width)
         self.open_to(min(grasp.pregrasp_opening, self.gripper.max_opening))
         self.belief.fixed(part, T_fixtured, "fixtured")
-        self.retreat(RETREAT_DISTANCE, acting_on=part)
+        self.leave(RETREAT_DISTANCE, acting_on=part)
 
     def unfixture(self, part: str, grasp, fixture: str, q_approach, q_grasp, action: str) -> None:
         """Grasp ``part`` in ``fixture`` (what is mated with it comes along), unclamp, and rise

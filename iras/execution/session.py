@@ -245,6 +245,23 @@ class Execution:
                 return group[0]
         return part
 
+    def swap_for_alike(self, part: str) -> str | None:
+        """Call another alike instance lying free on the table (not tried this way before)
+        ``part``, and ``part`` that one; returns it, or None when there is none."""
+        tried = self.decided.setdefault(("swapped", part), set())
+        for p in self.alike(part)[1:]:
+            b = self.belief[p]
+            if b.state == "table" and not b.stale and p not in tried and not self._in_slot(p):
+                tried.add(p)
+                self.decided.setdefault(("swapped", p), set()).add(part)
+                self.belief.swap(part, p)
+                self.log(f"     {part} and {p} exchange names (alike instances)")
+                return p
+        return None
+
+    def _in_slot(self, part: str) -> bool:
+        return part in self.slot_occupant.values()
+
     def alike(self, part: str) -> list[str]:
         """``part`` and the other instances of its model in the cell (``part`` first)."""
         model = self.belief.models[part].name
