@@ -27,7 +27,7 @@ import numpy as np
 
 from iras.errors import IrasError
 from iras.execution.monitor import ActionFailed, PickupFailed
-from iras.execution.planner import jaws_clear, pairs_of
+from iras.execution.planner import jaws_clear, pairs_of, release_reach
 from iras.execution.recovery import insert_with_search
 from iras.execution.tolerances import (
     MATE_STOP_SHORT,
@@ -183,18 +183,8 @@ def run_putdown(ctx, a: PlannedAction) -> str | None:
 
 def _release_reach(ctx, grasp, T_place, approach, clearance: float):
     """``reachable`` of the held part's grasp at ``T_place`` raised by ``clearance`` (m)."""
-    T_release = np.array(T_place)
-    T_release[2, 3] += clearance
     with ctx.timing("execution_planning"):
-        return reachable(
-            ctx.robot,
-            ctx.scene,
-            [grasp],
-            T_release,
-            approach=approach,
-            q_ref=ctx.q(),
-            check_line=True,
-        )
+        return release_reach(ctx.robot, ctx.scene, grasp, T_place, approach, clearance, ctx.q())
 
 
 def _reachable_slot(ctx, a: PlannedAction, grasp, T, approach):

@@ -33,6 +33,7 @@ from iras.geometry.errors import NoRegraspPath
 from iras.geometry.poses import register_pose
 from iras.geometry.stable_poses import pose_class, stable_pose_classes
 from iras.kinematics.model import Puma762
+from iras.kinematics.reach import ReachResult, reachable
 from iras.planning.plan import PlannedAction
 from iras.planning.terms import LIST, Term, to_text
 
@@ -335,8 +336,6 @@ class ExecutionPlanner:
         Raises:
             ExecutionPlanningError: no free slot, or no placement the held grasp reaches.
         """
-        from iras.kinematics.reach import reachable
-
         b = ctx.belief[part]
         model = ctx.belief.models[part]
         grasp = grasp_by_id(model, b.grasp)
@@ -351,16 +350,8 @@ class ExecutionPlanner:
                     continue
                 for k in range(round(2 * math.pi / REGRASP_YAW_STEP)):
                     T = placement_transform(cls, k * REGRASP_YAW_STEP, spot[:2])
-                    T_release = np.array(T)
-                    T_release[2, 3] += SETDOWN_CLEARANCE
-                    rr = reachable(
-                        self.robot,
-                        ctx.scene,
-                        [grasp],
-                        T_release,
-                        approach=approach,
-                        q_ref=ctx.q(),
-                        check_line=True,
+                    rr = release_reach(
+                        self.robot, ctx.scene, grasp, T, approach, SETDOWN_CLEARANCE, ctx.q()
                     )
                     if rr.feasible[0]:
                         pid = register_pose(T, part=part, kind="placed")
@@ -417,6 +408,16 @@ class ExecutionPlanner:
         g = min(sorted(ok), key=lambda x: _joint_cost(here[x][0], q_ref))
         net.bind(gvar, g)
         return PickupDecision(g, here[g][0], here[g][1], None)
+
+
+def release_reach(robot, scene, grasp, T_place, approach, clearance: float, q_ref) -> ReachResult:
+    """``reachable`` of the held part's ``grasp`` at the placement ``T_place`` raised by
+    ``clearance`` (m; where a putdown lets go), approach line included."""
+    T_release = np.array(T_place)
+    T_release[2, 3] += clearance
+    return reachable(
+        robot, scene, [grasp], T_release, approach=approach, q_ref=q_ref, check_line=True
+    )
 
 
 def _radius(belief: Belief, part: str) -> float:
