@@ -4,7 +4,10 @@
 one overhead image (blobs and their world x, y through the two-plane calibration), then,
 blob by blob (nearest the hint first, else the blob whose overhead area best fits the
 part's model; blobs at the known places of other instances of the model last), one
-gripper-camera image straight above the blob (``cell.take_image("gripper", at_xy=...)``),
+gripper-camera image straight above the blob (``cell.take_image("gripper", at_xy=...)``)
+and, while the parts in it stay merged or cut by the image border, more from other points
+of it (beside a neighbour already measured, along its principal axis; at most ``max_looks``
+images per ``locate``), each
 classified into a model and stable pose class by the exemplars of the cell's models (the
 ``models`` mapping instance -> model); the first object of the instance's model that is not
 where another instance of it is known to lie (``avoid_xy``) gives its pose (x, y of the
@@ -16,11 +19,13 @@ When the part is not found it raises :class:`~iras.errors.SensingFailure` with t
 most telling first: ``"overlap"`` (a gripper view whose component fits no exemplar and is as
 large as a part, shows dark marks the class does not have or lacks its fiducial or holes,
 or has another object within a few pixels; the overhead image only hints at it: a blob too
-large for one part is still looked at, since the gripper camera resolves gaps the overhead
-camera merges), ``"out_of_view"`` (a blob cut by the image border, or a gripper view that
-stays cut after re-centring), ``"no_match"`` (a component that matches no exemplar, or
-whose corners do not fit its class's outline), ``"unreachable_view"`` (the arm cannot put
-the camera above a blob), ``"not_found"``. A model without exemplars raises
+large for one part is looked at, since the gripper camera resolves gaps the overhead camera
+merges, and is reported only when its views do not resolve it), ``"out_of_view"`` (a blob
+cut by the image border, or a gripper view that stays cut after re-centring),
+``"no_match"`` (a component that matches no exemplar, or whose corners do not fit its
+class's outline), ``"unreachable_view"`` (the arm cannot put the camera above a blob, or
+the gripper image is blocked: mostly darker than the table, as with a part held in the
+gripper), ``"not_found"``. A model without exemplars raises
 :class:`NoExemplars` (an :class:`~iras.errors.UnknownPart`).
 """
 
@@ -53,12 +58,19 @@ from iras.sensing.gripper import GripperObservation, analyse_gripper_image, segm
 from iras.sensing.overhead import Blob, analyse_overhead_image
 from iras.sensing.tolerances import (
     AVOID_MARGIN,
+    AXIS_VIEW_FRACTIONS,
+    BESIDE_VIEW_INSETS,
+    BLOCKED_FRACTION,
+    BLOCKED_GREY,
     CAMERA_HEIGHT_TOL,
     FIXTURE_RADIUS,
     MAX_CORNER_RMS,
+    MERGED_EXPLAINED_FRACTION,
+    MISFIT_OVERLAP_RMS,
     OVERHEAD_PLANE_Z,
     OVERLAP_AREA_FRACTION,
     RECENTRE_PX,
+    VIEW_SPACING,
 )
 
 CELL_FILE = Path(__file__).resolve().parents[1] / "data" / "cell.json"
@@ -76,6 +88,10 @@ class ComponentResult:
         d2: squared scaled distance to the nearest exemplar.
         pose: the pose estimate (None: not computed or refused).
         failure: (reason, detail) when the component gave no usable detection.
+        merged: the component may be several objects side by side (another object within
+            :data:`~iras.sensing.tolerances.NEAR_PX` of it, or it matches no exemplar and
+            is as large as a part), or it is cut by the image border: another view may show
+            it whole and apart.
     """
 
     obs: GripperObservation
@@ -84,6 +100,7 @@ class ComponentResult:
     d2: float = math.inf
     pose: PoseEstimate | None = None
     failure: tuple[str, str] | None = None
+    merged: bool = False
 
 
 @dataclass(frozen=True)
@@ -94,8 +111,9 @@ class GripperLook:
         at_xy: where the camera was put (m).
         image: the image (pixels + camera model); None when the arm could not get there.
         results: per component analysed, nearest the image centre first.
-        failure: (reason, detail) when there was no image at all.
+        failure: (reason, detail) when there was no image at all, or none to analyse.
         ms: processing time (ms), without the cell's time to take the image.
+        blocked: the image does not see the table (something right in front of the camera).
     """
 
     at_xy: tuple[float, float]
@@ -103,6 +121,7 @@ class GripperLook:
     results: tuple[ComponentResult, ...] = ()
     failure: tuple[str, str] | None = None
     ms: float = 0.0
+    blocked: bool = False
 
 
 @dataclass
@@ -265,57 +284,56 @@ class VisionSensor:
         trace = LocateTrace()
         self.last_trace = trace
         blobs = self.overhead(trace)
-        reasons: list[tuple[str, str]] = []
-        for b in blobs:
-            if b.overlap:
-                reasons.append(
-                    (
-                        "overlap",
-                        f"overhead blob of {b.area} px at ({b.xy[0]:.3f}, {b.xy[1]:.3f}) is larger than one part",
-                    )
-                )
-            elif b.touches_border:
-                reasons.append(
-                    (
-                        "out_of_view",
-                        f"overhead blob at ({b.xy[0]:.3f}, {b.xy[1]:.3f}) is cut by the image border",
-                    )
-                )
-        # Merged (overlap-flagged) blobs are looked at too: the gripper camera resolves
-        # parts that the overhead camera cannot tell apart; it decides about overlap.
-        candidates = self._order([b for b in blobs if not b.touches_border], model, hint_xy, avoid)
-        avoided: list[ComponentResult] = []
-        failed: list[tuple[tuple[str, str], tuple[float, float] | None]] = []
-        for b in candidates[: self.max_looks]:
-            looks = self.look(b.xy, model, trace, avoid=avoid)
-            for look in reversed(looks):  # the re-centred look, when there is one, first
-                for r in look.results:
-                    if r.failure is None and r.part == model:
-                        if self._avoided(r, avoid):
-                            avoided.append(r)
-                        else:
-                            return self._detection(part, model, r, b, trace, t_start)
-            for look in looks:
-                if look.failure is not None:
-                    failed.append((look.failure, None))
-                failed.extend(
-                    (r.failure, _component_xy(look, r)) for r in look.results if r.failure
-                )
         if not blobs:
             raise SensingFailure(
                 part, "not_found", "the overhead image shows no object on the table"
             )
-        # A component refused in one view (seen askew at the view's edge, say) that another
-        # view showed to be an instance known elsewhere is no failure.
-        outlines = [np.asarray(r.pose.corners_world, dtype=float) for r in avoided]
-        reasons.extend(
-            f
-            for f, xy in failed
-            if xy is None or not any(_in_polygon(o, xy, 2 * AVOID_MARGIN) for o in outlines)
-        )
+        reasons: list[tuple[str, str]] = [
+            (
+                "out_of_view",
+                f"overhead blob at ({b.xy[0]:.3f}, {b.xy[1]:.3f}) is cut by the image border",
+            )
+            for b in blobs
+            if b.touches_border
+        ]
+        # Blobs too large for one part are looked at like the others: the gripper camera
+        # resolves parts that the overhead camera cannot tell apart, and decides about
+        # overlap. At most max_looks gripper images in all.
+        candidates = self._order([b for b in blobs if not b.touches_border], model, hint_xy, avoid)
+        visited: list[tuple[Blob, list[GripperLook]]] = []
+        unvisited: list[Blob] = []
+        for b in candidates:
+            if len(trace.looks) >= self.max_looks:
+                unvisited.append(b)
+                continue
+            hit, looks = self._search_blob(b, blobs, model, trace, hint_xy, avoid)
+            if hit is not None:
+                return self._detection(part, model, hit, b, trace, t_start)
+            visited.append((b, looks))
+            blocked = next((lk for lk in looks if lk.blocked), None)
+            if blocked is not None:
+                # Every view would be: the camera itself cannot see (a part is held).
+                raise SensingFailure(part, blocked.failure[0], blocked.failure[1])
+        # A component refused in one view (seen askew at the view's edge, merged with a
+        # neighbour) that another view measured cleanly is no failure.
+        measured = _measured(trace.looks)
+        overhead_reasons: list[tuple[str, str]] = []
+        for b, looks in visited:
+            failed = _unexplained(looks, measured)
+            reasons.extend(failed)
+            if b.overlap and (failed or len(_own(_measured(looks), b, blobs)) < 2):
+                overhead_reasons.append(_blob_overlap(b, len(looks)))
+        overhead_reasons.extend(_blob_overlap(b, 0) for b in unvisited if b.overlap)
+        reasons.extend(overhead_reasons)
         if reasons:
             reasons.sort(key=lambda r: _REASON_RANK.index(r[0]))
             raise SensingFailure(part, reasons[0][0], reasons[0][1])
+        avoided = [
+            r
+            for lk in trace.looks
+            for r in lk.results
+            if r.failure is None and r.part == model and self._avoided(r, avoid)
+        ]
         if avoided:
             at = ", ".join(sorted({f"({r.pose.xy[0]:.3f}, {r.pose.xy[1]:.3f})" for r in avoided}))
             raise SensingFailure(
@@ -329,6 +347,108 @@ class VisionSensor:
             "not_found",
             f"{len(trace.looks)} object(s) looked at, none is a {model} ({part!r})",
         )
+
+    def _search_blob(
+        self,
+        b: Blob,
+        blobs: list[Blob],
+        model: str,
+        trace: LocateTrace,
+        hint_xy,
+        avoid: list[tuple[float, float]],
+    ) -> tuple[ComponentResult | None, list[GripperLook]]:
+        """Look for an object of ``model`` in overhead blob ``b``: from above its centroid
+        (re-centred on a component far from the image centre, see :meth:`look`), then,
+        while the views show components of this blob (nearer its principal axis than any
+        other blob's) merged or cut by the image border, or while the blob is too large for
+        one part and fewer than two objects of it were measured, from other points of the
+        blob as long as the budget of ``max_looks`` images lasts: just inside the rest of
+        the blob beside a neighbour that a view measured (:meth:`_beside_views`), else
+        points of its principal axis towards either end (:data:`AXIS_VIEW_FRACTIONS`).
+
+        Returns:
+            the first clean component of ``model`` whose outline holds no ``avoid`` point
+            (None: not found), and the looks taken.
+        """
+        looks = self.look(
+            b.xy, model, trace, avoid=avoid, max_images=self.max_looks - len(trace.looks)
+        )
+        hit = self._wanted(looks, model, avoid)
+        if hit is not None or any(lk.blocked for lk in looks):
+            return hit, looks
+        axis = self._axis_views(b, hint_xy, avoid)
+        while self.max_looks > len(trace.looks):
+            measured = _measured(looks)
+            own = _own(measured, b, blobs)
+            # A blob too large for one part holds two objects at least.
+            if not (_merged_or_cut(looks, measured, b, blobs) or (b.overlap and len(own) < 2)):
+                break
+            pending = [
+                xy
+                for xy in self._beside_views(b, [_outline(m) for m in own]) + axis
+                if all(math.dist(xy, lk.at_xy) >= VIEW_SPACING for lk in looks)
+            ]
+            if not pending:
+                break
+            xy = pending[0]
+            if xy in axis:
+                axis.remove(xy)
+            more = self.look(
+                xy, model, trace, avoid=avoid, max_images=self.max_looks - len(trace.looks)
+            )
+            looks.extend(more)
+            hit = self._wanted(more, model, avoid)
+            if hit is not None or any(lk.blocked for lk in more):
+                return hit, looks
+        return None, looks
+
+    def _beside_views(self, b: Blob, outlines: list[np.ndarray]) -> list[tuple[float, float]]:
+        """For each object measured in the blob whose outline does not hold the blob's
+        centroid (a neighbour of what dominates the blob): the point of its outline nearest
+        the centroid, moved :data:`BESIDE_VIEW_INSETS` on towards the centroid. From there
+        the camera sees the gap between the neighbour and the rest of the blob nearly
+        straight down: a tall part's top edges, seen from above its middle, hang over a
+        neighbour a few millimetres away (parallax); seen from just inside its edge, they
+        do not."""
+        c = np.asarray(b.xy, dtype=float)
+        out = []
+        for inset in BESIDE_VIEW_INSETS:
+            for o in outlines:
+                if _in_polygon(o, b.xy):
+                    continue
+                q = _nearest_on_polygon(o, c)
+                d = c - q
+                n = float(np.linalg.norm(d))
+                if n < 1e-9:
+                    continue
+                p = q + d / n * min(inset, n)
+                out.append((float(p[0]), float(p[1])))
+        return out
+
+    def _axis_views(self, b: Blob, hint_xy, avoid) -> list[tuple[float, float]]:
+        """View points along ``b``'s principal axis, nearest the centroid first; of each
+        pair, first the end nearer the hint, else the end farther from the known
+        instances (``avoid``)."""
+        out = []
+        for f in AXIS_VIEW_FRACTIONS:
+            pair = [b.along_axis(f), b.along_axis(-f)]
+            if hint_xy is not None:
+                pair.sort(key=lambda p: math.dist(p, hint_xy))
+            elif avoid:
+                pair.sort(key=lambda p: -min(math.dist(p, a) for a in avoid))
+            out.extend(pair)
+        return out
+
+    def _wanted(
+        self, looks: list[GripperLook], model: str, avoid: list[tuple[float, float]]
+    ) -> ComponentResult | None:
+        """The first clean component of ``model`` not at an ``avoid`` point, the latest
+        look (the re-centred one, when there is one) first."""
+        for look in reversed(looks):
+            for r in look.results:
+                if r.failure is None and r.part == model and not self._avoided(r, avoid):
+                    return r
+        return None
 
     def _avoided(self, r: ComponentResult, avoid: list[tuple[float, float]]) -> bool:
         """The detection's outline (its corners on the table) holds a point of ``avoid``, or
@@ -367,6 +487,7 @@ class VisionSensor:
         trace: LocateTrace | None = None,
         recentre: bool = True,
         avoid: Sequence[tuple[float, float]] = (),
+        max_images: int | None = None,
     ) -> list[GripperLook]:
         """Put the gripper camera above ``xy`` and analyse its image: the components fully
         in view, nearest the image centre first, until one is an object of model ``want``
@@ -374,11 +495,16 @@ class VisionSensor:
         Components are classified against the cell's models (for ``want``, without the
         classes of other models that look like its own). When ``want`` was found far from
         the image centre, or not found while a component was cut by the border or refused
-        far from the centre, the camera is put straight above that component once more.
+        far from the centre, the camera is put straight above that component once more
+        (unless ``max_images`` < 2). An image mostly darker than the table can be (something
+        right in front of the camera: a part held in the gripper) is not analysed: its look
+        is ``blocked`` (reason ``"unreachable_view"``).
 
         Returns:
             the looks taken (one, or two after re-centring).
         """
+        if max_images is not None and max_images < 2:
+            recentre = False
         try:
             img = self.cell.take_image("gripper", at_xy=(float(xy[0]), float(xy[1])))
         except IrasError as exc:
@@ -403,10 +529,26 @@ class VisionSensor:
             if trace is not None:
                 trace.looks.append(look)
             return [look]
+        pixels = np.asarray(img.pixels)
+        dark = float(np.mean(pixels[::4, ::4] < BLOCKED_GREY))
+        if dark > BLOCKED_FRACTION:
+            look = GripperLook(
+                tuple(xy),
+                img,
+                failure=(
+                    "unreachable_view",
+                    f"the gripper camera's view at ({xy[0]:.3f}, {xy[1]:.3f}) is blocked: "
+                    f"{dark:.0%} of its image is darker than the table (a part held in the gripper?)",
+                ),
+                ms=(time.perf_counter() - t0) * 1e3,
+                blocked=True,
+            )
+            if trace is not None:
+                trace.looks.append(look)
+            return [look]
         classes = self._classes_for.get(want, self.cell_exemplars) if want else self.cell_exemplars
         if not classes.exemplars:
             classes = self.exemplars
-        pixels = np.asarray(img.pixels)
         seg = segment(pixels)
         H, W = pixels.shape
         comps = sorted(
@@ -423,6 +565,7 @@ class VisionSensor:
                             "out_of_view",
                             f"an object in the gripper camera's view at ({xy[0]:.3f}, {xy[1]:.3f}) is cut by the image border",
                         ),
+                        merged=True,
                     )
                 )
                 continue
@@ -453,15 +596,22 @@ class VisionSensor:
             return [look]
         # Look again from straight above a component far from the image centre: the part
         # asked for (for a view like the training views), or else the nearest component
-        # that was cut by the border or refused (it may be the part, seen askew).
+        # that was cut by the border or refused (it may be the part, seen askew), unless a
+        # view measured it already or was taken from there.
         cx, cy = W / 2, H / 2
         found = [
             r
             for r in results
             if r.failure is None and r.part == want and not self._avoided(r, avoid)
         ]
+        earlier = trace.looks if trace is not None else [look]
+        measured = _measured(earlier)
         pool = found or [
-            r for r in results if r.failure is not None and r.obs.component is not None
+            r
+            for r in results
+            if r.failure is not None
+            and r.obs.component is not None
+            and not _explained(look, r, measured)
         ]
         far = [
             r
@@ -471,11 +621,14 @@ class VisionSensor:
         ]
         if not far or (found and len(far) < len(found)):
             return [look]
-        u, v = far[0].obs.component.centroid
-        new_xy = tuple(
-            float(c) for c in img.camera.backproject_to_plane(np.array([[u, v]]), 0.03)[0, :2]
-        )
-        return [look, *self.look(new_xy, want, trace, recentre=False, avoid=avoid)]
+        for r in far:
+            u, v = r.obs.component.centroid
+            new_xy = tuple(
+                float(c) for c in img.camera.backproject_to_plane(np.array([[u, v]]), 0.03)[0, :2]
+            )
+            if all(math.dist(new_xy, lk.at_xy) >= VIEW_SPACING for lk in earlier):
+                return [look, *self.look(new_xy, want, trace, recentre=False, avoid=avoid)]
+        return [look]
 
     def _judge(self, xy, img, obs: GripperObservation, classes: ExemplarSet) -> ComponentResult:
         ex, d2, ranking = classify(obs.features, classes)
@@ -487,6 +640,7 @@ class VisionSensor:
                     "overlap",
                     f"at ({xy[0]:.3f}, {xy[1]:.3f}): another object touches this one, too close to measure its outline",
                 ),
+                merged=True,
             )
         if ex is None:
             big = obs.area >= OVERLAP_AREA_FRACTION * self.min_gripper_area
@@ -495,7 +649,7 @@ class VisionSensor:
             if obs.n_fiducials > 1:
                 why += f"; {obs.n_fiducials} dark marks near its corners"
             return ComponentResult(
-                obs, d2=d2, failure=(reason, f"at ({xy[0]:.3f}, {xy[1]:.3f}): {why}")
+                obs, d2=d2, failure=(reason, f"at ({xy[0]:.3f}, {xy[1]:.3f}): {why}"), merged=big
             )
         at = f"at ({xy[0]:.3f}, {xy[1]:.3f})"
         fits = pose_fits(obs, img.camera, ex)
@@ -512,10 +666,7 @@ class VisionSensor:
         if pose is None:
             closest = min(fits, key=lambda f: f.rms)
             if closest.rms > MAX_CORNER_RMS:
-                failure = (
-                    "no_match",
-                    f"{ex.pose_class}: corners off its outline by {closest.rms * 1000:.2f} mm RMS",
-                )
+                return self._misfit(obs, ex, d2, None, closest.rms, at)
             else:
                 # Every stable pose shows a fiducial from above: something covers it.
                 failure = (
@@ -549,18 +700,25 @@ class VisionSensor:
                 ),
             )
         if pose.rms > MAX_CORNER_RMS:
+            return self._misfit(obs, ex, d2, pose, pose.rms, at)
+        return ComponentResult(obs, ex.pose_class, ex.part, d2, pose)
+
+    def _misfit(self, obs, ex, d2, pose, rms: float, at: str) -> ComponentResult:
+        """A component classified as ``ex`` whose corners do not fit its outline: no match;
+        overlap when they are far off (:data:`MISFIT_OVERLAP_RMS`) and the component is as
+        large as a part (several parts whose joint features happen to resemble a class)."""
+        why = f"{ex.pose_class}: corners off its outline by {rms * 1000:.2f} mm RMS"
+        if rms > MISFIT_OVERLAP_RMS and obs.area >= OVERLAP_AREA_FRACTION * self.min_gripper_area:
             return ComponentResult(
                 obs,
                 ex.pose_class,
                 ex.part,
                 d2,
                 pose,
-                (
-                    "no_match",
-                    f"{ex.pose_class}: corners off its outline by {pose.rms * 1000:.2f} mm RMS",
-                ),
+                ("overlap", f"{at}: looks like {why} (several parts?)"),
+                merged=True,
             )
-        return ComponentResult(obs, ex.pose_class, ex.part, d2, pose)
+        return ComponentResult(obs, ex.pose_class, ex.part, d2, pose, ("no_match", why))
 
     def _detection(
         self,
@@ -638,6 +796,15 @@ def _in_polygon(poly: np.ndarray, pt: tuple[float, float], margin: float = 0.0) 
     return bool(np.count_nonzero(crosses & (x < x_at)) % 2)
 
 
+def _nearest_on_polygon(poly: np.ndarray, pt: np.ndarray) -> np.ndarray:
+    """The point of the closed polygon ``poly`` ``(n, 2)``'s boundary nearest ``pt``."""
+    P, Q = poly, np.roll(poly, -1, axis=0)
+    E = Q - P
+    t = np.clip(np.sum((pt - P) * E, axis=1) / np.maximum(np.sum(E * E, axis=1), 1e-18), 0, 1)
+    X = P + t[:, None] * E
+    return X[int(np.argmin(np.hypot(*(X - pt).T)))]
+
+
 def _component_xy(look: GripperLook, r: ComponentResult) -> tuple[float, float] | None:
     """Table x, y under a component's centroid in ``look``'s image (None without one)."""
     if look.image is None or r.obs.component is None:
@@ -645,3 +812,116 @@ def _component_xy(look: GripperLook, r: ComponentResult) -> tuple[float, float] 
     uv = np.array([r.obs.component.centroid], dtype=float)
     xy = look.image.camera.backproject_to_plane(uv, OVERHEAD_PLANE_Z)[0, :2]
     return float(xy[0]), float(xy[1])
+
+
+def _outline(r: ComponentResult) -> np.ndarray:
+    """The table outline ``(n, 2)`` of a measured component (its corners on the table)."""
+    return np.asarray(r.pose.corners_world, dtype=float)
+
+
+def _measured(looks: Sequence[GripperLook], tol: float = 0.005) -> list[ComponentResult]:
+    """The components measured cleanly in ``looks``, whatever their model, one per object
+    (the same object in several views: outline centroids within ``tol``, m)."""
+    out: list[ComponentResult] = []
+    for lk in looks:
+        for r in lk.results:
+            if r.failure is not None or r.pose is None:
+                continue
+            c = _outline(r).mean(axis=0)
+            if all(np.linalg.norm(c - _outline(m).mean(axis=0)) > tol for m in out):
+                out.append(r)
+    return out
+
+
+def _own(measured: list[ComponentResult], b: Blob, blobs: Sequence[Blob]) -> list[ComponentResult]:
+    """The objects of ``measured`` that belong to blob ``b``."""
+    return [m for m in measured if _nearest_blob(blobs, _outline(m).mean(axis=0)) is b]
+
+
+def _explained(lk: GripperLook, r: ComponentResult, measured: list[ComponentResult]) -> bool:
+    """A refused component of ``lk`` is explained by objects other views measured cleanly:
+    a component refused as merged by the objects whose outline centres fall inside its
+    contour, when their areas make up :data:`MERGED_EXPLAINED_FRACTION` of its own (the
+    image scale of a face depends on its height only); any other by an object whose
+    outline holds the component's table point."""
+    xy = _component_xy(lk, r)
+    if xy is None or not measured:
+        return False
+    contour = r.obs.contour
+    if r.merged and len(contour) >= 3:
+        c = np.array([_outline(m).mean(axis=0) for m in measured])
+        uv, z = lk.image.camera.project(np.column_stack([c, np.full(len(c), OVERHEAD_PLANE_Z)]))
+        inside = [
+            m
+            for m, p, d in zip(measured, uv, z, strict=True)
+            if d > 0 and _in_polygon(contour, (float(p[0]), float(p[1])))
+        ]
+        return sum(m.obs.area for m in inside) >= MERGED_EXPLAINED_FRACTION * r.obs.area
+    return any(_in_polygon(_outline(m), xy, 2 * AVOID_MARGIN) for m in measured)
+
+
+def _failures(
+    looks: Sequence[GripperLook], measured: list[ComponentResult]
+) -> list[tuple[tuple[str, str], ComponentResult | None]]:
+    """The failures of ``looks`` (with their component's result; None for a look without
+    one) that the objects other views measured do not explain (:func:`_explained`)."""
+    out: list[tuple[tuple[str, str], ComponentResult | None]] = []
+    for lk in looks:
+        if lk.failure is not None:
+            out.append((lk.failure, None))
+        for r in lk.results:
+            if r.failure is not None and not _explained(lk, r, measured):
+                out.append((r.failure, r))
+    return out
+
+
+def _unexplained(
+    looks: Sequence[GripperLook], measured: list[ComponentResult]
+) -> list[tuple[str, str]]:
+    return [f for f, _ in _failures(looks, measured)]
+
+
+def _merged_or_cut(
+    looks: Sequence[GripperLook],
+    measured: list[ComponentResult],
+    b: Blob,
+    blobs: Sequence[Blob],
+) -> bool:
+    """A component of ``looks`` that belongs to blob ``b`` (its table point is nearer
+    ``b``'s principal axis than any other blob's) was refused as possibly merged with
+    others or cut by the image border (``ComponentResult.merged``), and the objects
+    measured do not explain it."""
+    for lk in looks:
+        for r in lk.results:
+            if not r.merged or _explained(lk, r, measured):
+                continue
+            xy = _component_xy(lk, r)
+            if xy is not None and _nearest_blob(blobs, xy) is b:
+                return True
+    return False
+
+
+def _nearest_blob(blobs: Sequence[Blob], xy) -> Blob:
+    """The blob whose principal axis passes nearest the table point ``xy``."""
+    return min(blobs, key=lambda o: _axis_distance(o, (float(xy[0]), float(xy[1]))))
+
+
+def _axis_distance(b: Blob, xy: tuple[float, float]) -> float:
+    """Distance (m) from ``xy`` to the segment between the ends of ``b``'s principal axis."""
+    p = np.asarray(xy, dtype=float)
+    a, e = (np.asarray(v, dtype=float) for v in (b.ends_xy or (b.xy, b.xy)))
+    d = e - a
+    t = float(np.clip(np.dot(p - a, d) / max(float(np.dot(d, d)), 1e-18), 0.0, 1.0))
+    return float(np.linalg.norm(a + t * d - p))
+
+
+def _blob_overlap(b: Blob, views: int) -> tuple[str, str]:
+    seen = (
+        f"; {views} gripper view(s) did not resolve it"
+        if views
+        else "; not looked at (look budget spent)"
+    )
+    return (
+        "overlap",
+        f"overhead blob of {b.area} px at ({b.xy[0]:.3f}, {b.xy[1]:.3f}) is larger than one part{seen}",
+    )

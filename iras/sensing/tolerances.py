@@ -44,6 +44,12 @@ MATCH_D2 = 36.0
 OVERLAP_AREA_FRACTION = 0.9
 #: Pose fit: RMS corner residual above which the pose is refused (m).
 MAX_CORNER_RMS = 0.0015
+#: A component whose corners are off its class's outline by more than this (m) and that is
+#: as large as a part (OVERLAP_AREA_FRACTION) is taken for several parts ("overlap"), not
+#: for an unknown object ("no_match"): a single part of a known model fits within
+#: MAX_CORNER_RMS, parts side by side or on each other can resemble a class by their joint
+#: features and then fit it grossly.
+MISFIT_OVERLAP_RMS = 0.0045
 
 #: Overhead blobs larger than this factor times the largest single-part overhead area are
 #: overlapping parts.
@@ -54,6 +60,26 @@ OVERHEAD_PLANE_Z = 0.03
 #: A component whose centroid is farther than this from the image centre is looked at once
 #: more from straight above it (px; 21 mm on the table).
 RECENTRE_PX = 60.0
+
+#: A blob whose view from above its centroid shows its parts merged, or cut by the image
+#: border, is looked at from above points of its principal axis: these fractions of the way
+#: from the centroid to either end (in turn, while the look budget lasts).
+AXIS_VIEW_FRACTIONS = (0.5, 0.85)
+#: A blob whose views measured a neighbour of what dominates it is looked at from just
+#: inside the rest of it beside that neighbour: this far on from the neighbour's outline
+#: towards the blob's centroid (m; each in turn).
+BESIDE_VIEW_INSETS = (0.013, 0.008, 0.018)
+#: A component refused as merged in one view is explained by the objects other views
+#: measured inside it when their areas make up at least this fraction of its area.
+MERGED_EXPLAINED_FRACTION = 0.9
+#: A view point closer than this to a view already taken is not looked from again (m).
+VIEW_SPACING = 0.008
+
+#: A gripper image with more than this fraction of its pixels darker than BLOCKED_GREY (the
+#: table is never that dark) does not see the table: something right in front of the
+#: camera blocks its view (a part held in the gripper).
+BLOCKED_FRACTION = 0.5
+BLOCKED_GREY = 20
 
 #: The gripper camera must be this close to the height the exemplars were trained at (m).
 CAMERA_HEIGHT_TOL = 0.005
