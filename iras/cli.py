@@ -45,6 +45,17 @@ class _Parser(argparse.ArgumentParser):
 COMMANDS: tuple[str, ...] = ("doctor", "plan", "console", "cell", "run", "batch", "vision")
 
 
+#: ``--data DIR`` of every command (see :mod:`iras.datafolders`); sub-sub-commands add it
+#: again with ``default=argparse.SUPPRESS``.
+DATA_ARGS = ("--data",)
+DATA_OPTIONS: dict = {
+    "action": "append",
+    "metavar": "DIR",
+    "help": "a data folder of your own (parts/, fixtures/, scenarios/, cell.json) used before "
+    "the shipped data; repeatable; also read from IRAS_DATA",
+}
+
+
 def build_parser() -> argparse.ArgumentParser:
     """Return the argument parser with every sub-command registered."""
     parser = _Parser(
@@ -60,6 +71,7 @@ def build_parser() -> argparse.ArgumentParser:
         p.add_argument(
             "--json", action="store_true", help="print exactly one JSON object on stdout"
         )
+        p.add_argument(*DATA_ARGS, **DATA_OPTIONS)
         module.add_arguments(p)
         p.set_defaults(_run=module.run)
     return parser
@@ -78,6 +90,9 @@ def main(argv: Sequence[str] | None = None) -> int:
         parser.print_help(sys.stderr)
         return 2
     try:
+        from iras.datafolders import set_data_folders
+
+        set_data_folders(getattr(args, "data", None))
         return int(args._run(args) or 0)
     except IrasError as exc:
         _report(exc, getattr(args, "json", False))

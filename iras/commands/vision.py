@@ -19,6 +19,7 @@ import math
 import os
 from pathlib import Path
 
+from iras.cli import DATA_ARGS, DATA_OPTIONS
 from iras.commands._output import emit_json, say, warn
 from iras.errors import InvalidValue, SensingFailure
 
@@ -42,6 +43,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     t.add_argument(
         "--json", action="store_true", default=argparse.SUPPRESS, help="print one JSON object"
     )
+    t.add_argument(*DATA_ARGS, **{**DATA_OPTIONS, "default": argparse.SUPPRESS})
     s = sub.add_parser(
         "show", help="locate the thrown parts and write the cameras' pictures as PNGs"
     )
@@ -55,6 +57,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     s.add_argument(
         "--json", action="store_true", default=argparse.SUPPRESS, help="print one JSON object"
     )
+    s.add_argument(*DATA_ARGS, **{**DATA_OPTIONS, "default": argparse.SUPPRESS})
 
 
 def run(args: argparse.Namespace) -> int:

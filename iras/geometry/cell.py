@@ -1,13 +1,15 @@
-"""The cell layout (``iras/data/cell.json``) as arrays: table, robot base, gripper, fixtures,
-areas and cameras.
+"""The cell layout (``cell.json``) as arrays: table, robot base, gripper, fixtures, areas,
+approach distances, part instances and cameras.
 
-World frame: on the table top, z up. :func:`load_cell` reads and validates the file once per
-path; the kinematics, simulation and sensing layers read the layout only through it.
+World frame: on the table top, z up. :func:`load_cell` reads and validates the cell in force
+(the shipped file with the user data folders' overlays, :mod:`iras.datafolders`) once per
+content; the kinematics, simulation and sensing layers read the layout only through it.
 """
 
 from __future__ import annotations
 
 import functools
+import json
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -15,8 +17,10 @@ from typing import Any
 
 import numpy as np
 
+from iras.datafolders import cell_data, shipped_folder
+from iras.errors import InvalidValue
 from iras.geometry._io import Reader, read_json
-from iras.geometry.errors import UnknownName
+from iras.geometry.errors import ModelFileError, UnknownName
 from iras.geometry.fixtures import FixtureModel, load_fixture
 from iras.geometry.gripper import GripperModel
 from iras.geometry.transforms import (
@@ -27,8 +31,8 @@ from iras.geometry.transforms import (
 )
 from iras.types import Mat4, Vec3
 
-#: The cell file shipped with iras.
-CELL_PATH = Path(__file__).resolve().parents[1] / "data" / "cell.json"
+#: The cell file shipped with iras (user data folders may overlay it: :mod:`iras.datafolders`).
+CELL_PATH = shipped_folder() / "cell.json"
 
 FORMAT = "iras-cell/1"
 
@@ -202,18 +206,40 @@ def _readonly(a: np.ndarray) -> np.ndarray:
 
 
 def load_cell(path: str | Path | None = None) -> CellModel:
-    """Load and validate the cell file (the shipped one if ``path`` is None); cached per path.
+    """Load and validate a cell file; cached per file and content.
+
+    ``path`` None is the cell in force: the shipped ``cell.json`` with the overlays of the
+    user's data folders applied (:func:`iras.datafolders.cell_data`); errors then name the
+    last overlay (or the shipped file). A path is read as a whole cell file.
 
     Raises:
         ModelFileError: missing key, wrong type, NaN, or a malformed fixture model, naming
             the file and the key.
     """
-    return _load_cell(Path(path).resolve() if path is not None else CELL_PATH)
+    if path is not None:
+        p = Path(path).resolve()
+        return _load_cell(p, _file_stamp(p), None)
+    try:
+        data, where = cell_data()
+    except InvalidValue as exc:
+        raise ModelFileError(Path(str(exc.value)), str(exc.why)) from None
+    text = json.dumps(data, sort_keys=True)
+    return _load_cell(where, (), text)
+
+
+def _file_stamp(p: Path) -> tuple[int, int]:
+    try:
+        st = p.stat()
+    except OSError:
+        return (0, -1)
+    return (st.st_mtime_ns, st.st_size)
 
 
 @functools.lru_cache(maxsize=8)
-def _load_cell(path: Path) -> CellModel:
-    r = Reader(path, read_json(path))
+def _load_cell(path: Path, _stamp: tuple, text: str | None) -> CellModel:
+    """The cell of file ``path`` (``text`` None) or of the JSON ``text`` (errors name
+    ``path``); ``_stamp`` keys the cache to the file's version."""
+    r = Reader(path, read_json(path) if text is None else json.loads(text))
     if r.str("format") != FORMAT:
         r.fail(f"format is {r.raw('format')!r}, expected {FORMAT!r}")
     t = r.sub("table")

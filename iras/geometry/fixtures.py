@@ -16,14 +16,15 @@ from pathlib import Path
 
 import numpy as np
 
+from iras.datafolders import find_file, names, shipped_folder
 from iras.geometry._io import Reader, read_json
 from iras.geometry.errors import ModelFileError, UnknownFace, UnknownName
 from iras.geometry.tolerances import MODEL_FACE_TOL
 from iras.geometry.transforms import translation
 from iras.types import Mat4, Vec3
 
-#: Where the fixture files live.
-FIXTURE_DIR = Path(__file__).resolve().parents[1] / "data" / "fixtures"
+#: Where the shipped fixture files live (user data folders come first: :mod:`iras.datafolders`).
+FIXTURE_DIR = shipped_folder() / "fixtures"
 
 FORMAT = "iras-fixture/1"
 
@@ -169,13 +170,15 @@ class FixtureModel:
 
 
 def fixture_path(name: str) -> Path:
-    """Path of the fixture file for model ``name``."""
-    return FIXTURE_DIR / f"{name}.json"
+    """Path of the fixture file for model ``name``: the first data folder holding
+    ``fixtures/<name>.json`` (:mod:`iras.datafolders`), else where the shipped one would be."""
+    found = find_file("fixtures", name)
+    return found if found is not None else FIXTURE_DIR / f"{name}.json"
 
 
 def known_fixture_models() -> list[str]:
-    """Names of the fixture model files present."""
-    return sorted(p.stem for p in FIXTURE_DIR.glob("*.json"))
+    """Names of the fixture model files present in every data folder."""
+    return names("fixtures")
 
 
 def load_fixture(name_or_path: str | Path) -> FixtureModel:

@@ -35,9 +35,11 @@ callable ``filter(part, grasps, T_world_part) -> mask`` with
 The filter's identity string (its ``id`` attribute, or the ``filter_id`` argument) is part of
 the cache key: change it whenever what the filter accepts changes.
 
-Cache. :func:`load_gstar` builds G* once and stores it as a pickle of plain arrays under
-``$IRAS_CACHE_DIR/gstar/<key>.pkl`` (``~/.cache/iras/gstar`` by default). The key is a SHA-256
-over the part file's bytes, the gripper dimensions, the grasp and yaw quantization, the
+Cache. :func:`load_gstar` builds G* once and stores it as numeric and string arrays (npz, no
+pickles) in the one cache (:mod:`iras.cache`: ``<cache root>/gstar/<key>.npz``, the root
+``$IRAS_CACHE_DIR``, ``$XDG_CACHE_HOME/iras`` or ``~/.cache/iras``); a corrupt entry is
+reported in one line and rebuilt. The key is a SHA-256 over the part's content (its file and
+mesh file), the gripper dimensions, the grasp and yaw quantization, the
 regrasp point, the filter id, the versions of trimesh and numpy and the source of the
 geometry modules that decide grasps and poses (this one included), so a change to any of them
 builds a new graph. A second process loads it in a few milliseconds (no networkx import:
@@ -61,9 +63,6 @@ from __future__ import annotations
 
 import hashlib
 import math
-import os
-import pickle
-import tempfile
 from collections.abc import Callable, Collection, Iterable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -71,6 +70,7 @@ from typing import Any, NamedTuple, Protocol
 
 import numpy as np
 
+from iras import cache
 from iras.errors import InvalidValue
 from iras.geometry.errors import NoRegraspPath, UnknownName
 from iras.geometry.tolerances import PLACEMENT_YAW_STEP, POSE_CLASS_ANGLE_TOL
@@ -78,7 +78,7 @@ from iras.geometry.transforms import check_finite
 from iras.types import Mat4
 
 #: Bump when the cached data layout or the meaning of a field changes.
-GSTAR_FORMAT = 1
+GSTAR_FORMAT = 2
 
 #: Geometry modules whose source decides the grasps, pose classes and feasibility; their text
 #: is part of the cache key.
@@ -886,40 +886,58 @@ _memory: dict[str, GStar] = {}
 
 
 def cache_dir() -> Path:
-    """Where G* files are kept: ``$IRAS_CACHE_DIR/gstar`` (``~/.cache/iras/gstar``)."""
-    root = os.environ.get("IRAS_CACHE_DIR")
-    return (Path(root) if root else Path.home() / ".cache" / "iras") / "gstar"
+    """Where G* files are kept: the one cache's ``gstar`` folder (:mod:`iras.cache`)."""
+    return cache.kind_dir("gstar")
 
 
 def cache_path(key: str) -> Path:
     """The file G* with ``key`` is stored in."""
-    return cache_dir() / f"{key}.pkl"
+    return cache_dir() / f"{key}.npz"
 
 
-def _save(g: GStar, path: Path) -> None:
-    path.parent.mkdir(parents=True, exist_ok=True)
-    data = {"format": GSTAR_FORMAT, **{f: getattr(g, f) for f in _FIELDS}}
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=".gstar-", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "wb") as fh:
-            pickle.dump(data, fh, protocol=pickle.HIGHEST_PROTOCOL)
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
+#: Fields stored as strings (tuples of str, or a str) and as scalars.
+_STR_TUPLES = ("classes", "grasp_ids")
+_STR_FIELDS = ("part", "key", "filter_id")
+_SCALARS = {"yaw_step": float, "n_yaw": int}
+
+
+def _save(g: GStar, path: Path | None = None) -> None:
+    """Store ``g`` under its key as numeric and string arrays (npz, no pickles)."""
+    arrays: dict[str, np.ndarray] = {"format": np.asarray(GSTAR_FORMAT)}
+    for f in _FIELDS:
+        v = getattr(g, f)
+        if f in _STR_TUPLES:
+            arrays[f] = np.asarray(list(v), dtype=np.str_).reshape(len(v))
+        elif f in _STR_FIELDS:
+            arrays[f] = np.asarray(str(v), dtype=np.str_)
+        else:
+            arrays[f] = np.asarray(v)
+    cache.store_arrays("gstar", g.key, arrays, None if path is None else path.parent)
 
 
 def _load(path: Path, key: str) -> GStar | None:
-    """The cached G* in ``path`` if it is readable and holds ``key``, else None."""
-    try:
-        with path.open("rb") as fh:
-            data = pickle.load(fh)
-    except (OSError, EOFError, pickle.UnpicklingError, AttributeError, ValueError, TypeError):
-        return None
-    if not isinstance(data, dict) or data.get("format") != GSTAR_FORMAT or data.get("key") != key:
+    """The cached G* of ``key`` (in ``path``'s folder) if it is readable, else None (a
+    corrupt entry is reported and removed by :mod:`iras.cache`)."""
+    arrays = cache.load_arrays("gstar", key, path.parent)
+    if arrays is None:
         return None
     try:
-        return GStar(**{f: data[f] for f in _FIELDS})
+        if int(arrays["format"]) != GSTAR_FORMAT:
+            return None
+        values: dict[str, Any] = {}
+        for f in _FIELDS:
+            a = arrays[f]
+            if f in _STR_TUPLES:
+                values[f] = tuple(str(x) for x in a.tolist())
+            elif f in _STR_FIELDS:
+                values[f] = str(a)
+            elif f in _SCALARS:
+                values[f] = _SCALARS[f](a)
+            else:
+                values[f] = a
+        if values["key"] != key:
+            return None
+        return GStar(**values)
     except (KeyError, TypeError, ValueError):
         return None
 
@@ -947,7 +965,7 @@ def load_gstar(
     if g is not None:
         return g
     path = cache_path(key)
-    if use_disk and path.is_file():
+    if use_disk:
         g = _load(path, key)
     if g is None:
         g = build_gstar(

@@ -38,6 +38,7 @@ from typing import Any
 import numpy as np
 import trimesh
 
+from iras.datafolders import find_file, names, shipped_folder
 from iras.errors import UnknownPart
 from iras.geometry._io import Reader, read_json
 from iras.geometry.errors import ModelFileError, UnknownFace
@@ -46,9 +47,8 @@ from iras.geometry.tolerances import DIRECTION_TOL, MODEL_FACE_TOL
 from iras.geometry.transforms import perpendicular_basis
 from iras.types import Vec3
 
-#: Where the part files live.
-PART_DIR = Path(__file__).resolve().parents[1] / "data" / "parts"
-_PART_DIR_STR = str(PART_DIR)
+#: Where the shipped part files live (user data folders come first: :mod:`iras.datafolders`).
+PART_DIR = shipped_folder() / "parts"
 
 FORMAT = "iras-part/1"
 
@@ -345,13 +345,16 @@ def _points_in_planar_triangles(tris: np.ndarray, normal: Vec3, pts: np.ndarray)
 
 
 def part_path(name: str) -> Path:
-    """Path of the part file for ``name``."""
-    return PART_DIR / f"{name}.json"
+    """Path of the part file for ``name``: the first data folder holding
+    ``parts/<name>.json`` (:func:`iras.datafolders.find_file`), else where the shipped one
+    would be."""
+    found = find_file("parts", name)
+    return found if found is not None else PART_DIR / f"{name}.json"
 
 
 def known_parts() -> list[str]:
-    """Names of the part files present."""
-    return sorted(p.stem for p in PART_DIR.glob("*.json"))
+    """Names of the part files present in every data folder."""
+    return names("parts")
 
 
 def load_part(name_or_path: str | Path) -> PartModel:
@@ -362,12 +365,10 @@ def load_part(name_or_path: str | Path) -> PartModel:
         UnknownPart: no part file of that name.
         ModelFileError: the file is malformed, naming the file and the problem.
     """
-    if isinstance(name_or_path, str) and not name_or_path.endswith(".json"):
-        path = os.path.join(_PART_DIR_STR, name_or_path + ".json")  # already absolute
-    else:
+    if str(name_or_path).endswith(".json"):
         path = str(Path(name_or_path).resolve())
-        if not path.endswith(".json"):
-            path = os.path.join(_PART_DIR_STR, str(name_or_path) + ".json")
+    else:
+        path = str(part_path(str(name_or_path)))
     try:
         stat = os.stat(path)
     except (OSError, ValueError):
@@ -751,12 +752,16 @@ def _read_mates(r: Reader, name: str, features: dict[str, MateFeature]) -> dict[
 def check_model(name_or_path: str | Path) -> None:
     """Load a part file and raise :class:`ModelFileError` if it or its mates are malformed.
 
-    Checks, beyond :func:`load_part`, that each mate names an existing part and hole feature.
+    Checks, beyond :func:`load_part`, that each mate names an existing part (a part file
+    beside this one, else one of the data folders') and hole feature.
     """
     part = load_part(name_or_path)
     for mate in part.mates.values():
+        # The partner: a file beside this one first (a part file checked from its own
+        # folder), else the data folders'.
+        beside = Path(part.path).parent / f"{mate.other_part}.json"
         try:
-            other = load_part(mate.other_part)
+            other = load_part(beside if beside.is_file() else mate.other_part)
         except UnknownPart:
             raise ModelFileError(
                 part.path, f"mate {mate.id!r}: unknown other_part {mate.other_part!r}"

@@ -32,9 +32,11 @@ from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
+from iras.datafolders import find_file, names, origin, shipped_folder
 from iras.errors import InvalidValue, RuleFileError
 
-SCENARIO_DIR = Path(__file__).resolve().parents[1] / "data" / "scenarios"
+#: The shipped scenarios (user data folders come first: :mod:`iras.datafolders`).
+SCENARIO_DIR = shipped_folder() / "scenarios"
 FORMAT = "iras-scenario/2"
 FORMAT_V1 = "iras-scenario/1"
 FORMATS = (FORMAT, FORMAT_V1)
@@ -170,16 +172,18 @@ class Scenario:
 
 
 def scenario_names() -> list[str]:
-    """The scenarios shipped in ``iras/data/scenarios``."""
-    return sorted(p.stem for p in SCENARIO_DIR.glob("*.json"))
+    """The scenarios of every data folder (``scenarios/*.json``: the user's, then the shipped
+    ones, :mod:`iras.datafolders`)."""
+    return names("scenarios")
 
 
 def list_scenarios() -> list[dict[str, Any]]:
-    """``[{"name", "goal", "description", "parts"}]`` of the shipped scenarios (sorted by
-    name; ``parts`` maps instance -> model).
+    """``[{"name", "goal", "description", "parts", "origin"}]`` of the scenarios of every data
+    folder (sorted by name; ``parts`` maps instance -> model; ``origin`` is ``"shipped"`` or
+    ``"user"``).
 
     Raises:
-        InvalidValue: a shipped scenario file is not valid.
+        InvalidValue: a scenario file is not valid.
     """
     out = []
     for n in scenario_names():
@@ -190,13 +194,15 @@ def list_scenarios() -> list[dict[str, Any]]:
                 "goal": sc.goal,
                 "description": sc.description,
                 "parts": dict(sc.parts),
+                "origin": origin(_scenario_path(n)),
             }
         )
     return out
 
 
 def load_scenario(name_or_path: str = DEFAULT) -> Scenario:
-    """The scenario ``name_or_path``: a shipped scenario's name, or the path of a scenario file.
+    """The scenario ``name_or_path``: a scenario's name (looked up in the data folders), or
+    the path of a scenario file.
 
     Raises:
         InvalidValue: no such scenario, or the file is not a valid scenario (naming the file
@@ -214,14 +220,14 @@ def _scenario_path(name: str) -> Path:
         raise InvalidValue("scenario", name, f"known scenarios: {', '.join(scenario_names())}")
     looks_like_path = "/" in name or "\\" in name or bool(Path(name).suffix)
     if not looks_like_path:
-        path = SCENARIO_DIR / f"{name}.json"
-        if not path.is_file():
+        found = find_file("scenarios", name)
+        if found is None:
             raise InvalidValue(
                 "scenario",
                 name,
                 f"no such scenario; known scenarios: {', '.join(scenario_names())}",
             )
-        return path
+        return found
     path = Path(name).expanduser()
     if path.is_dir():
         raise InvalidValue("scenario file", str(path), "is a directory, not a scenario file")

@@ -18,7 +18,6 @@ the base and the forearm pointing up.
 
 from __future__ import annotations
 
-import json
 from dataclasses import dataclass, field
 from functools import cache
 from importlib import resources
@@ -27,6 +26,7 @@ from typing import Any
 import numpy as np
 import pinocchio as pin
 
+from iras.datafolders import cell_data
 from iras.errors import InvalidValue
 from iras.kinematics.errors import NotWithinJointLimits
 from iras.kinematics.tolerances import JOINT_LIMIT_EPS
@@ -77,8 +77,8 @@ def pose_from_xyz_rpy(spec: dict[str, Any]) -> Mat4:
 
 
 def _read_cell() -> dict[str, Any]:
-    text = resources.files("iras").joinpath("data/cell.json").read_text()
-    return json.loads(text)
+    """The cell in force (shipped file and user overlays, :mod:`iras.datafolders`)."""
+    return cell_data()[0]
 
 
 def dh_transform(q: FloatArray, j: int) -> FloatArray:

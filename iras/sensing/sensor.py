@@ -31,16 +31,15 @@ gripper), ``"not_found"``. A model without exemplars raises
 
 from __future__ import annotations
 
-import json
 import math
 import time
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
-from pathlib import Path
 
 import numpy as np
 
 from iras.errors import InvalidValue, IrasError, SensingFailure, UnknownPart
+from iras.geometry.cell import load_cell
 from iras.interfaces.sensor import PartDetection
 from iras.sensing.calibration import TwoPlaneCalibration
 from iras.sensing.exemplars import (
@@ -73,7 +72,6 @@ from iras.sensing.tolerances import (
     VIEW_SPACING,
 )
 
-CELL_FILE = Path(__file__).resolve().parents[1] / "data" / "cell.json"
 _REASON_RANK = ("overlap", "out_of_view", "no_match", "unreachable_view", "not_found")
 
 
@@ -202,9 +200,9 @@ class VisionSensor:
                 f"vision exemplars or calibration unusable ({exc}); run `iras vision train`"
             ) from None
         if fixtures_xy is None:
-            cell_json = json.loads(CELL_FILE.read_text(encoding="utf-8"))
             fixtures_xy = [
-                tuple(f["T_world_fixture"]["xyz"][:2]) for f in cell_json.get("fixtures", [])
+                (float(f.T_world_fixture[0, 3]), float(f.T_world_fixture[1, 3]))
+                for f in load_cell().fixtures.values()
             ]
         self.fixtures_xy = [tuple(map(float, xy)) for xy in fixtures_xy]
         trained = self.exemplars.models

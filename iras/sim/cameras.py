@@ -43,12 +43,12 @@ import trimesh
 from scipy import ndimage
 
 from iras.errors import InvalidValue
+from iras.geometry.cell import load_cell
 from iras.interfaces.camera import CalibrationTarget, SceneObject
 from iras.types import Mat3, Mat4
 
 #: The camera file.
 CAMERAS_PATH = Path(__file__).resolve().parents[1] / "data" / "cameras.json"
-CELL_PATH = Path(__file__).resolve().parents[1] / "data" / "cell.json"
 
 #: Objects whose name starts with this are calibration targets (drawn with ``target_albedo``).
 TARGET_PREFIX = "calibration_target"
@@ -183,9 +183,8 @@ def load_camera_file(path: str = str(CAMERAS_PATH)) -> dict[str, Any]:
 
 
 def _table_rect() -> tuple[float, float, float, float]:
-    with open(CELL_PATH, encoding="utf-8") as fh:
-        t = json.load(fh)["table"]
-    return (float(t["x_min"]), float(t["x_max"]), float(t["y_min"]), float(t["y_max"]))
+    t = load_cell().table
+    return (float(t.x_min), float(t.x_max), float(t.y_min), float(t.y_max))
 
 
 def render_settings(**overrides: Any) -> RenderSettings:

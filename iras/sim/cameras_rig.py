@@ -10,15 +10,15 @@ for the vision benchmark and tests) and for training pictures; it never moves an
 
 from __future__ import annotations
 
-import json
 import math
 from collections.abc import Sequence
 
 import numpy as np
 
 from iras.errors import InvalidValue
+from iras.geometry.cell import load_cell
 from iras.interfaces.errors import CameraUnavailable
-from iras.sim.cameras import CELL_PATH, CameraImage, CameraRenderer, gripper_camera_pose
+from iras.sim.cameras import CameraImage, CameraRenderer, gripper_camera_pose
 from iras.sim.scene import SceneObject
 
 
@@ -47,8 +47,7 @@ class CameraRig:
             "gripper": gripper or CameraRenderer("gripper"),
         }
         if camera_height is None:
-            with open(CELL_PATH, encoding="utf-8") as fh:
-                camera_height = float(json.load(fh)["cameras"].get("gripper_camera_height", 0.45))
+            camera_height = float(load_cell().cameras.get("gripper_camera_height", 0.45))
         self.camera_height = float(camera_height)
         self.images_taken = 0
 

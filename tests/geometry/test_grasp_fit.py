@@ -6,14 +6,12 @@ from __future__ import annotations
 import hashlib
 import json
 import math
-import shutil
 
 import numpy as np
 import pytest
 
 from iras.cli import main
 from iras.geometry import grasps, load_cell, load_part
-from iras.geometry import parts as parts_module
 from iras.geometry.errors import ModelFileError
 from iras.geometry.grasps import GraspQuantization, enumerate_grasps, feature_steps
 from iras.geometry.parts import PART_DIR
@@ -219,13 +217,10 @@ def test_check_of_a_shipped_peg_counts_its_goals_mate_grasps(capsys):
 
 @pytest.fixture
 def part_dir(tmp_path, monkeypatch):
-    """A database folder holding copies of the shipped parts (and what a test adds)."""
+    """The parts folder of a user data folder (IRAS_DATA) that a test writes parts into."""
     d = tmp_path / "parts"
     d.mkdir()
-    for f in PART_DIR.glob("*.json"):
-        shutil.copy(f, d / f.name)
-    monkeypatch.setattr(parts_module, "PART_DIR", d)
-    monkeypatch.setattr(parts_module, "_PART_DIR_STR", str(d))
+    monkeypatch.setenv("IRAS_DATA", str(tmp_path))
     return d
 
 

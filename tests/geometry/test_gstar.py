@@ -372,20 +372,35 @@ def test_second_load_comes_from_disk_with_the_same_graph(cache, block_g):
         assert np.array_equal(a, b) if isinstance(a, np.ndarray) else a == b
 
 
-def test_corrupt_or_foreign_cache_file_is_rebuilt(cache, block_g):
+def test_corrupt_or_foreign_cache_file_is_rebuilt(cache, block_g, capsys):
     path = gs.cache_path(block_g.key)
     good = path.read_bytes()
     try:
-        path.write_bytes(b"not a pickle")
+        # truncated: reported in one line, rebuilt, stored again
+        path.write_bytes(good[: len(good) // 2])
         gs.clear_memory_cache()
         g = gs.load_gstar("block")
         assert np.array_equal(g.feasible, block_g.feasible)
-        data = pickle.loads(path.read_bytes())
-        data["key"] = "0" * 64
-        path.write_bytes(pickle.dumps(data))
+        err = capsys.readouterr().err
+        assert err.count("\n") == 1 and "is corrupt" in err and str(path) in err
+        assert path.read_bytes() == good
+        # a pickle (code could run on load) is refused, never unpickled
+        path.write_bytes(pickle.dumps({"key": block_g.key}))
         gs.clear_memory_cache()
         assert gs.load_gstar("block").key == block_g.key
-        assert pickle.loads(path.read_bytes())["key"] == block_g.key
+        assert "is corrupt" in capsys.readouterr().err
+        # an entry of another key (a renamed file) is not used
+        other = gs.cache_path("0" * 64)
+        other.write_bytes(good)
+        assert gs._load(other, "0" * 64) is None
+        assert not other.exists()
+        # a payload edited behind the digest's back
+        with np.load(path) as z:
+            arrays = {k: z[k] for k in z.files}
+        arrays["dist"] = arrays["dist"] + 1
+        np.savez(path, **arrays)
+        assert gs._load(path, block_g.key) is None
+        assert "do not match" in capsys.readouterr().err
     finally:
         path.write_bytes(good)
 
