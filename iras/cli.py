@@ -90,10 +90,10 @@ def main(argv: Sequence[str] | None = None) -> int:
         parser.print_help(sys.stderr)
         return 2
     try:
-        from iras.datafolders import set_data_folders
+        from iras.datafolders import using_data_folders
 
-        set_data_folders(getattr(args, "data", None))
-        return int(args._run(args) or 0)
+        with using_data_folders(getattr(args, "data", None)):
+            return int(args._run(args) or 0)
     except IrasError as exc:
         _report(exc, getattr(args, "json", False))
         return exc.exit_code

@@ -19,10 +19,11 @@ Nothing here writes anything: generated data goes to the user cache (:mod:`iras.
 
 from __future__ import annotations
 
+import contextlib
 import copy
 import json
 import os
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
 from importlib import resources
 from pathlib import Path
 from typing import Any
@@ -79,6 +80,23 @@ def set_data_folders(folders: Sequence[str | Path] | None) -> tuple[Path, ...]:
     os.environ[ENV] = os.pathsep.join(str(p) for p in checked)
     _invalidate()
     return data_folders()
+
+
+@contextlib.contextmanager
+def using_data_folders(folders: Sequence[str | Path] | None) -> Iterator[tuple[Path, ...]]:
+    """:func:`set_data_folders` for the ``with`` block, then the folders (and ``IRAS_DATA``)
+    as they were: what the CLI does for one command (in-process callers stay unaffected)."""
+    global _override
+    saved, saved_env = _override, os.environ.get(ENV)
+    try:
+        yield set_data_folders(folders)
+    finally:
+        _override = saved
+        if saved_env is None:
+            os.environ.pop(ENV, None)
+        else:
+            os.environ[ENV] = saved_env
+        _invalidate()
 
 
 def user_folders() -> tuple[Path, ...]:
@@ -250,4 +268,5 @@ __all__ = [
     "set_data_folders",
     "shipped_folder",
     "user_folders",
+    "using_data_folders",
 ]

@@ -7,7 +7,8 @@
             cell_part/2,               % ?Instance, ?Model
             initial_fact/1,            % ?Fact
             approach_distance/2,       % ?Motion, ?Metres
-            cell_signature/1           % -Signature
+            cell_signature/1,          % -Signature
+            forget_cell_database/0     %
           ]).
 
 /** <module> Static knowledge of the IRAS work cell
@@ -140,6 +141,19 @@ cell_part(Instance, Model) :-
 approach_distance(Motion, Metres) :-
     cell_db(approach_distances, Rows),
     member([Motion, Metres], Rows).
+
+%!  forget_cell_database is det.
+%
+%   Forget the rows of the cell database asked so far, so that the next
+%   question asks the bridge again (the Python side calls this when the
+%   user's data folders, and so the cell file in force, change).
+%
+%   ```
+%   ?- forget_cell_database, cell_part(peg, M).
+%   M = peg.
+%   ```
+forget_cell_database :-
+    retractall(cell_db_memo(_, _)).
 
 %  cell_db(+Key, -Rows): rows of the cell database (iras/data/cell.json, the one
 %  source of areas, instances and approach distances that Python reads too),

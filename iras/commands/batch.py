@@ -175,6 +175,13 @@ def run_batch(
     t_plan = time.perf_counter()
     plan, info = plan_goal(sc.goal, rules=sc.rules)
     plan_ms = (time.perf_counter() - t_plan) * 1e3
+    if sensor == "vision":  # trained once here (first use), read from the cache by workers
+        from iras.harness.vision import vision_for
+
+        vision_for(
+            sorted(set(dict(sc.parts).values())),
+            progress=lambda line: print(line, file=sys.stderr, flush=True),
+        )
     plan_dict = plan.to_dict()
     jobs_list = ((s, faults) for s in range(seed, seed + trials))  # seeds made lazily
     rows: list[dict[str, Any]] = []

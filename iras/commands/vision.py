@@ -1,9 +1,11 @@
 """``iras vision``: train the 2-D vision module, or show what it sees (Sec. IX, Fig. 16).
 
-- ``iras vision train [--views N] [--seed S] [--parts a,b,...]``: calibrate the overhead
-  camera (two planes) and average exemplars of every stable pose class of every shipped part
-  model (or of the models named, replacing theirs in the stored set) over rendered views;
-  store both under ``iras/data/exemplars/``. Warns about pose classes the 2-D features
+- ``iras vision train [--views N] [--seed S] [--parts a,b,...] [--force] [--data DIR]``:
+  calibrate the overhead camera (two planes) and average exemplars of every stable pose
+  class of every part model of the data folders (or of the models named) over rendered
+  views, unless shipped or cached exemplars fit the part file as it is now
+  (:mod:`iras.harness.vision`); new results go to the user cache, never into the package.
+  Runs train what they need on first use anyway. Warns about pose classes the 2-D features
   cannot tell apart, and classes whose theta is known modulo a half turn only.
 - ``iras vision show --seed N [--scenario NAME] [--out DIR]``: throw the parts (of the
   scenario, else block and peg) in the simulated cell (seed N), locate each with the vision
@@ -37,8 +39,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     t.add_argument(
         "--parts",
         default=None,
-        help="comma-separated part models to train (default: every shipped model); "
-        "their exemplars replace those in the stored set, the others stay",
+        help="comma-separated part models to train (default: every part model of the data "
+        "folders); a model whose shipped or cached exemplars fit its part file is kept",
+    )
+    t.add_argument(
+        "--force",
+        action="store_true",
+        help="train the models (and calibrate) even when shipped or cached data fits",
     )
     t.add_argument(
         "--json", action="store_true", default=argparse.SUPPRESS, help="print one JSON object"
@@ -104,7 +111,7 @@ def _write(path: Path, write, image) -> str:
 
 
 def _parts_arg(text: str | None) -> list[str] | None:
-    """The ``--parts`` list (None: every shipped model); InvalidValue for unknown names."""
+    """The ``--parts`` list (None: every model); InvalidValue for unknown names."""
     from iras.geometry.parts import known_parts
 
     if text is None:
@@ -118,30 +125,31 @@ def _parts_arg(text: str | None) -> list[str] | None:
 
 
 def _train(args) -> int:
-    from iras.sensing.exemplars import CALIBRATION_FILE, EXEMPLAR_FILE, alike_classes
-    from iras.sensing.training import train
-    from iras.sim.cameras import SimulatedStudio
+    from iras import cache
+    from iras.harness.vision import vision_for
 
     if args.views < 2:
         raise InvalidValue("--views", args.views, "must be at least 2")
     _check_seed(args.seed)
     parts = _parts_arg(args.parts)
+    from iras.geometry.parts import known_parts
+
+    models = parts if parts is not None else known_parts()
     progress = warn if args.json else say
-    ex, calib = train(
-        SimulatedStudio(),
-        views_per_face=args.views,
-        seed=args.seed,
+    vd = vision_for(
+        models,
         progress=progress,
-        parts=parts,
+        retrain=args.force,
+        settings={"views_per_face": args.views, "seed": args.seed},
     )
-    trained = parts if parts is not None else ex.models
-    seconds = ex.meta.get("seconds_per_part", {})
+    ex, calib = vd.exemplars, vd.calibration
+    trained = [m for m in models if vd.sources.get(m) == "trained"]
     # Classes that the 2-D features cannot tell apart: within a model (a real ambiguity
     # of its pose), and across models (only a problem in a cell holding both).
     model_of = {e.pose_class: e.part for e in ex.exemplars}
     alike = [
         {"classes": [a, b], "models": [model_of[a], model_of[b]], "d2": round(d2, 2)}
-        for a, b, d2 in alike_classes(ex)
+        for a, b, d2 in vd.alike
     ]
     within = [w for w in alike if w["models"][0] == w["models"][1]]
     across = [w for w in alike if w["models"][0] != w["models"][1]]
@@ -149,7 +157,8 @@ def _train(args) -> int:
     for w in within:
         warn(
             f"warning: {w['classes'][0]} and {w['classes'][1]} look alike to the 2-D features "
-            f"(d2 = {w['d2']}): vision cannot tell these pose classes of {w['models'][0]} apart"
+            f"(d2 = {w['d2']}): vision cannot tell these pose classes of {w['models'][0]} apart "
+            "by their outline; execution tells them apart by the jaw opening of a probing grasp"
         )
     for pair in sorted({tuple(w["models"]) for w in across}):
         cls = [w["classes"] for w in across if tuple(w["models"]) == pair]
@@ -169,11 +178,13 @@ def _train(args) -> int:
         )
     out = {
         "ok": True,
-        "exemplars": str(EXEMPLAR_FILE),
-        "calibration": str(CALIBRATION_FILE),
+        "cache": str(cache.cache_root()),
         "calibration_rms_px": list(calib.rms_px),
-        "trained": list(trained),
-        "seconds_per_part": {p: seconds.get(p) for p in trained},
+        "models": list(models),
+        "trained": trained,
+        "sources": {m: vd.sources.get(m) for m in models},
+        "calibration_source": vd.sources.get("<calibration>"),
+        "seconds_per_part": {p: vd.seconds.get(p) for p in trained},
         "alike_within_model": within,
         "alike_across_models": across,
         "theta_modulo_half_turn": half_turn,
@@ -195,12 +206,16 @@ def _train(args) -> int:
     if args.json:
         emit_json(out)
     else:
+        kept = [m for m in models if m not in trained]
         say(
-            f"stored {len(ex.exemplars)} exemplars of {len(ex.models)} part models in {EXEMPLAR_FILE} "
-            f"(trained {', '.join(f'{p} {seconds.get(p, 0):.1f} s' for p in trained)})"
+            f"{len(ex.exemplars)} exemplars of {len(models)} part models: trained "
+            + (", ".join(f"{p} {vd.seconds.get(p, 0):.1f} s" for p in trained) or "none")
+            + (f"; up to date: {', '.join(f'{m} ({vd.sources[m]})' for m in kept)}" if kept else "")
+            + f" (cache {cache.cache_root()}; --force retrains)"
         )
         say(
-            f"overhead calibration (RMS {calib.rms_px[0]:.3f}, {calib.rms_px[1]:.3f} px) in {CALIBRATION_FILE}"
+            f"overhead calibration (RMS {calib.rms_px[0]:.3f}, {calib.rms_px[1]:.3f} px; "
+            f"{vd.sources.get('<calibration>')})"
         )
     return 0
 
@@ -224,7 +239,10 @@ def _show(args) -> int:
     cell.attach_camera("gripper", CameraRenderer("gripper"))
     truth = cell.throw(seed=args.seed)
     models = {n: m.name for n, m in cell.parts.items()}
-    vs = VisionSensor(cell, models=models)
+    from iras.harness.vision import vision_for
+
+    vd = vision_for(set(models.values()), progress=warn)
+    vs = VisionSensor(cell, exemplars=vd.exemplars, calibration=vd.calibration, models=models)
     files, parts = [], []
     for part in sorted(truth):
         cls, x, y, theta = truth[part]

@@ -23,6 +23,7 @@ rule files), the arm model and the execution planner with its G* per part.
 from __future__ import annotations
 
 import math
+import sys
 import time
 from typing import Any
 
@@ -100,6 +101,9 @@ class EpisodeRunner:
         self.planner = ExecutionPlanner(self.robot, self.cell_model, self.scenario.regrasp_area)
         for p, m in self.parts.items():
             self.planner.regrasp_planner(p, m).gstar  # noqa: B018 (load G* once per process)
+        self._vision = None
+        if self.sensor_kind == "vision":
+            self.vision_data()  # trains what the parts need before the first episode
 
     def _check_parts(self) -> None:
         """Every part the plan acts on is thrown (an instance of the scenario)."""
@@ -137,7 +141,22 @@ class EpisodeRunner:
             )
         from iras.sensing import VisionSensor
 
-        return VisionSensor(cell, models=self.parts)
+        vd = self.vision_data()
+        return VisionSensor(
+            cell, exemplars=vd.exemplars, calibration=vd.calibration, models=self.parts
+        )
+
+    def vision_data(self):
+        """The vision data of the scenario's part models (:func:`iras.harness.vision.vision_for`:
+        shipped, cached, or trained now with one line on stderr); once per runner."""
+        if self._vision is None:
+            from iras.harness.vision import vision_for
+
+            self._vision = vision_for(
+                sorted(set(self.parts.values())),
+                progress=lambda line: print(line, file=sys.stderr, flush=True),
+            )
+        return self._vision
 
     # -- the episode -----------------------------------------------------------------------
     def execution(self, cell, seed: int, res: EpisodeResult) -> Execution:

@@ -47,6 +47,19 @@ def data_files() -> list[Path]:
     return out + files("fixtures") + _cell_files()
 
 
+def data_stamp() -> tuple:
+    """The data folders and the (name, modification time, size) of their model files: a
+    cheap signature that changes when a folder or a model file does."""
+    out = []
+    for p in data_files():
+        try:
+            st = p.stat()
+            out.append((str(p), st.st_mtime_ns, st.st_size))
+        except OSError:
+            out.append((str(p), 0, -1))
+    return tuple(out)
+
+
 def plan_key(goal: str, cell_signature: str, rule_files: Sequence[str], options: dict) -> str:
     """The cache key of a plan."""
     return cache.content_key(

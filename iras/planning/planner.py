@@ -53,12 +53,24 @@ class PlanInfo:
 
 
 def engine():
-    """The embedded engine with the planner loaded."""
+    """The embedded engine with the planner loaded; when the data folders or their model
+    files changed since the last call (another ``--data``, an edited part file), the
+    geometric results and cell rows Prolog remembers are forgotten first."""
+    global _data_stamp
     from iras.logic.engine import PROLOG_DIR, get_engine
 
     eng = get_engine()
     eng.consult(PROLOG_DIR / "plan_export.pl")
+    stamp = plan_cache.data_stamp()
+    if stamp != _data_stamp:
+        if _data_stamp is not None:
+            eng.query_once("actions:clear_geometry_memo, cell:forget_cell_database")
+        _data_stamp = stamp
     return eng
+
+
+#: :func:`iras.planning.cache.data_stamp` when Prolog's memos were last known to be current.
+_data_stamp: tuple | None = None
 
 
 def goal_names() -> list[str]:

@@ -44,8 +44,6 @@ from iras.geometry.transforms import make_transform
 from iras.interfaces.camera import SceneObject, TrainingStudio
 from iras.sensing.calibration import TwoPlaneCalibration, calibrate_two_plane
 from iras.sensing.exemplars import (
-    CALIBRATION_FILE,
-    EXEMPLAR_FILE,
     Exemplar,
     ExemplarSet,
     Template,
@@ -347,14 +345,15 @@ def train(
     studio: TrainingStudio,
     views_per_face: int = 16,
     seed: int = 0,
-    exemplar_path: str | Path = EXEMPLAR_FILE,
-    calibration_path: str | Path = CALIBRATION_FILE,
+    *,
+    exemplar_path: str | Path,
+    calibration_path: str | Path,
     progress: Callable[[str], None] | None = None,
     parts: Sequence[str] | None = None,
     **options,
 ) -> tuple[ExemplarSet, TwoPlaneCalibration]:
-    """Calibrate with ``studio``'s cameras, train and store both results
-    (``iras/data/exemplars/`` by default).
+    """Calibrate with ``studio``'s cameras, train and store both results in the files named
+    (``iras vision train`` keeps them in the cache instead: :mod:`iras.harness.vision`).
 
     ``parts`` None trains every shipped model and replaces the stored set; a list of models
     trains those only and replaces their exemplars in the stored set, keeping the others'

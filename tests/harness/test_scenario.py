@@ -207,8 +207,9 @@ def test_list_scenarios():
     rows = list_scenarios()
     assert [r["name"] for r in rows] == scenario_names()
     for r in rows:
-        assert set(r) == {"name", "goal", "description", "parts"}
+        assert set(r) == {"name", "goal", "description", "parts", "origin"}
         assert r["description"] and isinstance(r["parts"], dict)
+        assert r["origin"] == "shipped"
 
 
 # -- bad files: the error names the file and the key -------------------------------------------
