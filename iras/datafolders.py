@@ -127,12 +127,37 @@ def _kind(kind: str) -> str:
     return kind
 
 
+_beside: dict[str, tuple[Path, ...]] = {}
+
+
+@contextlib.contextmanager
+def looking_beside(kind: str, folder: str | Path) -> Iterator[None]:
+    """Within the block, files of ``kind`` lying directly in ``folder`` (``folder/<name>.json``)
+    come first: ``iras cell --check DIR/peg3.json`` finds the mate partner ``DIR/block3.json``
+    beside it, wherever DIR is."""
+    _kind(kind)
+    saved = _beside.get(kind)
+    _beside[kind] = (Path(folder).resolve(), *(saved or ()))
+    try:
+        yield
+    finally:
+        if saved is None:
+            _beside.pop(kind, None)
+        else:
+            _beside[kind] = saved
+
+
+def _search(kind: str) -> list[Path]:
+    """The folders holding ``kind``'s files, in lookup order."""
+    return [*_beside.get(kind, ()), *(f / kind for f in data_folders())]
+
+
 def find_file(kind: str, name: str) -> Path | None:
     """The file of ``kind`` (``"parts"``, ``"fixtures"``, ``"scenarios"``) named ``name``
     (without ``.json``) in the first data folder that has it, else None."""
     _kind(kind)
-    for folder in data_folders():
-        p = folder / kind / f"{name}.json"
+    for d in _search(kind):
+        p = d / f"{name}.json"
         if p.is_file():
             return p
     return None
@@ -142,8 +167,7 @@ def names(kind: str) -> list[str]:
     """Every name of ``kind`` over all data folders, sorted."""
     _kind(kind)
     out: set[str] = set()
-    for folder in data_folders():
-        d = folder / kind
+    for d in _search(kind):
         if d.is_dir():
             out.update(p.stem for p in d.glob("*.json"))
     return sorted(out)
@@ -262,6 +286,7 @@ __all__ = [
     "data_folders",
     "files",
     "find_file",
+    "looking_beside",
     "merge_cell",
     "names",
     "origin",
