@@ -2,7 +2,9 @@
 
 With ``--json`` one object: ``parts`` (each ``name``, ``faces``, ``stable_pose_classes``
 (``[{name, probability}]``), ``grasps`` (count), ...), ``fixtures`` (each ``name``,
-``opening_m``), ``mate`` (the peg and hole radii of the first mate) and ``mates`` (all).
+``opening_m``), ``mate`` (the first mate) and ``mates`` (all: ``kind`` ``"round"`` with the
+peg and hole radii, or ``"rect"`` with the peg and hole sections, the per-side and angular
+clearances and the equivalent mate angles; both with the clearance and mate vector).
 ``--check FILE`` loads one part, fixture or cell file (a copy a user is editing; the kind is
 read from its ``format``) and reports it, or the problem with it (exit 2). For a part it also
 reports, for each of its mates, how many grasps are free of the mate partner at the mate
@@ -15,6 +17,7 @@ grasp and mates or goals whose mate-grasp set is empty (no plan can exist for th
 from __future__ import annotations
 
 import argparse
+import math
 from typing import Any
 
 from iras.commands._output import emit_json, say, warn
@@ -60,15 +63,44 @@ def _mate_entry(mate_id: str) -> dict[str, Any]:
     from iras.geometry.mates import mated_pose
 
     m = mated_pose(mate_id)
-    return {
+    entry: dict[str, Any] = {
         "id": mate_id,
+        "kind": m.kind,
         "peg_part": m.mate.part,
         "hole_part": m.mate.other_part,
-        "peg_radius_m": float(m.peg.radius),
-        "hole_radius_m": float(m.hole.radius),
-        "clearance_m": float(m.clearance),
-        "mate_vector": [float(x) for x in m.insertion],
     }
+    if m.kind == "rect":
+        entry.update(
+            peg_size_m=[float(x) for x in m.peg.size],
+            hole_size_m=[float(x) for x in m.hole.size],
+            clearances_m=[float(x) for x in m.clearances],
+            angular_clearance_rad=float(m.angular_clearance),
+            symmetry_angles_rad=[float(x) for x in m.symmetry_angles],
+        )
+    else:
+        entry.update(peg_radius_m=float(m.peg.radius), hole_radius_m=float(m.hole.radius))
+    entry.update(clearance_m=float(m.clearance), mate_vector=[float(x) for x in m.insertion])
+    return entry
+
+
+def _mate_line(m: dict[str, Any]) -> str:
+    """The text line of one mate entry (:func:`_mate_entry`)."""
+    if m["kind"] == "rect":
+        peg = " x ".join(f"{x * 1000:.1f}" for x in m["peg_size_m"])
+        hole = " x ".join(f"{x * 1000:.1f}" for x in m["hole_size_m"])
+        n = len(m["symmetry_angles_rad"])
+        return (
+            f"mate {m['id']} (rect): {m['peg_part']} ({peg} mm) into {m['hole_part']} "
+            f"({hole} mm), clearance {m['clearance_m'] * 1000:.1f} mm "
+            f"({', '.join(f'{c * 1000:.1f}' for c in m['clearances_m'])} mm per side, "
+            f"{math.degrees(m['angular_clearance_rad']):.1f} deg about the axis), "
+            f"{n} equivalent angles"
+        )
+    return (
+        f"mate {m['id']}: {m['peg_part']} (R_p = {m['peg_radius_m'] * 1000:.1f} mm) into "
+        f"{m['hole_part']} (R_h = {m['hole_radius_m'] * 1000:.1f} mm), clearance "
+        f"{m['clearance_m'] * 1000:.1f} mm"
+    )
 
 
 def _part_lines(p: dict[str, Any]) -> list[str]:
@@ -128,13 +160,11 @@ def _mated_pose(part, mate):
     feature, or ``(reason, False)`` when there is none. ``in_database``: the database's mate
     of that id is declared by this very file (then ``mates.mated_pose`` resolves it); a copy
     outside the database, which ``mated_pose`` would not find or would read from the
-    installed file, is resolved here as ``mated_pose`` does (round peg into round hole)."""
-    import numpy as np
-
-    from iras.geometry.errors import UnknownName
-    from iras.geometry.mates import MatedPose, _frame, find_mate, mated_pose
+    installed file, is resolved here as ``mated_pose`` does (``mates.resolve_mate``: a round
+    peg into a round hole, a rect peg into a rect hole), at its declared angle."""
+    from iras.geometry.errors import ModelFileError, UnknownName
+    from iras.geometry.mates import find_mate, mated_pose, resolve_mate
     from iras.geometry.parts import load_part
-    from iras.geometry.transforms import make_transform, rot_axis, unit
 
     try:
         owner, _ = find_mate(mate.id)
@@ -143,27 +173,10 @@ def _mated_pose(part, mate):
     if owner is not None and owner.path == part.path:
         return mated_pose(mate.id), True
     other = load_part(mate.other_part)
-    peg = part.mate_features.get(mate.feature)
-    hole = other.mate_features.get(mate.other_feature)
-    if peg is None or hole is None or (peg.kind, hole.kind) != ("round_peg", "round_hole"):
-        return "only a round peg into a round hole is checked here", False
-    if peg.radius >= hole.radius:
-        return (
-            f"the peg (R_p = {peg.radius} m) does not fit the hole (R_h = {hole.radius} m)",
-            False,
-        )
-    if peg.length > hole.length + 1e-12:
-        return f"the shaft ({peg.length} m) is longer than the hole ({hole.length} m)", False
-    R = rot_axis(-hole.axis, mate.angle) @ _frame(-hole.axis) @ _frame(peg.axis).T
-    mp = MatedPose(
-        mate=mate,
-        peg=peg,
-        hole=hole,
-        T_other_part=make_transform(R, np.asarray(hole.point) - R @ np.asarray(peg.point)),
-        insertion=-unit(hole.axis),
-        clearance=hole.radius - peg.radius,
-    )
-    return mp, False
+    try:
+        return resolve_mate(part, mate, other), False
+    except ModelFileError as exc:
+        return exc.problem, False
 
 
 def _mate_goals() -> list[dict[str, Any]]:
@@ -198,6 +211,8 @@ def _mate_report(part) -> tuple[list[dict[str, Any]], list[str]]:
     predicate); and a warning for each empty set."""
     from iras.errors import IrasError
     from iras.geometry.grasp_sets import fixture_pose_for, mate_grasps, mate_ok_grasps
+    from iras.geometry.mates import resolve_mate
+    from iras.geometry.parts import load_part
 
     if not part.mates:
         return [], []
@@ -218,10 +233,30 @@ def _mate_report(part) -> tuple[list[dict[str, Any]], list[str]]:
             if in_db:  # the planner's predicate itself (cached)
                 return len(mate_grasps(part.name, mate.id, fixture, pairs or None))
             fp = None if fixture is None else fixture_pose_for(mate.other_part, fixture, pairs)
-            return len(mate_ok_grasps(part, mp, fp))
+            if mp.kind != "rect":
+                return len(mate_ok_grasps(part, mp, fp))
+            # a rect mate: a grasp free in any equivalent configuration counts, as in
+            # mate_grasps
+            other = load_part(mate.other_part)
+            alts = [mp] + [resolve_mate(part, mate, other, a) for a in mp.symmetry_angles[1:]]
+            return len({g.id for alt in alts for g in mate_ok_grasps(part, alt, fp)})
 
         n = count(None, None)
-        entry = {"id": mate.id, "other_part": mate.other_part, "grasps": n, "goals": []}
+        entry = {
+            "id": mate.id,
+            "kind": mp.kind,
+            "other_part": mate.other_part,
+            "clearance_m": float(mp.clearance),
+        }
+        if mp.kind == "rect":
+            entry.update(
+                peg_size_m=[float(x) for x in mp.peg.size],
+                hole_size_m=[float(x) for x in mp.hole.size],
+                clearances_m=[float(x) for x in mp.clearances],
+                angular_clearance_rad=float(mp.angular_clearance),
+                symmetry_angles_rad=[float(x) for x in mp.symmetry_angles],
+            )
+        entry.update(grasps=n, goals=[])
         if n == 0:
             warnings.append(
                 f"mate {mate.id}: no grasp of {part.name} permits the mate (each grasp's "
@@ -274,7 +309,15 @@ def _check_part(path) -> tuple[dict[str, Any], list[str]]:
     for m in mates:
         if m["grasps"] is None:
             continue
-        line = f"  mate {m['id']}: {m['grasps']} grasps free of {m['other_part']}"
+        kind = ""
+        if m.get("kind") == "rect":
+            peg = " x ".join(f"{x * 1000:.1f}" for x in m["peg_size_m"])
+            hole = " x ".join(f"{x * 1000:.1f}" for x in m["hole_size_m"])
+            kind = (
+                f" (rect, {peg} mm into {hole} mm, clearance {m['clearance_m'] * 1000:.1f} mm, "
+                f"{len(m['symmetry_angles_rad'])} equivalent angles)"
+            )
+        line = f"  mate {m['id']}{kind}: {m['grasps']} grasps free of {m['other_part']}"
         by_count: dict[Any, list[str]] = {}
         for g in m["goals"]:
             by_count.setdefault(g["grasps"], []).append(g["goal"])
@@ -300,7 +343,11 @@ def run(args: argparse.Namespace) -> int:
         if path.suffix != ".json" or not path.is_file():
             raise InvalidValue("model file", args.check, "must be an existing .json file")
         kind = _file_kind(path)
-        entry, lines = _CHECKS[kind](path)
+        from iras.datafolders import looking_beside
+
+        # the files beside the checked one come first (a mate partner, a fixture model)
+        with looking_beside("parts" if kind == "part" else "fixtures", path.parent):
+            entry, lines = _CHECKS[kind](path)
         if args.json:
             emit_json({"ok": True, kind: entry})
         else:
@@ -349,9 +396,5 @@ def run(args: argparse.Namespace) -> int:
             f"{', '.join(f['faces'])}"
         )
     for m in mates:
-        say(
-            f"mate {m['id']}: {m['peg_part']} (R_p = {m['peg_radius_m'] * 1000:.1f} mm) into "
-            f"{m['hole_part']} (R_h = {m['hole_radius_m'] * 1000:.1f} mm), clearance "
-            f"{m['clearance_m'] * 1000:.1f} mm"
-        )
+        say(_mate_line(m))
     return 0

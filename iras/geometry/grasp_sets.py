@@ -4,6 +4,12 @@ a held part that stay free of the part it is mated with.
 Both start from the part's grasps (:func:`iras.geometry.grasps.grasps`), which are already
 free of the part itself, and keep those whose gripper (grown and swept along the approach)
 is also free of the table and the fixture or the other part.
+
+A rect mate has several physically equivalent mated configurations
+(:func:`iras.geometry.mates.mate_alternatives`): a grasp free in any of them serves the mate
+(:func:`mate_grasps`), and :func:`mate_pose_for_grasp` / :func:`mate_poses_for_grasp` give
+the configuration(s) in which a grasp is free, so that execution puts the part where that
+grasp fits. A round mate has one configuration, its declared one.
 """
 
 from __future__ import annotations
@@ -17,7 +23,7 @@ from iras.geometry.cell import FixtureInstance, load_cell
 from iras.geometry.collision import part_collider
 from iras.geometry.fixture_pose import FixturePose, solve_fixture_pose
 from iras.geometry.grasps import Grasp, grasp_is_free, grasps
-from iras.geometry.mates import MatedPose, mated_pose
+from iras.geometry.mates import MatedPose, mate_alternatives, mated_pose
 from iras.geometry.parts import PartModel, load_part
 
 
@@ -120,12 +126,43 @@ def _mate_grasp_ids(
     mate_id: str,
     fixture_name: str | None,
     pairs: tuple[tuple[str, str], ...] | None,
+    alternative: int = 0,
 ) -> tuple[str, ...]:
-    mate = mated_pose(mate_id)
+    """Ids of the grasps free in the ``alternative``-th configuration of
+    :func:`mate_alternatives` (0: the declared one, :func:`mated_pose`)."""
+    mate = mated_pose(mate_id) if alternative == 0 else mate_alternatives(mate_id)[alternative]
     fp = None
     if fixture_name is not None:
         fp = fixture_pose_for(mate.mate.other_part, fixture_name, pairs or ())
     return tuple(g.id for g in mate_ok_grasps(load_part(part_name), mate, fp))
+
+
+def _key_pairs(
+    mate: MatedPose, fixture_name: str | None, pairs: Sequence[tuple[str, str]] | None
+) -> tuple[tuple[str, str], ...] | None:
+    if fixture_name is None:
+        return None
+    return fixture_pose_for(mate.mate.other_part, fixture_name, pairs or ()).pairs
+
+
+def mate_grasp_alternatives(
+    part_name: str,
+    mate_id: str,
+    fixture_name: str | None = None,
+    pairs: Sequence[tuple[str, str]] | None = None,
+) -> dict[str, tuple[int, ...]]:
+    """For each grasp of ``part`` free of its mate partner in some configuration of mate
+    ``mate_id`` (:func:`mate_alternatives`; cached): the indices of the configurations in
+    which it is free, in that order (0 is the declared one), in the part's grasp order.
+    With a fixture and contact pairs, the partner is fixtured and the fixture is checked
+    too."""
+    mate = mated_pose(mate_id)
+    key_pairs = _key_pairs(mate, fixture_name, pairs)
+    free: dict[str, list[int]] = {}
+    for k in range(len(mate.symmetry_angles)):
+        for gid in _mate_grasp_ids(part_name, mate_id, fixture_name, key_pairs, k):
+            free.setdefault(gid, []).append(k)
+    return {g.id: tuple(free[g.id]) for g in grasps(load_part(part_name)) if g.id in free}
 
 
 def mate_grasps(
@@ -133,13 +170,46 @@ def mate_grasps(
     mate_id: str,
     fixture_name: str | None = None,
     pairs: Sequence[tuple[str, str]] | None = None,
+    alternatives: bool = True,
 ) -> list[Grasp]:
     """Grasps of ``part`` free of its mate partner for mate ``mate_id`` (cached); with a
-    fixture and contact pairs, the partner is fixtured and the fixture is checked too."""
-    key_pairs = None
-    if fixture_name is not None:
-        key_pairs = fixture_pose_for(
-            mated_pose(mate_id).mate.other_part, fixture_name, pairs or ()
-        ).pairs
-    ids = set(_mate_grasp_ids(part_name, mate_id, fixture_name, key_pairs))
+    fixture and contact pairs, the partner is fixtured and the fixture is checked too.
+
+    With ``alternatives`` (the default) a grasp free in any of the mate's physically
+    equivalent configurations counts (a rect mate's :func:`mate_alternatives`; a round mate
+    has only its declared one); without, only the declared configuration is checked."""
+    if alternatives:
+        ids = set(mate_grasp_alternatives(part_name, mate_id, fixture_name, pairs))
+    else:
+        key_pairs = _key_pairs(mated_pose(mate_id), fixture_name, pairs)
+        ids = set(_mate_grasp_ids(part_name, mate_id, fixture_name, key_pairs))
     return [g for g in grasps(load_part(part_name)) if g.id in ids]
+
+
+def mate_poses_for_grasp(
+    mate_id: str,
+    grasp_id: str,
+    fixture_name: str | None = None,
+    pairs: Sequence[tuple[str, str]] | None = None,
+) -> list[MatedPose]:
+    """The configurations of mate ``mate_id`` (:func:`mate_alternatives`, in that order) in
+    which grasp ``grasp_id`` of the held part is free of the partner (and of the fixture,
+    with ``fixture_name`` and ``pairs``); the declared one alone when it is free in none
+    (a round mate: always the declared one)."""
+    alts = mate_alternatives(mate_id)
+    if len(alts) == 1:
+        return alts
+    found = mate_grasp_alternatives(alts[0].mate.part, mate_id, fixture_name, pairs)
+    return [alts[k] for k in found.get(grasp_id, (0,))]
+
+
+def mate_pose_for_grasp(
+    mate_id: str,
+    grasp_id: str,
+    fixture_name: str | None = None,
+    pairs: Sequence[tuple[str, str]] | None = None,
+) -> MatedPose:
+    """The first configuration of mate ``mate_id`` in which grasp ``grasp_id`` is free
+    (:func:`mate_poses_for_grasp`): the ``MatedPose`` (and its ``T_other_part``) that
+    execution uses with that grasp."""
+    return mate_poses_for_grasp(mate_id, grasp_id, fixture_name, pairs)[0]

@@ -4,6 +4,8 @@ One shape kind covers the paper's parts: a rectangular box with a round feature 
 face, either a boss (the peg's shaft) or a blind hole (the block's hole). Frame: the box
 occupies x ∈ [-sx/2, sx/2], y ∈ [-sy/2, sy/2], z ∈ [0, sz]; the feature is centred on the
 top face, its axis along +z; a boss spans z ∈ [sz, sz + h], a hole z ∈ [sz - d, sz].
+:func:`box_with_box_feature` is the same box with a rectangular boss or pocket (the shaft
+and hole of a prismatic mate), its sides along x and y.
 :func:`box_with_hole_grid` makes the same box with a grid of blind holes (the six-hole
 ``block6`` of the k-peg goals, written out as an explicit mesh by
 ``scripts/make_block6.py``).
@@ -111,6 +113,73 @@ def box_with_round_feature(
         b.tri(rim[k], rim[k1], far[k1], wall_out)
         b.tri(rim[k], far[k1], far[k], wall_out)
         b.tri(centre, far[k], far[k1], up)  # boss tip faces +z; hole floor faces +z (void)
+    return np.array(b.vertices), np.array(b.faces, dtype=np.int64)
+
+
+def box_with_box_feature(
+    size, feature_size, feature_height: float, center=(0.0, 0.0)
+) -> tuple[np.ndarray, np.ndarray]:
+    """Vertices ``(N, 3)`` and triangles ``(M, 3)`` of a box with a rectangular boss or
+    pocket on top.
+
+    The box occupies x ∈ [-sx/2, sx/2], y ∈ [-sy/2, sy/2], z ∈ [0, sz]; the feature, a
+    rectangle ``fx`` × ``fy`` with its sides along x and y centred at ``center`` on the top
+    face, is a boss spanning z ∈ [sz, sz + h] (``h > 0``) or a pocket z ∈ [sz + h, sz]
+    (``h < 0``, ``-h < sz``). The top face around the feature is four trapezoids (two
+    triangles each); each wall and the boss's tip (the pocket's floor) two triangles.
+
+    Args:
+        size: box edge lengths ``(sx, sy, sz)`` (m).
+        feature_size: the feature's sides ``(fx, fy)`` (m); it must lie strictly inside the
+            top face.
+        feature_height: ``h > 0`` for a boss of height h, ``-d < 0`` for a pocket of depth d,
+            0 for a plain box (m).
+        center: the feature's centre ``(cx, cy)`` on the top face (m).
+
+    Raises:
+        ValueError: inconsistent dimensions (the caller names the file).
+    """
+    sx, sy, sz = (float(v) for v in size)
+    if min(sx, sy, sz) <= 0:
+        raise ValueError(f"box size must be positive, got {list(size)}")
+    h = float(feature_height)
+    if h == 0.0:
+        return box_with_round_feature(size, 0.0, 0.0)
+    fx, fy = (float(v) for v in feature_size)
+    cx, cy = (float(v) for v in center)
+    if min(fx, fy) <= 0:
+        raise ValueError(f"feature size must be positive, got {list(feature_size)}")
+    hx, hy = sx / 2.0, sy / 2.0
+    if abs(cx) + fx / 2.0 >= hx or abs(cy) + fy / 2.0 >= hy:
+        raise ValueError(
+            f"feature {fx} x {fy} at ({cx}, {cy}) must lie inside the {sx} x {sy} top face"
+        )
+    if h < 0 and -h >= sz:
+        raise ValueError(f"pocket depth {-h} must be less than the box height {sz}")
+    b = _Builder()
+    corners = np.array([[hx, hy], [-hx, hy], [-hx, -hy], [hx, -hy]])  # CCW from +x+y
+    inner = np.array([[fx, fy], [-fx, fy], [-fx, -fy], [fx, -fy]]) / 2.0 + [cx, cy]
+    bottom = b.add(np.column_stack([corners, np.zeros(4)]))
+    top = b.add(np.column_stack([corners, np.full(4, sz)]))
+    rim = b.add(np.column_stack([inner, np.full(4, sz)]))
+    far = b.add(np.column_stack([inner, np.full(4, sz + h)]))
+    down, up = np.array([0.0, 0.0, -1.0]), np.array([0.0, 0.0, 1.0])
+    b.tri(bottom[0], bottom[1], bottom[2], down)
+    b.tri(bottom[0], bottom[2], bottom[3], down)
+    sides = [np.array([0.0, 1.0, 0.0]), np.array([-1.0, 0.0, 0.0])]
+    sides += [-sides[0], -sides[1]]  # the side between corners i and i + 1: +y, -x, -y, +x
+    for i in range(4):
+        j = (i + 1) % 4
+        out = sides[i]
+        b.tri(bottom[i], bottom[j], top[j], out)
+        b.tri(bottom[i], top[j], top[i], out)
+        b.tri(top[i], top[j], rim[j], up)  # the trapezoid of the top face on this side
+        b.tri(top[i], rim[j], rim[i], up)
+        wall_out = out if h > 0 else -out
+        b.tri(rim[i], rim[j], far[j], wall_out)
+        b.tri(rim[i], far[j], far[i], wall_out)
+    b.tri(far[0], far[1], far[2], up)  # boss tip faces +z; pocket floor faces +z (void)
+    b.tri(far[0], far[2], far[3], up)
     return np.array(b.vertices), np.array(b.faces, dtype=np.int64)
 
 

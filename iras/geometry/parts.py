@@ -3,16 +3,17 @@
 A part file (``iras/data/parts/<name>.json``, format ``iras-part/1``, described in
 ``docs/geometry.md``) holds, in the part frame (metres):
 
-- ``shape``: a parametric solid (``box_with_round_feature``, :mod:`iras.geometry.meshgen`),
-  an explicit ``mesh`` (``vertices``, ``faces``), or a ``mesh_file``: an STL, OBJ or PLY file
+- ``shape``: a parametric solid (``box_with_round_feature``, ``box_with_box_feature``,
+  :mod:`iras.geometry.meshgen`), an explicit ``mesh`` (``vertices``, ``faces``), or a ``mesh_file``: an STL, OBJ or PLY file
   named by ``path`` relative to the part file, its coordinates times ``scale`` (default 1)
   giving metres in the part frame;
 - ``faces``: named faces, ``plane`` (outward unit normal, a point) or ``cylinder`` (axis
   point, axis, radius, length); every mesh triangle must lie on exactly one named face;
 - ``fiducials``: triangular marks (three vertices on a named planar face), Fig. 15;
 - ``grasp_features``: ``parallel_faces`` (two opposite planar faces) or ``cylinder``;
-- ``mate_features``: ``round_hole`` / ``round_peg`` axes and radii; ``mates`` join a
-  feature of this part with one of another part.
+- ``mate_features``: ``round_hole`` / ``round_peg`` axes and radii, ``rect_hole`` /
+  ``rect_peg`` axes, cross-sections (``size``) and ``x_axis``; ``mates`` join a peg feature
+  of this part with a hole feature of the same shape (round or rect) of another part.
 
 :func:`load_part` validates all of it and raises :class:`ModelFileError` naming the file and
 the problem (missing key, NaN, a face named twice, a non-watertight mesh, a face the mesh does
@@ -42,8 +43,12 @@ from iras.datafolders import find_file, names, shipped_folder
 from iras.errors import UnknownPart
 from iras.geometry._io import Reader, read_json
 from iras.geometry.errors import ModelFileError, UnknownFace
-from iras.geometry.meshgen import box_with_round_feature, box_with_round_feature_contains
-from iras.geometry.tolerances import DIRECTION_TOL, MODEL_FACE_TOL
+from iras.geometry.meshgen import (
+    box_with_box_feature,
+    box_with_round_feature,
+    box_with_round_feature_contains,
+)
+from iras.geometry.tolerances import DIRECTION_TOL, MATE_AXES_TOL, MODEL_FACE_TOL
 from iras.geometry.transforms import perpendicular_basis
 from iras.types import Vec3
 
@@ -58,6 +63,13 @@ MAX_SECTIONS = 256
 #: Mesh file formats a ``mesh_file`` shape may name, by lower-case file suffix (trimesh's
 #: loaders; the suffix picks the format).
 MESH_FILE_TYPES = {".stl": "stl", ".obj": "obj", ".ply": "ply"}
+
+#: The hole kind each peg kind of a mate feature mates with (a round peg into a round hole,
+#: a rect peg into a rect hole, never across).
+HOLE_KIND_OF_PEG = {"round_peg": "round_hole", "rect_peg": "rect_hole"}
+
+#: Every mate feature kind.
+MATE_FEATURE_KINDS = ("round_hole", "round_peg", "rect_hole", "rect_peg")
 
 
 @dataclass(frozen=True)
@@ -121,17 +133,25 @@ class GraspFeature:
 
 @dataclass(frozen=True)
 class MateFeature:
-    """A round hole or round peg (part frame, m).
+    """A round or rectangular (prismatic) hole or peg (part frame, m).
 
     Attributes:
         id: feature id.
-        kind: ``"round_hole"`` or ``"round_peg"``.
-        face: the cylindrical face it is made of.
+        kind: ``"round_hole"``, ``"round_peg"``, ``"rect_hole"`` or ``"rect_peg"``.
+        face: the cylindrical face it is made of (round), or the first of its wall faces
+            (rect).
         point: hole entry point (on the face around the hole) or peg base point (where the
             shaft leaves the shoulder).
         axis: unit axis: out of the hole, or from the peg's base towards its tip.
-        radius: R_h or R_p.
+        radius: R_h or R_p; for a rect feature the radius of the circle through the
+            rectangle's corners (half its diagonal).
         length: hole depth or shaft length.
+        size: a rect feature's cross-section ``(wx, wy)``: ``wx`` along ``x_axis``, ``wy``
+            along ``axis × x_axis``; ``None`` for a round one.
+        x_axis: a rect feature's unit direction of its ``wx`` side, perpendicular to
+            ``axis``; ``None`` for a round one.
+        faces: a rect feature's wall faces (planar; a slot's open side has none); ``(face,)``
+            for a round one.
     """
 
     id: str
@@ -141,6 +161,19 @@ class MateFeature:
     axis: Vec3
     radius: float
     length: float
+    size: tuple[float, float] | None = None
+    x_axis: Vec3 | None = field(default=None, repr=False)
+    faces: tuple[str, ...] = ()
+
+    @property
+    def is_rect(self) -> bool:
+        """A rectangular (prismatic) feature: ``rect_peg`` or ``rect_hole``."""
+        return self.kind in ("rect_peg", "rect_hole")
+
+    @property
+    def y_axis(self) -> Vec3 | None:
+        """A rect feature's direction of its ``wy`` side: ``axis × x_axis``."""
+        return None if self.x_axis is None else np.cross(self.axis, self.x_axis)
 
 
 @dataclass(frozen=True)
@@ -150,9 +183,10 @@ class Mate:
     Attributes:
         id: mate id, unique across parts (``"peg_in_block_hole"``).
         part: this (the held, inserted) part.
-        feature: this part's round peg feature.
+        feature: this part's peg feature (``round_peg`` or ``rect_peg``).
         other_part: the part with the hole.
-        other_feature: that part's round hole feature.
+        other_feature: that part's hole feature (``round_hole`` or ``rect_hole``, the same
+            shape as the peg).
         angle: rotation of this part about the common axis (rad), from the alignment of the
             two part frames' x axes.
         description: one sentence.
@@ -469,6 +503,18 @@ def _read_shape(
         except ValueError as exc:
             s.fail(f"shape: {exc}")
         shape = {"size": size, "radius": radius, "height": height}
+    elif kind == "box_with_box_feature":
+        size = s.vector("size")
+        feat = s.sub("feature")
+        fsize, height = feat.vector("size", n=2), feat.number("height")
+        center = feat.vector("center", n=2, default=[0.0, 0.0])
+        if min(fsize) <= 0:
+            s.fail(f"shape.feature.size must be positive, got {fsize.tolist()}")
+        try:
+            vertices, tris = box_with_box_feature(size, fsize, height, center)
+        except ValueError as exc:
+            s.fail(f"shape: {exc}")
+        # shape stays None: the inside test is the mesh's (winding number), as for a mesh
     elif kind == "mesh":
         try:
             vertices = np.asarray(s.raw("vertices"), dtype=float)
@@ -485,7 +531,10 @@ def _read_shape(
         mesh_file, vertices, tris = _read_mesh_file(s, deps)
         what = f"the mesh of mesh file {str(s.raw('path'))!r} ({mesh_file})"
     else:
-        s.fail(f"shape.kind {kind!r} is not 'box_with_round_feature', 'mesh' or 'mesh_file'")
+        s.fail(
+            f"shape.kind {kind!r} is not 'box_with_round_feature', 'box_with_box_feature', "
+            "'mesh' or 'mesh_file'"
+        )
     mesh = trimesh.Trimesh(vertices, tris, process=True, validate=False)
     if len(mesh.faces) == 0:
         r.fail(f"{what} has no triangles")
@@ -705,6 +754,14 @@ def _read_mate_features(r: Reader, faces: dict[str, Face]) -> dict[str, MateFeat
         if mid in out:
             mr.fail(f"mate feature {mid!r} is named twice")
         kind = mr.str("kind")
+        if kind not in MATE_FEATURE_KINDS:
+            mr.fail(
+                f"{mr.where}.kind {kind!r} is not one of "
+                + ", ".join(repr(k) for k in MATE_FEATURE_KINDS)
+            )
+        if kind in ("rect_hole", "rect_peg"):
+            out[mid] = _read_rect_feature(mr, mid, kind, faces)
+            continue
         fid = mr.str("face")
         face = faces.get(fid)
         if face is None or face.kind != "cylinder":
@@ -717,15 +774,84 @@ def _read_mate_features(r: Reader, faces: dict[str, Face]) -> dict[str, MateFeat
             mr.fail(f"{mr.where}.radius {radius} differs from face {fid!r} ({face.radius})")
         if kind == "round_hole":
             point, length = mr.vector("entry_point"), mr.number("depth", positive=True)
-        elif kind == "round_peg":
+        else:  # round_peg
             point, length = mr.vector("base_point"), mr.number("length", positive=True)
-        else:
-            mr.fail(f"{mr.where}.kind {kind!r} is not 'round_hole' or 'round_peg'")
         off_axis = (point - face.point) - ((point - face.point) @ face.normal) * face.normal
         if np.linalg.norm(off_axis) > MODEL_FACE_TOL:
             mr.fail(f"{mr.where}: the point is not on the axis of face {fid!r}")
-        out[mid] = MateFeature(mid, kind, fid, point, axis, radius, length)
+        out[mid] = MateFeature(mid, kind, fid, point, axis, radius, length, faces=(fid,))
     return out
+
+
+def _read_rect_feature(mr: Reader, mid: str, kind: str, faces: dict[str, Face]) -> MateFeature:
+    """A ``rect_hole`` or ``rect_peg`` feature: ``axis``, ``x_axis`` (perpendicular to it),
+    ``size: [wx, wy]`` (positive), the entry or base point and depth or length, and its wall
+    faces (``faces``, or one ``face``): planar faces whose normals are ``±x_axis`` or
+    ``±(axis × x_axis)`` and which lie ``wx/2`` or ``wy/2`` from the axis (a peg's walls face
+    away from the axis, a hole's towards it)."""
+    w = mr.where
+    if mr.has("faces") == mr.has("face"):
+        mr.fail(f"{w} needs its wall faces: 'faces' (a list of face ids) or one 'face'")
+    ids = mr.raw("faces") if mr.has("faces") else [mr.str("face")]
+    if (
+        not isinstance(ids, list)
+        or not 1 <= len(ids) <= 4
+        or not all(isinstance(i, str) and i for i in ids)
+    ):
+        mr.fail(f"{w}.faces must name one to four wall faces (strings), got {ids!r}")
+    axis = mr.vector("axis", unit=True)
+    x_axis = mr.vector("x_axis", unit=True)
+    cos = float(x_axis @ axis)
+    if abs(cos) > MATE_AXES_TOL:
+        mr.fail(
+            f"{w}.x_axis {np.round(x_axis, 6).tolist()} is not perpendicular to "
+            f"{w}.axis {np.round(axis, 6).tolist()} (cosine {cos:.3g})"
+        )
+    x_axis = x_axis - cos * axis
+    x_axis = x_axis / np.linalg.norm(x_axis)
+    size = mr.vector("size", n=2)
+    if size.min() <= 0:
+        mr.fail(f"{w}.size must be two positive lengths [wx, wy], got {size.tolist()}")
+    if kind == "rect_hole":
+        point, length = mr.vector("entry_point"), mr.number("depth", positive=True)
+    else:
+        point, length = mr.vector("base_point"), mr.number("length", positive=True)
+    y_axis = np.cross(axis, x_axis)
+    sign = 1.0 if kind == "rect_peg" else -1.0  # a hole's walls face the void, the axis
+    for fid in ids:
+        face = faces.get(fid)
+        if face is None or face.kind != "plane":
+            mr.fail(f"{w}.faces: {fid!r} is not a planar face of the part")
+        n = face.normal
+        if abs(n @ axis) > MATE_AXES_TOL:
+            mr.fail(f"{w}: wall face {fid!r} is not parallel to the axis")
+        if abs(abs(n @ x_axis) - 1.0) <= MATE_AXES_TOL:
+            half, side = size[0] / 2.0, "wx"
+        elif abs(abs(n @ y_axis) - 1.0) <= MATE_AXES_TOL:
+            half, side = size[1] / 2.0, "wy"
+        else:
+            mr.fail(f"{w}: wall face {fid!r} is not perpendicular to x_axis or to axis x x_axis")
+        dist = float(n @ (face.point - point))
+        if abs(dist - sign * half) > MODEL_FACE_TOL:
+            where = "away from" if kind == "rect_peg" else "towards"
+            mr.fail(
+                f"{w}.size: wall face {fid!r} lies {abs(dist) * 1000:.3f} mm from the axis"
+                f"{'' if dist * sign > 0 else ' on the wrong side'}, but {side}/2 = "
+                f"{half * 1000:.3f} mm (a {kind}'s walls face {where} the axis)"
+            )
+    size_t = (float(size[0]), float(size[1]))
+    return MateFeature(
+        mid,
+        kind,
+        ids[0],
+        point,
+        axis,
+        float(np.hypot(*size_t) / 2.0),
+        length,
+        size=size_t,
+        x_axis=x_axis,
+        faces=tuple(ids),
+    )
 
 
 def _read_mates(r: Reader, name: str, features: dict[str, MateFeature]) -> dict[str, Mate]:
@@ -735,8 +861,8 @@ def _read_mates(r: Reader, name: str, features: dict[str, MateFeature]) -> dict[
         if mid in out:
             mr.fail(f"mate {mid!r} is named twice")
         feat = mr.str("feature")
-        if feat not in features or features[feat].kind != "round_peg":
-            mr.fail(f"{mr.where}.feature {feat!r} is not a round_peg feature of {name}")
+        if feat not in features or features[feat].kind not in HOLE_KIND_OF_PEG:
+            mr.fail(f"{mr.where}.feature {feat!r} is not a round_peg or rect_peg feature of {name}")
         out[mid] = Mate(
             mid,
             name,
@@ -753,7 +879,8 @@ def check_model(name_or_path: str | Path) -> None:
     """Load a part file and raise :class:`ModelFileError` if it or its mates are malformed.
 
     Checks, beyond :func:`load_part`, that each mate names an existing part (a part file
-    beside this one, else one of the data folders') and hole feature.
+    beside this one, else one of the data folders') and a hole feature of the peg's shape
+    (a ``round_peg`` into a ``round_hole``, a ``rect_peg`` into a ``rect_hole``).
     """
     part = load_part(name_or_path)
     for mate in part.mates.values():
@@ -766,13 +893,28 @@ def check_model(name_or_path: str | Path) -> None:
             raise ModelFileError(
                 part.path, f"mate {mate.id!r}: unknown other_part {mate.other_part!r}"
             ) from None
-        f = other.mate_features.get(mate.other_feature)
-        if f is None or f.kind != "round_hole":
-            raise ModelFileError(
-                part.path,
-                f"mate {mate.id!r}: {mate.other_part} has no "
-                f"round_hole feature {mate.other_feature!r}",
-            )
+        check_mate_kinds(part, mate, other)
+
+
+def check_mate_kinds(part: PartModel, mate: Mate, other: PartModel) -> None:
+    """Raise :class:`ModelFileError` (naming ``part``'s file) unless ``other`` has the hole
+    feature ``mate`` names, of the kind that mates with the peg's (round with round, rect
+    with rect); a mismatch names both kinds."""
+    peg = part.mate_features[mate.feature]
+    want = HOLE_KIND_OF_PEG[peg.kind]
+    f = other.mate_features.get(mate.other_feature)
+    if f is None:
+        raise ModelFileError(
+            part.path,
+            f"mate {mate.id!r}: {mate.other_part} has no {want} feature {mate.other_feature!r}",
+        )
+    if f.kind != want:
+        raise ModelFileError(
+            part.path,
+            f"mate {mate.id!r}: the {peg.kind} feature {peg.id!r} of {part.name} cannot mate "
+            f"with the {f.kind} feature {f.id!r} of {other.name} (a {peg.kind} mates with a "
+            f"{want} only)",
+        )
 
 
 def face_error(part: PartModel, face_id: Any) -> UnknownFace:

@@ -115,3 +115,14 @@ CONTACT_SHRINK = 1e-4
 #: 2250 mm² (its side on the 25 mm high fixed jaw; block6: 6300 and 2250 mm²), and the
 #: smallest head side of a shipped peg on a jaw by 750 mm² (peg6, 30 mm × 25 mm).
 MIN_FIXTURE_CONTACT_AREA = 2e-5
+
+# -- mates --------------------------------------------------------------------------------
+#: A rect mate feature's ``x_axis`` is perpendicular to its ``axis`` (and a wall face's normal
+#: perpendicular to the axis and parallel to ``x_axis`` or to the y axis) when the cosine
+#: between them is below this; ``x_axis`` is then made exactly perpendicular.
+MATE_AXES_TOL = 1e-6
+
+#: A rect peg's cross-section is square (its mate has four equivalent angles, a quarter
+#: turn apart, instead of two, a half turn apart) when its two sides differ by less than
+#: this (m).
+SQUARE_SECTION_TOL = 1e-6
