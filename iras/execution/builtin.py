@@ -284,24 +284,36 @@ def run_assemble(ctx, a: PlannedAction) -> str | None:
     b = ctx.belief[held]
     model = ctx.belief.models[held]
     grasp = grasp_by_id(model, b.grasp)
-    mate = mated_pose(mate_id)
     T_fixed = ctx.belief[fixed].T_world_part
     approach = ctx.posted_approach(
         a, "mate_reachable", 4, ctx.cell_model.approach_distances["mate"]
     )
-    with ctx.timing("execution_planning"):
-        rr = mate_reachable(
-            ctx.robot,
-            ctx.scene,
-            [grasp],
-            T_fixed,
-            mate.T_other_part,
-            approach=-mate.insertion * approach if np.ndim(approach) == 0 else approach,
-            fixed_name=fixed,
-            held=(held, model.mesh),
-            q_ref=ctx.q(),
-            check_line=True,
-        )
+    # a rect mate's equivalent mated poses in which the grasp is free, in the order
+    # eval_mate_reachable tried them: the first the arm reaches is the one (a round mate:
+    # its declared mated pose alone)
+    mate = mated_pose(mate_id)
+    if len(mate.symmetry_angles) > 1:
+        from iras.geometry.grasp_sets import mate_poses_for_grasp
+
+        candidates = mate_poses_for_grasp(mate_id, grasp.id)
+    else:
+        candidates = [mate]
+    for mate in candidates:
+        with ctx.timing("execution_planning"):
+            rr = mate_reachable(
+                ctx.robot,
+                ctx.scene,
+                [grasp],
+                T_fixed,
+                mate.T_other_part,
+                approach=-mate.insertion * approach if np.ndim(approach) == 0 else approach,
+                fixed_name=fixed,
+                held=(held, model.mesh),
+                q_ref=ctx.q(),
+                check_line=True,
+            )
+        if rr.feasible[0]:
+            break
     if not rr.feasible[0]:
         # the scene changed since the grasp was chosen (a part located since lies in the
         # way): set the part down and pick it up again with a grasp that serves the mate

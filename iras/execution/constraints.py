@@ -121,7 +121,15 @@ def eval_mate_reachable(
 ) -> Satisfying:
     """``mate_reachable(Grasp, FixPos, MateTm, Approach)``: the arm holds the part with the
     grasp at its mated pose on the part at ``FixPos`` and at the approach pose ``Approach``
-    (m) back against the mate's insertion direction, the line between them included."""
+    (m) back against the mate's insertion direction, the line between them included.
+
+    A rect mate has several equivalent mated poses (:func:`iras.geometry.mates.
+    mate_alternatives`): each grasp is tried at those in which it is free of the partner
+    (:func:`iras.geometry.grasp_sets.mate_poses_for_grasp`), in that order, and satisfies the
+    constraint at the first that the arm reaches (``run_assemble`` takes the same one). A
+    round mate has its declared mated pose only."""
+    from iras.geometry.grasp_sets import mate_grasp_alternatives
+    from iras.geometry.mates import mate_alternatives
     from iras.planning.terms import to_text
 
     text = to_text(term)
@@ -133,19 +141,39 @@ def eval_mate_reachable(
     mate = mated_pose(str(mate_id))
     a = _approach(app, text)
     displacement = -mate.insertion * a if np.ndim(a) == 0 else np.asarray(a)
-    res = mate_reachable(
-        ctx.robot,
-        ctx.belief.scene,
-        grasps,
-        T_fixed,
-        mate.T_other_part,
-        approach=displacement,
-        fixed_name=fixed,
-        held=(held, ctx.belief.models[held].mesh),
-        q_ref=ctx.q(),
-        check_line=check_line,
-    )
-    return _satisfying(res)
+
+    def reach(gs, T_other_part) -> Satisfying:
+        res = mate_reachable(
+            ctx.robot,
+            ctx.belief.scene,
+            gs,
+            T_fixed,
+            T_other_part,
+            approach=displacement,
+            fixed_name=fixed,
+            held=(held, ctx.belief.models[held].mesh),
+            q_ref=ctx.q(),
+            check_line=check_line,
+        )
+        return _satisfying(res)
+
+    if len(mate.symmetry_angles) <= 1:
+        return reach(grasps, mate.T_other_part)
+    # a rect mate: per grasp its configurations in order (those it is free in, else the
+    # declared one); each round tries every grasp not yet satisfied at its next one
+    alts = mate_alternatives(str(mate_id))
+    free = mate_grasp_alternatives(ctx.belief.models[held].name, str(mate_id))
+    queue = {g.id: list(free.get(g.id, (0,))) for g in grasps}
+    out: Satisfying = {}
+    while queue:
+        by_alt: dict[int, list[Any]] = {}
+        for g in grasps:
+            if g.id in queue:
+                by_alt.setdefault(queue[g.id].pop(0), []).append(g)
+        for k, gs in sorted(by_alt.items()):
+            out.update(reach(gs, alts[k].T_other_part))
+        queue = {gid: ks for gid, ks in queue.items() if ks and gid not in out}
+    return {g.id: out[g.id] for g in grasps if g.id in out}
 
 
 #: the built-in evaluators, by constraint kind
