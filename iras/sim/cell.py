@@ -31,7 +31,7 @@ import trimesh
 from iras.errors import InvalidValue, IrasError, UnknownPart
 from iras.geometry.cell import CellModel, FixtureInstance, load_cell
 from iras.geometry.gripper import named_gripper_boxes
-from iras.geometry.mates import mated_pose
+from iras.geometry.mates import mate_alternatives
 from iras.geometry.parts import MateFeature, PartModel, load_part
 from iras.geometry.stable_poses import (
     part_symmetries,
@@ -1505,7 +1505,8 @@ class KinematicCell(CellInterface):
     ) -> tuple[float, float]:
         """Position error (m) and angle error (rad) of ``held_part`` against the mate
         transform MateTM (:func:`iras.geometry.mates.mated_pose`) relative to ``other_part``,
-        minimized over the held part's symmetries.
+        minimized over the held part's symmetries and, for a rect mate, over its equivalent
+        mated configurations (:func:`iras.geometry.mates.mate_alternatives`).
 
         Raises:
             UnknownPart: a part not in the cell.
@@ -1522,17 +1523,18 @@ class KinematicCell(CellInterface):
             mate_id = ids[0]
         elif mate_id not in ids:
             raise InvalidValue("mate", mate_id, f"does not join {held_part} to {other_part}")
-        T_exp = mated_pose(mate_id).T_other_part
         T_act = invert(self._w.T_world_part[other_part]) @ self._w.T_world_part[held_part]
         c = p.center_mass
         best = (math.inf, math.inf)
-        for S in part_symmetries(p):
-            S_hat = make_transform(S, c - S @ c)
-            Ta = T_act @ invert(S_hat)
-            pe = float(np.linalg.norm(Ta[:3, 3] - T_exp[:3, 3]))
-            ae = rotation_angle(T_exp[:3, :3].T @ Ta[:3, :3])
-            if pe + ae * 0.01 < best[0] + best[1] * 0.01:
-                best = (pe, ae)
+        for alt in mate_alternatives(mate_id):
+            T_exp = alt.T_other_part
+            for S in part_symmetries(p):
+                S_hat = make_transform(S, c - S @ c)
+                Ta = T_act @ invert(S_hat)
+                pe = float(np.linalg.norm(Ta[:3, 3] - T_exp[:3, 3]))
+                ae = rotation_angle(T_exp[:3, :3].T @ Ta[:3, :3])
+                if pe + ae * 0.01 < best[0] + best[1] * 0.01:
+                    best = (pe, ae)
         return best
 
 

@@ -21,6 +21,20 @@ Model (``docs/simulator.md``):
   push back out of the hole (:data:`~iras.sim.tolerances.JAM_AXIAL_FORCE` at a jam,
   :data:`~iras.sim.tolerances.SEAT_AXIAL_FORCE` when seated), applied at the tip and moved to
   the TCP; the sensor is tared with the held part's weight.
+
+A rect peg (``rect_peg`` in a ``rect_hole``, :func:`rect_peg_hole_state`) is modelled alike,
+with the rectangle in place of the circle: its section ``wx`` × ``wy``, turned by the twist φ
+between the peg's ``x_axis`` and the hole's (seen along the hole axis), spans
+``ex = |cos φ| wx + |sin φ| wy`` and ``ey = |sin φ| wx + |cos φ| wy`` along the hole's x and
+y; at the tip and at the entry plane its offset ``(dx, dy)`` from the hole axis must stay
+within ``((Wx - ex) / 2, (Wy - ey) / 2)`` per axis. So the peg fits while its lateral error
+per axis is within the clearance per axis, shrunk by its rotation error about the axis, and
+that rotation error is within the angular clearance the sizes allow
+(:func:`iras.geometry.mates.rect_angular_clearance`); it jams otherwise. Its state's
+``clearance`` is the smaller per-axis clearance at the nearest aligned orientation the peg
+fits in, and its ``error`` that clearance plus the larger per-axis excess, so that ``fits``
+(``error <= clearance``), the jam's lateral force and the checks read it as a round one's.
+The round model is unchanged.
 """
 
 from __future__ import annotations
@@ -30,6 +44,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from iras.geometry.mates import rect_angular_clearance, rect_clearances
 from iras.geometry.parts import MateFeature
 from iras.sim.tolerances import (
     JAM_AXIAL_FORCE,
@@ -84,6 +99,28 @@ class PegHoleState:
         return self.depth >= self.full_depth - MATE_SEAT_TOL
 
 
+@dataclass(frozen=True)
+class RectPegHoleState(PegHoleState):
+    """A :class:`PegHoleState` of a rect peg in a rect hole (see the module docstring).
+
+    Attributes:
+        lateral: the offsets ``(dx, dy)`` (m) of the peg's axis from the hole's along the
+            hole's x and y axes, at the point (tip or entry plane) with the larger excess.
+        twist: the rotation error (rad) about the hole axis: the twist of the peg's
+            ``x_axis`` from the nearest aligned orientation (a quarter turn multiple) the
+            peg fits in.
+        clearances: the per-axis clearances (m) at the actual twist (negative: the turned
+            section is wider than the hole there).
+        angular_clearance: the twist (rad) a centred peg may have at that orientation
+            before it touches the walls.
+    """
+
+    lateral: tuple[float, float] = (0.0, 0.0)
+    twist: float = 0.0
+    clearances: tuple[float, float] = (0.0, 0.0)
+    angular_clearance: float = 0.0
+
+
 def _radial(p: Vec3, entry: Vec3, a: Vec3) -> Vec3:
     r = p - entry
     return r - (r @ a) * a
@@ -93,7 +130,10 @@ def peg_hole_state(
     T_world_peg: Mat4, peg: MateFeature, T_world_hole_part: Mat4, hole: MateFeature
 ) -> PegHoleState:
     """The :class:`PegHoleState` of the peg feature at ``T_world_peg`` against the hole
-    feature of the part at ``T_world_hole_part``."""
+    feature of the part at ``T_world_hole_part`` (a :class:`RectPegHoleState` for a rect
+    peg, :func:`rect_peg_hole_state`)."""
+    if peg.kind == "rect_peg":
+        return rect_peg_hole_state(T_world_peg, peg, T_world_hole_part, hole)
     Tp, Th = np.asarray(T_world_peg, dtype=float), np.asarray(T_world_hole_part, dtype=float)
     u = Tp[:3, :3] @ peg.axis
     base = Tp[:3, :3] @ peg.point + Tp[:3, 3]
@@ -128,6 +168,69 @@ def peg_hole_state(
         in_corridor=bool(in_corridor),
         tip=tip,
         axis_out=a,
+    )
+
+
+def rect_peg_hole_state(
+    T_world_peg: Mat4, peg: MateFeature, T_world_hole_part: Mat4, hole: MateFeature
+) -> RectPegHoleState:
+    """The :class:`RectPegHoleState` of the rect peg feature at ``T_world_peg`` against the
+    rect hole feature of the part at ``T_world_hole_part`` (see the module docstring)."""
+    Tp, Th = np.asarray(T_world_peg, dtype=float), np.asarray(T_world_hole_part, dtype=float)
+    u = Tp[:3, :3] @ peg.axis
+    base = Tp[:3, :3] @ peg.point + Tp[:3, 3]
+    tip = base + peg.length * u
+    a = Th[:3, :3] @ hole.axis
+    hx = Th[:3, :3] @ hole.x_axis
+    hy = np.cross(a, hx)
+    entry = Th[:3, :3] @ hole.point + Th[:3, 3]
+    depth = float(a @ (entry - tip))
+    angle = math.acos(max(-1.0, min(1.0, float(-u @ a))))
+    px = Tp[:3, :3] @ peg.x_axis
+    phi = math.atan2(float(px @ hy), float(px @ hx))
+    # the nearest aligned orientation (a quarter-turn multiple) the centred peg fits in
+    quarters = sorted(range(-2, 3), key=lambda k: abs(phi - k * math.pi / 2.0))
+    fitting = [
+        k for k in quarters if min(rect_clearances(peg.size, hole.size, k * math.pi / 2)) > 0
+    ]
+    ref = (fitting or quarters)[0] * math.pi / 2.0
+    c_ref = max(0.0, min(rect_clearances(peg.size, hole.size, ref)))
+    cx, cy = rect_clearances(peg.size, hole.size, phi)
+    r_tip = _radial(tip, entry, a)
+    points = [r_tip]
+    if depth > 0.0:
+        du = float(-u @ a)
+        s = min(peg.length, depth / du) if du > 1e-9 else peg.length
+        points.append(_radial(tip - s * u, entry, a))
+    worst = None
+    for r in points:
+        d = (float(r @ hx), float(r @ hy))
+        gx, gy = abs(d[0]) - cx, abs(d[1]) - cy
+        g = max(gx, gy)
+        if worst is None or g > worst[0]:
+            axis_dir = hx if gx >= gy else hy
+            comp = d[0] if gx >= gy else d[1]
+            worst = (g, d, math.copysign(1.0, comp) * axis_dir if comp != 0.0 else np.zeros(3))
+    excess, lateral, e_dir = worst
+    in_corridor = (
+        angle <= MATE_CORRIDOR_ANGLE
+        and depth >= -MATE_CORRIDOR_HEIGHT
+        and float(np.linalg.norm(r_tip)) < hole.radius + peg.radius
+    )
+    return RectPegHoleState(
+        depth=depth,
+        full_depth=float(peg.length),
+        error=max(0.0, c_ref + excess),
+        error_dir=e_dir,
+        angle=angle,
+        clearance=c_ref,
+        in_corridor=bool(in_corridor),
+        tip=tip,
+        axis_out=a,
+        lateral=lateral,
+        twist=float(math.remainder(phi - ref, 2.0 * math.pi)),
+        clearances=(cx, cy),
+        angular_clearance=rect_angular_clearance(peg.size, hole.size, ref),
     )
 
 
