@@ -157,8 +157,9 @@ def _train(args) -> int:
     for w in within:
         warn(
             f"warning: {w['classes'][0]} and {w['classes'][1]} look alike to the 2-D features "
-            f"(d2 = {w['d2']}): vision cannot tell these pose classes of {w['models'][0]} apart "
-            "by their outline; execution tells them apart by the jaw opening of a probing grasp"
+            f"(d2 = {w['d2']}): vision tells these pose classes of {w['models'][0]} apart by "
+            "their outlines where it can and reports the rest as alternative readings, which "
+            "execution resolves by the jaw width of a probing grasp"
         )
     for pair in sorted({tuple(w["models"]) for w in across}):
         cls = [w["classes"] for w in across if tuple(w["models"]) == pair]

@@ -14,6 +14,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from iras.errors import IrasError
 from iras.geometry import load_part, placement_transform
 from iras.geometry.poses import register_pose
 from iras.geometry.stable_poses import pose_class, yaw_symmetry_order
@@ -35,6 +36,9 @@ class PartBelief:
         grasp: the grasp id while held.
         T_tcp_part: the part in the TCP frame while held.
         stale: a motion passed close to it since it was last sensed or placed.
+        alternatives: other readings of the last detection that vision could not tell
+            from the one taken (``{"pose_class", "x", "y", "theta"}``; see
+            :func:`reading_for_width`), empty when the detection was unambiguous.
     """
 
     name: str
@@ -45,6 +49,7 @@ class PartBelief:
     grasp: str | None = None
     T_tcp_part: Mat4 | None = None
     stale: bool = False
+    alternatives: tuple = ()
 
 
 class Belief:
@@ -91,7 +96,9 @@ class Belief:
                 prev = math.atan2(M[1, 0], M[0, 0])
             theta = canonical_theta(theta, period, prev)
         T = placement_transform(cls, theta, (det.x, det.y))
-        return self.rest(det.part, T, det.pose_class)
+        b = self.rest(det.part, T, det.pose_class)
+        b.alternatives = tuple(dict(a) for a in (det.info or {}).get("alternatives", ()))
+        return b
 
     def rest(self, part: str, T_world_part: Mat4, cls: str | None) -> PartBelief:
         """The part lies on the table at ``T_world_part`` (sensed or just put down)."""
@@ -99,6 +106,7 @@ class Belief:
         b.state, b.T_world_part, b.pose_class = "table", np.array(T_world_part), cls
         b.pose_id = register_pose(T_world_part, part=part)
         b.grasp, b.T_tcp_part, b.stale = None, None, False
+        b.alternatives = ()
         if self.scene.held is not None and self.scene.held[0] == part:
             self.scene.release()
         self.scene.set_part(part, self.models[part].mesh, b.T_world_part)
@@ -137,6 +145,7 @@ class Belief:
         self.scene.remove_part(part)
         b.state, b.T_world_part, b.pose_class, b.pose_id = "unknown", None, None, None
         b.grasp, b.T_tcp_part, b.stale = None, None, False
+        b.alternatives = ()
 
     def swap(self, a: str, b: str) -> None:
         """Exchange what is believed of two alike instances (one model) lying on the table:
@@ -231,3 +240,48 @@ def canonical_theta(theta: float, period: float, near: float | None = None) -> f
 
     best = min(cands, key=dist)
     return math.atan2(math.sin(best), math.cos(best))
+
+
+def reading_widths(model, alternatives, grasp, T_world_part: Mat4) -> list[tuple[dict, float]]:
+    """The width the jaws would measure closing with ``grasp`` on the part believed at
+    ``T_world_part`` if it lay as each of the ``alternatives`` has it (readings of a
+    detection, see :class:`PartBelief`): under a reading the TCP the jaws close at lies
+    elsewhere in the part's frame; the grasp of ``model`` whose closing axis is that TCP's
+    (within 10°) and whose centre is nearest gives the width. Readings no grasp explains are
+    left out."""
+    from iras.geometry import grasps as part_grasps
+    from iras.geometry.stable_poses import pose_class as model_pose_class
+
+    T_world_tcp = np.asarray(T_world_part) @ grasp.T_part_tcp
+    out = []
+    for alt in alternatives:
+        try:
+            cls = model_pose_class(model, alt["pose_class"])
+        except IrasError:  # a reading of a class the model does not have
+            continue
+        T_alt = placement_transform(cls, float(alt["theta"]), (float(alt["x"]), float(alt["y"])))
+        T_part_tcp = np.linalg.inv(T_alt) @ T_world_tcp
+        c, p = T_part_tcp[:3, 1], T_part_tcp[:3, 3]
+        near = [
+            g
+            for g in part_grasps(model)
+            if abs(float(g.T_part_tcp[:3, 1] @ c)) > math.cos(math.radians(10.0))
+        ]
+        if near:
+            g = min(near, key=lambda g: float(np.linalg.norm(g.T_part_tcp[:3, 3] - p)))
+            out.append((alt, float(g.width)))
+    return out
+
+
+def reading_for_width(
+    model, alternatives, grasp, T_world_part: Mat4, width: float, tol: float
+) -> dict | None:
+    """Which of the ``alternatives`` the jaws met: closed with ``grasp`` on the part believed
+    at ``T_world_part``, they measured ``width`` (m); the reading whose width
+    (:func:`reading_widths`) is nearest it, and nearer than the grasp's own width and within
+    ``tol``, else None."""
+    best, best_err = None, min(tol, abs(width - grasp.width))
+    for alt, w in reading_widths(model, alternatives, grasp, T_world_part):
+        if abs(w - width) < best_err:
+            best, best_err = alt, abs(w - width)
+    return best

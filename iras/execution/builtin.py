@@ -26,6 +26,7 @@ from collections.abc import Mapping
 import numpy as np
 
 from iras.errors import IrasError
+from iras.execution.belief import reading_widths
 from iras.execution.monitor import ActionFailed, PickupFailed
 from iras.execution.planner import jaws_clear, pairs_of, release_reach
 from iras.execution.recovery import insert_with_search
@@ -129,11 +130,17 @@ def run_pickup(ctx, a: PlannedAction) -> str | None:
             ctx.reset_part(part, gvar)
             return None
         q_approach, q_grasp = rr.q_approach[0], rr.q_target[0]
+    believed = (np.array(b.T_world_part), b.alternatives, b.pose_class)
+    rivals = [
+        w for _, w in reading_widths(ctx.belief.models[part], b.alternatives, grasp, believed[0])
+    ]
     try:
-        ctx.monitor.pickup(part, grasp, q_approach, q_grasp, a.text)
+        ctx.monitor.pickup(part, grasp, q_approach, q_grasp, a.text, rival_widths=rivals)
     except PickupFailed as e:
         ctx.recover("pickup_failed", part=part, reason=e.reason)
         ctx.reset_part(part, gvar, lost=True)
+        if believed[1] and "width" in e.values:
+            ctx.reinterpret(part, grasp, believed, float(e.values["width"]))
         return None
     ctx.left_slot(part)
     return f"grasp {grasp_id}, jaw width ok"

@@ -34,6 +34,7 @@ from iras.execution.belief import Belief
 from iras.execution.tolerances import (
     DISTURB_DISTANCE,
     FINE_PATH_RESOLUTION,
+    JAW_WIDTH_RESOLUTION,
     JAW_WIDTH_TOL,
     LIFT_HEIGHT,
     MATE_MAX_AXIAL_FORCE,
@@ -314,19 +315,26 @@ class Monitor:
         return np.vstack(pts)
 
     # -- actions ----------------------------------------------------------------------------
-    def pickup(self, part: str, grasp, q_approach, q_grasp, action: str) -> float:
+    def pickup(self, part: str, grasp, q_approach, q_grasp, action: str, rival_widths=()) -> float:
         """Pick ``part`` up with ``grasp`` (geometry's Grasp); returns the measured width.
 
+        ``rival_widths``: the widths the jaws would measure if the part lay as another
+        reading of its detection has it (a probing grasp): a width nearer one of them than
+        the grasp's by :data:`JAW_WIDTH_RESOLUTION` fails the pickup too.
+
         Raises:
-            PickupFailed: the jaws closed on nothing or on something of another width, or
-                the part slipped out while lifting. The gripper is opened again and the arm
-                retreats; the part's pose is then unknown.
+            PickupFailed: the jaws closed on nothing or on something of another width (or
+                of a rival reading's width), or the part slipped out while lifting. The
+                gripper is opened again and the arm retreats; the part's pose is then unknown.
         """
         self.open_to(min(grasp.pregrasp_opening, self.gripper.max_opening))
         self.transfer(q_approach, acting_on=part)
         self.approach(q_approach, q_grasp, acting_on=part)
         width = self.close()
-        if abs(width - grasp.width) > JAW_WIDTH_TOL:
+        off = abs(width - grasp.width)
+        if off > JAW_WIDTH_TOL or any(
+            abs(width - w) + JAW_WIDTH_RESOLUTION < off for w in rival_widths
+        ):
             self._after_failed_pickup(part, action, width, grasp.width, "closing")
         self.belief.held(part, grasp.id, grasp.T_part_tcp)
         try:

@@ -31,17 +31,23 @@ from typing import Any
 import numpy as np
 
 from iras.errors import IrasError, SensingFailure
-from iras.execution.belief import Belief
+from iras.execution.belief import Belief, reading_for_width
 from iras.execution.constraints import kind_of
 from iras.execution.executors import Registry
 from iras.execution.monitor import Monitor, Replan
 from iras.execution.network import ExecNetwork
 from iras.execution.planner import ExecutionPlanner
-from iras.execution.tolerances import MAX_RECOVERIES, MAX_SENSING_LOOKS, REVEAL_RADIUS
+from iras.execution.tolerances import (
+    JAW_WIDTH_TOL,
+    MAX_RECOVERIES,
+    MAX_SENSING_LOOKS,
+    REVEAL_RADIUS,
+)
 from iras.geometry.cell import CellModel
 from iras.geometry.errors import UnknownName
 from iras.geometry.poses import pose_entry
 from iras.interfaces.cell import CellInterface
+from iras.interfaces.sensor import PartDetection
 from iras.kinematics.collision import CollisionScene
 from iras.kinematics.model import Puma762
 from iras.planning.plan import Plan, PlannedAction
@@ -411,6 +417,36 @@ class Execution:
         self.sense(part)
         self.net.bindings[var] = self.belief[part].pose_id
         self.log(f"     re-located {part} ({why})")
+
+    def reinterpret(self, part: str, grasp, believed, width: float) -> bool:
+        """A probing grasp: vision read ``part`` one way of several it could not tell apart
+        (``believed`` = (pose, alternatives, class) before the pickup), the jaws closed with
+        ``grasp`` and measured ``width``. If an alternative reading explains that width
+        (:func:`~iras.execution.belief.reading_for_width`), the part lies that way: believed
+        so (the jaws opened where they closed, it has not moved); returns whether one did."""
+        T_world_part, alternatives, cls = believed
+        model = self.belief.models[part]
+        alt = reading_for_width(model, alternatives, grasp, T_world_part, width, JAW_WIDTH_TOL)
+        if alt is None:
+            return False
+        det = PartDetection(
+            part,
+            str(alt["pose_class"]),
+            float(alt["x"]),
+            float(alt["y"]),
+            float(alt["theta"]),
+            source="probing grasp",
+        )
+        self.belief.sensed(det)
+        self.recover(
+            "ambiguity_resolved",
+            counted=False,
+            part=part,
+            read=cls,
+            is_=alt["pose_class"],
+            width_mm=round(width * 1000, 2),
+        )
+        return True
 
     def reset_part(self, part: str, gvar: str, lost: bool = False) -> None:
         """Forget the decisions about ``part``: the chain is planned again from where it is."""

@@ -9,6 +9,11 @@ import math
 #: A pickup succeeded when the measured jaw width is within this of the grasp's width (m).
 JAW_WIDTH_TOL = 0.003
 
+#: Two jaw widths this far apart are told apart by one measurement (m): a probing grasp of a
+#: part vision read two ways takes the reading whose width is nearer the measured one by more
+#: than this (the jaw encoder's resolution with margin).
+JAW_WIDTH_RESOLUTION = 0.0008
+
 #: A part is set down (on the table, into a fixture) this far above its resting pose and let
 #: go there, so that sensing errors never press the held part into the support (m).
 SETDOWN_CLEARANCE = 0.0015

@@ -34,7 +34,7 @@ from __future__ import annotations
 import math
 import time
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -56,6 +56,7 @@ from iras.sensing.exemplars import (
 from iras.sensing.gripper import GripperObservation, analyse_gripper_image, segment
 from iras.sensing.overhead import Blob, analyse_overhead_image
 from iras.sensing.tolerances import (
+    ALIKE_RMS_MARGIN,
     AVOID_MARGIN,
     AXIS_VIEW_FRACTIONS,
     BESIDE_VIEW_INSETS,
@@ -63,6 +64,7 @@ from iras.sensing.tolerances import (
     BLOCKED_GREY,
     CAMERA_HEIGHT_TOL,
     FIXTURE_RADIUS,
+    MATCH_D2,
     MAX_CORNER_RMS,
     MERGED_EXPLAINED_FRACTION,
     MISFIT_OVERLAP_RMS,
@@ -99,6 +101,7 @@ class ComponentResult:
     pose: PoseEstimate | None = None
     failure: tuple[str, str] | None = None
     merged: bool = False
+    alternatives: tuple[tuple[str, PoseEstimate], ...] = ()
 
 
 @dataclass(frozen=True)
@@ -629,7 +632,40 @@ class VisionSensor:
         return [look]
 
     def _judge(self, xy, img, obs: GripperObservation, classes: ExemplarSet) -> ComponentResult:
+        """The component as a class of ``classes``: the nearest exemplar by the features;
+        where other classes of the same model are within :data:`MATCH_D2` too (they look
+        alike, :func:`~iras.sensing.exemplars.alike_classes`), the outline decides: each
+        such class's templates are fitted and the smallest corner residual wins. Classes
+        whose outline fits within :data:`ALIKE_RMS_MARGIN` of the winner's stay as the
+        result's ``alternatives``: vision cannot tell them apart, execution must."""
         ex, d2, ranking = classify(obs.features, classes)
+        first = self._judge_as(xy, img, obs, ex, d2, ranking)
+        if ex is None or first.merged or obs.crowded:
+            return first
+        rivals = [
+            (c, dd)
+            for c, dd in ranking[1:]
+            if dd <= MATCH_D2 and classes.by_class(c).part == ex.part
+        ]
+        if not rivals:
+            return first
+        results = [first] + [
+            self._judge_as(xy, img, obs, classes.by_class(c), dd, ranking) for c, dd in rivals
+        ]
+        ok = [r for r in results if r.failure is None and r.pose is not None]
+        if not ok:
+            return first
+        ok.sort(key=lambda r: r.pose.rms)
+        best = ok[0]
+        alts = tuple(
+            (r.pose_class, r.pose) for r in ok[1:] if r.pose.rms <= best.pose.rms + ALIKE_RMS_MARGIN
+        )
+        return replace(best, alternatives=alts)
+
+    def _judge_as(
+        self, xy, img, obs: GripperObservation, ex, d2: float, ranking
+    ) -> ComponentResult:
+        """The component taken for class ``ex`` (None: no class near enough)."""
         if obs.crowded:
             return ComponentResult(
                 obs,
@@ -752,6 +788,17 @@ class VisionSensor:
                 "features": r.obs.features.tolist(),
                 "blob_xy": list(b.xy),
                 "look_alikes": self.look_alikes.get(model, {}).get(r.pose_class, []),
+                # other classes of the model this component fits as well (execution resolves)
+                "alternatives": [
+                    {
+                        "pose_class": c,
+                        "x": float(p.xy[0]),
+                        "y": float(p.xy[1]),
+                        "theta": float(p.theta),
+                        "corner_rms_m": float(p.rms),
+                    }
+                    for c, p in r.alternatives
+                ],
                 "wall_ms": (time.perf_counter() - t_start) * 1e3,
             },
         )

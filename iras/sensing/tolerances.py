@@ -94,6 +94,11 @@ AMBIGUITY_TOL = 0.002
 #: to the first template, the class's representative face.
 TIE_TOL = 0.0003
 
+#: Classes of one model whose features both match a component are told apart by their
+#: outlines; one whose corner residual is within this of the best fit's (m) is reported as an
+#: alternative reading (the detection's ``info["alternatives"]``), for execution to resolve.
+ALIKE_RMS_MARGIN = 0.0004
+
 #: The overhead image is analysed at every OVERHEAD_STEP-th pixel: a coarse location is all
 #: it gives (the gripper camera does the rest), a part still covers some 60 samples.
 OVERHEAD_STEP = 2
