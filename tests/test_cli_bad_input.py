@@ -1,11 +1,16 @@
 """Every ``iras`` sub-command given bad input, as a demanding user gives it.
 
-Each case runs the real ``iras`` program (``.venv/bin/iras``) in a subprocess and asserts the
-project's rule on bad input: a clear one-line message on stderr naming what is wrong and where,
-exit 2 (bad input) or 1 (a run that failed), never a traceback, an internal error (exit 70), a
-crash or a hang; and with ``--json`` exactly one JSON object on stdout (``ok`` false, the same
-message), nothing else there. Only cases that fail at argument or file checks run the costly
-commands (``run``, ``batch``, ``vision``), so the file stays well under a minute.
+Each case runs ``iras`` and asserts the project's rule on bad input: a clear one-line message
+on stderr naming what is wrong and where, exit 2 (bad input) or 1 (a run that failed), never a
+traceback, an internal error (exit 70), a crash or a hang; and with ``--json`` exactly one JSON
+object on stdout (``ok`` false, the same message), nothing else there. Most cases call
+:func:`iras.cli.main` in this process (:func:`~tests.cli_helpers.run_cli`: stdout and stderr
+caught at the file-descriptor level, so Prolog's own output counts too); a few run the real
+``iras`` program (:func:`~tests.cli_helpers.run_program`) for what only a process shows: the
+program's exit status and output after its imports and at exit, and ``SWIPL`` pointing at
+something that is no usable SWI-Prolog (it matters only before the one engine of a process
+starts). Only cases that fail at argument or file checks run the costly commands (``run``,
+``batch``, ``vision``).
 """
 
 from __future__ import annotations
@@ -13,32 +18,14 @@ from __future__ import annotations
 import copy
 import json
 import os
-import subprocess
-import sys
 from pathlib import Path
 
 import pytest
 
+from tests.cli_helpers import run_cli, run_program
+
 ROOT = Path(__file__).resolve().parents[1]
-IRAS = Path(sys.executable).parent / "iras"
 DATA = ROOT / "iras" / "data"
-TIMEOUT_S = 120
-
-
-def iras(*args: str, env: dict[str, str] | None = None, cwd: Path | None = None):
-    """Run ``iras ARGS``; return the completed process (text)."""
-    full_env = dict(os.environ)
-    full_env.pop("IRAS_DEBUG", None)
-    full_env.update(env or {})
-    return subprocess.run(
-        [str(IRAS), *args],
-        capture_output=True,
-        text=True,
-        timeout=TIMEOUT_S,
-        env=full_env,
-        cwd=cwd,
-        stdin=subprocess.DEVNULL,
-    )
 
 
 def check_bad(res, code: int, *words: str, as_json: bool = True) -> str:
@@ -136,11 +123,12 @@ USAGE = [
 
 @pytest.mark.parametrize("args, word", USAGE, ids=[" ".join(a) for a, _ in USAGE])
 def test_usage_error_is_one_line_and_one_json_object(args, word):
-    check_bad(iras(*args, "--json"), 2, word)
+    check_bad(run_cli(*args, "--json"), 2, word)
 
 
 def test_usage_error_without_json_prints_nothing_on_stdout():
-    check_bad(iras("run", "--seed", "-x1"), 2, "--seed", as_json=False)
+    # the real program: nothing on its stdout, up to its exit, and its exit status
+    check_bad(run_program("run", "--seed", "-x1"), 2, "--seed", as_json=False)
 
 
 # -- plan and console: goals and rule files ------------------------------------------------
@@ -166,7 +154,24 @@ PLAN = [
 
 @pytest.mark.parametrize("args, code, words", PLAN, ids=[a[0][:30] for a, _, _ in PLAN])
 def test_plan_bad_goal_or_bound(args, code, words):
-    check_bad(iras("plan", *args, "--json"), code, *words)
+    # a plan that fails (exit 1) after SWI-Prolog started runs as the real program: its exit
+    # status, and one JSON object on its stdout up to the end of the process
+    run = run_program if args[0] == "[holding(gizmo, _, _)]" else run_cli
+    check_bad(run("plan", *args, "--json"), code, *words)
+
+
+@pytest.fixture
+def forget_rule_files(files, tmp_path):
+    """A process loads rule files into a fresh engine: after a case, the engine of this
+    process forgets the rule files (a file that failed to load leaves its clauses there)."""
+    yield
+    from iras.logic import engine
+
+    if engine._engine is not None:
+        from iras.planning.planner import unload_rules
+
+        pl = [*files.values(), *tmp_path.iterdir()]
+        unload_rules([p for p in pl if p.suffix == ".pl" and p.is_file()])
 
 
 RULES = [
@@ -181,14 +186,14 @@ RULES = [
 
 
 @pytest.mark.parametrize("name, words", RULES, ids=[n for n, _ in RULES])
-def test_plan_bad_rule_file(files, name, words):
+def test_plan_bad_rule_file(files, name, words, forget_rule_files):
     path = files.get(name, Path(files["bad.json"]).parent / name)
-    check_bad(iras("plan", "--rules", str(path), "--no-cache", "--json"), 2, *words)
+    check_bad(run_cli("plan", "--rules", str(path), "--no-cache", "--json"), 2, *words)
 
 
-def test_plan_bad_rule_file_without_json(files):
+def test_plan_bad_rule_file_without_json(files, forget_rule_files):
     check_bad(
-        iras("plan", "--rules", str(files["syntax.pl"]), "--no-cache"),
+        run_cli("plan", "--rules", str(files["syntax.pl"]), "--no-cache"),
         2,
         "syntax.pl:2:",
         as_json=False,
@@ -196,19 +201,19 @@ def test_plan_bad_rule_file_without_json(files):
 
 
 @pytest.mark.skipif(os.geteuid() == 0, reason="root reads a file whatever its mode")
-def test_plan_unreadable_rule_file(tmp_path):
+def test_plan_unreadable_rule_file(tmp_path, forget_rule_files):
     p = tmp_path / "secret.pl"
     p.write_text("ok.\n")
     p.chmod(0)
-    check_bad(iras("plan", "--rules", str(p), "--json"), 2, "secret.pl", "cannot be read")
+    check_bad(run_cli("plan", "--rules", str(p), "--json"), 2, "secret.pl", "cannot be read")
 
 
 @pytest.mark.parametrize(
     "name, words", [("syntax.pl", ["syntax.pl:2:"]), ("missing.pl", ["no such rule file"])]
 )
-def test_console_bad_rule_file(files, name, words):
+def test_console_bad_rule_file(files, name, words, forget_rule_files):
     path = files.get(name, Path(files["bad.json"]).parent / name)
-    check_bad(iras("console", "--rules", str(path), "--json"), 2, *words)
+    check_bad(run_cli("console", "--rules", str(path), "--json"), 2, *words)
 
 
 # -- run and batch: fail at argument checking, before any episode ----------------------------
@@ -224,11 +229,14 @@ RUN = [
 
 @pytest.mark.parametrize("args, words", RUN, ids=[" ".join(a) for a, _ in RUN])
 def test_run_bad_argument(args, words):
-    check_bad(iras("run", *args, "--json"), 2, *words)
+    check_bad(run_cli("run", *args, "--json"), 2, *words)
 
 
 def test_run_bad_scenario_file(files):
-    check_bad(iras("run", "--scenario", str(files["bad.json"]), "--json"), 2, "bad.json", "json")
+    # the real program with the costly command's imports: nothing but the one line and the
+    # one JSON object, up to the process's exit
+    res = run_program("run", "--scenario", str(files["bad.json"]), "--json")
+    check_bad(res, 2, "bad.json", "json")
 
 
 BATCH = [
@@ -251,7 +259,7 @@ BATCH = [
 
 @pytest.mark.parametrize("args, words", BATCH, ids=[" ".join(a) for a, _ in BATCH])
 def test_batch_bad_argument(args, words):
-    check_bad(iras("batch", *args, "--json"), 2, *words)
+    check_bad(run_cli("batch", *args, "--json"), 2, *words)
 
 
 # -- cell --check: malformed and NaN model files ---------------------------------------------
@@ -271,7 +279,7 @@ CELL = [
 @pytest.mark.parametrize("name, words", CELL, ids=[n for n, _ in CELL])
 def test_cell_check_bad_model_file(files, name, words):
     path = files.get(name, Path(files["bad.json"]).parent / name)
-    check_bad(iras("cell", "--check", str(path), "--json"), 2, *words)
+    check_bad(run_cli("cell", "--check", str(path), "--json"), 2, *words)
 
 
 # -- vision show: bad seed and places it cannot write to ------------------------------------
@@ -279,22 +287,26 @@ def test_cell_check_bad_model_file(files, name, words):
 
 def test_vision_show_negative_seed(tmp_path):
     check_bad(
-        iras("vision", "show", "--seed", "-1", "--out", str(tmp_path), "--json"), 2, "--seed", "-1"
+        run_cli("vision", "show", "--seed", "-1", "--out", str(tmp_path), "--json"),
+        2,
+        "--seed",
+        "-1",
     )
     assert not list(tmp_path.iterdir())
 
 
 def test_vision_train_negative_seed_writes_nothing():
-    check_bad(iras("vision", "train", "--seed", "-1", "--json"), 2, "--seed", "-1")
+    check_bad(run_cli("vision", "train", "--seed", "-1", "--json"), 2, "--seed", "-1")
 
 
 @pytest.mark.parametrize("where", ["a_file", "a_file/sub", "/proc/no_such_folder"])
 def test_vision_show_unwritable_out(files, where):
     out = where if where.startswith("/") else str(files["a_file"].parent / where)
-    check_bad(iras("vision", "show", "--seed", "0", "--out", out, "--json"), 2, "--out", out)
+    check_bad(run_cli("vision", "show", "--seed", "0", "--out", out, "--json"), 2, "--out", out)
 
 
 # -- SWIPL pointing at something that is not a usable SWI-Prolog -----------------------------
+# (real processes: SWIPL is read once, when a process starts its one SWI-Prolog engine)
 
 SWIPL = [
     ("missing", ["not an executable"]),
@@ -308,9 +320,9 @@ SWIPL = [
 @pytest.mark.parametrize("name, words", SWIPL, ids=[n for n, _ in SWIPL])
 def test_doctor_with_unusable_swipl(files, name, words):
     path = files.get(name, Path(files["bad.json"]).parent / name)
-    check_bad(iras("doctor", "--json", env={"SWIPL": str(path)}), 2, str(path), *words)
+    check_bad(run_program("doctor", "--json", env={"SWIPL": str(path)}), 2, str(path), *words)
 
 
 @pytest.mark.parametrize("cmd", [["plan", "--no-cache"], ["console"]])
 def test_prolog_commands_with_too_old_swipl(files, cmd):
-    check_bad(iras(*cmd, "--json", env={"SWIPL": str(files["old/swipl"])}), 2, "too old")
+    check_bad(run_program(*cmd, "--json", env={"SWIPL": str(files["old/swipl"])}), 2, "too old")
