@@ -1,11 +1,12 @@
-"""Bad input to ``iras run`` / ``iras batch`` and scenario files: exit 2, one clear line."""
+"""Bad input to ``iras run`` / ``iras batch`` and scenario files: exit 2, one clear line.
+
+``SWIPL`` pointing at no usable SWI-Prolog runs the real ``iras`` program: the variable is read
+once, when a process starts its one engine (this test process's engine may run already).
+"""
 
 from __future__ import annotations
 
 import json
-import os
-import subprocess
-import sys
 import time
 from pathlib import Path
 
@@ -14,21 +15,7 @@ import pytest
 from iras.cli import main
 from iras.errors import InvalidValue
 from iras.harness.scenario import load_scenario
-
-IRAS = Path(sys.executable).with_name("iras")
-
-
-def _iras(*args: str, env: dict[str, str]) -> subprocess.CompletedProcess:
-    full = {**os.environ, **env}
-    full.pop("IRAS_DEBUG", None)
-    return subprocess.run(
-        [str(IRAS), *args],
-        capture_output=True,
-        text=True,
-        timeout=120,
-        env=full,
-        stdin=subprocess.DEVNULL,
-    )
+from tests.cli_helpers import run_program as _iras
 
 
 def test_huge_trials_is_refused_at_once(capsys):

@@ -1,15 +1,16 @@
-"""The CLI's last line of defence: no raw traceback for a bug or a closed pipe."""
+"""The CLI's last line of defence: no raw traceback for a bug or a closed pipe.
+
+A bug is raised in this process; the closed pipe needs the real ``iras`` program (what a
+process writes at exit, and its exit status, only a process shows).
+"""
 
 from __future__ import annotations
 
 import json
 import subprocess
-import sys
-from pathlib import Path
 
 from iras import cli
-
-IRAS = Path(sys.executable).with_name("iras")
+from tests.cli_helpers import IRAS
 
 
 def _boom(args):

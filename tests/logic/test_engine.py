@@ -3,8 +3,6 @@
 from __future__ import annotations
 
 import json
-import os
-import subprocess
 import sys
 from pathlib import Path
 
@@ -18,6 +16,7 @@ from iras.errors import (
     SwiPrologTooOld,
 )
 from iras.logic import swipl
+from tests.cli_helpers import run_cli, run_program
 
 FAKE_OLD = """#!/bin/sh
 echo 'PLBASE="/usr/lib/swi-prolog";'
@@ -117,16 +116,9 @@ def test_nothing_found(monkeypatch, tmp_path):
         swipl.find_installation()
 
 
-def _iras(*args: str, env: dict[str, str] | None = None) -> subprocess.CompletedProcess:
-    full_env = {**os.environ, **(env or {})}
-    return subprocess.run(
-        [sys.executable, "-m", "iras", *args],
-        capture_output=True,
-        text=True,
-        env=full_env,
-        timeout=120,
-        check=False,
-    )
+def _iras(*args: str, env: dict[str, str] | None = None):
+    """``python -m iras ARGS`` in a new process (SWIPL matters only before an engine starts)."""
+    return run_program(*args, env=env, program=(sys.executable, "-m", "iras"))
 
 
 def test_cli_with_old_swipl_exits_cleanly(old_swipl):
@@ -139,7 +131,7 @@ def test_cli_with_old_swipl_exits_cleanly(old_swipl):
 
 
 def test_cli_doctor_json_reports_everything():
-    result = _iras("doctor", "--json")
+    result = run_cli("doctor", "--json")
     assert result.returncode == 0, result.stderr
     lines = result.stdout.strip().splitlines()
     assert len(lines) == 1
