@@ -3,7 +3,8 @@
 :func:`run_cli` calls :func:`iras.cli.main` in the test process, as the ``iras`` program
 would run it: stdin reads nothing, and stdout and stderr are captured at the file-descriptor
 level, so what SWI-Prolog (or any C library) writes there is caught as well as what Python
-prints; ``IRAS_DEBUG`` is unset for the call. It returns a :class:`CliResult` with the same
+prints; ``IRAS_DEBUG`` is unset for the call, and a call that takes longer than
+:data:`TIMEOUT_S` raises :class:`CliTimeout` (a hang fails the test). It returns a :class:`CliResult` with the same
 ``returncode``, ``stdout`` and ``stderr`` as :func:`run_program`, which spawns the real
 ``iras`` (``.venv/bin/iras``) like a user's shell does, for what only a process shows: the exit
 status of the program, stdout at the process level, a process-wide setting such as ``SWIPL``
@@ -14,9 +15,11 @@ from __future__ import annotations
 
 import io
 import os
+import signal
 import subprocess
 import sys
 import tempfile
+import threading
 from collections.abc import Iterator, Mapping
 from contextlib import contextmanager, suppress
 from dataclasses import dataclass
@@ -37,6 +40,31 @@ class CliResult:
     returncode: int
     stdout: str
     stderr: str
+
+
+class CliTimeout(BaseException):
+    """``iras`` run in this process did not finish in time (a ``BaseException``, so that the
+    CLI's own ``except Exception`` does not turn it into an internal error)."""
+
+
+@contextmanager
+def _time_limit(seconds: float, what: str) -> Iterator[None]:
+    """Raise :class:`CliTimeout` in the block after ``seconds`` (main thread only; a wait
+    inside C code ends when that code returns to Python)."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+
+    def on_alarm(signum, frame):
+        raise CliTimeout(f"{what} did not finish in {seconds} s")
+
+    previous = signal.signal(signal.SIGALRM, on_alarm)
+    signal.setitimer(signal.ITIMER_REAL, seconds)
+    try:
+        yield
+    finally:
+        signal.setitimer(signal.ITIMER_REAL, 0)
+        signal.signal(signal.SIGALRM, previous)
 
 
 @contextmanager
@@ -115,7 +143,8 @@ def run_cli(*args: str) -> CliResult:
 
     with _unset_iras_debug(), _process_stdio() as captured:
         try:
-            code = main(list(args))
+            with _time_limit(TIMEOUT_S, f"iras {' '.join(args)}"):
+                code = main(list(args))
         except SystemExit as exc:
             if exc.code is None or isinstance(exc.code, int):
                 code = exc.code or 0

@@ -233,10 +233,7 @@ def test_run_bad_argument(args, words):
 
 
 def test_run_bad_scenario_file(files):
-    # the real program with the costly command's imports: nothing but the one line and the
-    # one JSON object, up to the process's exit
-    res = run_program("run", "--scenario", str(files["bad.json"]), "--json")
-    check_bad(res, 2, "bad.json", "json")
+    check_bad(run_cli("run", "--scenario", str(files["bad.json"]), "--json"), 2, "bad.json", "json")
 
 
 BATCH = [
