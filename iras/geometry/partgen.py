@@ -1,4 +1,4 @@
-"""Part files made from parameters: a block with a round blind hole and the peg that fits it.
+"""Part files made from parameters: a block with a blind hole and the peg that fits it.
 
 Pure functions (numpy, trimesh) that return ``iras-part/1`` dicts (``docs/geometry.md``), valid
 for :func:`iras.geometry.parts.load_part` and :func:`~iras.geometry.parts.check_model` once
@@ -59,8 +59,14 @@ both files (``<pair>_block``, ``<pair>_peg``; the mate ``<pair>_peg_in_<pair>_bl
 :func:`fits_clamp` says whether the block can be fixtured in the clamp (the gripper's
 pre-grasp across the block's length, the clamp's opening across its width), and
 :func:`mate_goal` / :func:`scenario_file` write the goal (the block in the clamp, or standing
-on its bottom in the regrasp area) and an ``iras-scenario/2`` file for the pair. Rectangular
-pegs and holes (``rect_peg`` / ``rect_hole``) are not generated yet.
+on its bottom in the regrasp area) and an ``iras-scenario/2`` file for the pair.
+
+**Rectangular pairs.** :func:`rect_block_part` and :func:`rect_peg_part` make the second mate
+kind: a box with a rectangular pocket (``rect_hole`` ``pocket``, walls ``pocket_xpos`` ...
+facing the void, ``pocket_floor``) and a box head with a rectangular shaft (``rect_peg``
+``shaft``, walls ``shaft_xpos`` ..., grasp features ``shaft_x_pair`` and ``shaft_y_pair``
+besides the head's), both shape ``box_with_box_feature``; a :class:`PairSpec` with
+``rect_shaft`` makes such a pair (clearance on each side).
 """
 
 from __future__ import annotations
@@ -76,7 +82,7 @@ from typing import Any
 import numpy as np
 import trimesh
 
-from iras.geometry.meshgen import box_with_round_feature
+from iras.geometry.meshgen import box_with_box_feature, box_with_round_feature
 
 #: Part file format written.
 FORMAT = "iras-part/1"
@@ -204,13 +210,19 @@ def _in_rect(hx: float, hy: float) -> Callable[[np.ndarray], np.ndarray]:
     return lambda p: (np.abs(p[:, 0]) <= hx - m) & (np.abs(p[:, 1]) <= hy - m)
 
 
-def _box_marks(hx: float, hy: float, sz: float, top: str, round_radius: float) -> list[dict]:
-    """Marks on the six faces of a box part (block or box head): ``top`` around a round
-    feature of ``round_radius`` at its centre; the side marks images of each other under the
-    box's turns about z (quarter turns when its top is square)."""
+def _outside_rect(wx: float, wy: float) -> Callable[[np.ndarray], np.ndarray]:
+    m = MARK_MARGIN
+    return lambda p: (np.abs(p[:, 0]) >= wx / 2 + m) | (np.abs(p[:, 1]) >= wy / 2 + m)
+
+
+def _box_marks(
+    hx: float, hy: float, sz: float, top: str, clear: Callable[[np.ndarray], np.ndarray]
+) -> list[dict]:
+    """Marks on the six faces of a box part (block or box head): ``top`` where ``clear``
+    (points -> mask) keeps it off the feature at its centre; the side marks images of each
+    other under the box's turns about z (quarter turns when its top is square)."""
     a = MARK_INSET
     in_top = _in_rect(hx, hy)
-    clear = _outside_circle(round_radius)
     steps = np.arange(0.0, min(hx, hy), 0.0005)
     top_mark = _fit_mark(
         top,
@@ -495,7 +507,7 @@ def block_part(
             "sections": int(sections),
         },
         "faces": faces,
-        "fiducials": _box_marks(hx, hy, sz, "top", hole_radius),
+        "fiducials": _box_marks(hx, hy, sz, "top", _outside_circle(hole_radius)),
         "grasp_features": [
             {"id": "x_pair", "kind": "parallel_faces", "faces": ["xpos", "xneg"]},
             {"id": "y_pair", "kind": "parallel_faces", "faces": ["ypos", "yneg"]},
@@ -562,13 +574,161 @@ def box_peg_part(
             "sections": int(sections),
         },
         "faces": faces,
-        "fiducials": _box_marks(hx, hy, h, "shoulder", shaft_radius),
+        "fiducials": _box_marks(hx, hy, h, "shoulder", _outside_circle(shaft_radius)),
         "grasp_features": [
             {"id": "x_pair", "kind": "parallel_faces", "faces": ["xpos", "xneg"]},
             {"id": "y_pair", "kind": "parallel_faces", "faces": ["ypos", "yneg"]},
             {"id": "shaft", "kind": "cylinder", "face": "shaft_side"},
         ],
         "mate_features": _shaft_features(h, shaft_radius, shaft_length),
+        "mates": [_mate(name, block, hole, angle)],
+    }
+
+
+def _rect_walls(prefix: str, wx: float, wy: float, z: float, sign: float) -> list[dict]:
+    """The four wall faces of a rectangular feature of wx × wy at mid-height ``z``: a peg's
+    (``sign`` +1) face away from the axis, a hole's (-1) towards it."""
+    return [
+        _plane(f"{prefix}_xpos", [sign, 0, 0], [wx / 2, 0, z]),
+        _plane(f"{prefix}_xneg", [-sign, 0, 0], [-wx / 2, 0, z]),
+        _plane(f"{prefix}_ypos", [0, sign, 0], [0, wy / 2, z]),
+        _plane(f"{prefix}_yneg", [0, -sign, 0], [0, -wy / 2, z]),
+    ]
+
+
+def rect_block_part(
+    name: str, size: Sequence[float], pocket: Sequence[float], depth: float
+) -> dict[str, Any]:
+    """A block: a box ``size`` = (sx, sy, sz) (m) with a rectangular blind hole (a pocket)
+    ``pocket`` = (wx, wy) (wx along x), ``depth`` deep, in the middle of its top face (shape
+    ``box_with_box_feature``). Faces as :func:`block_part`'s with ``pocket_xpos`` ...
+    ``pocket_yneg`` (facing the void) and ``pocket_floor``; mate feature ``pocket``
+    (``rect_hole``).
+
+    Raises:
+        ValueError: the pocket does not fit, a bad size, no room for a mark.
+    """
+    sx, sy, sz = (float(v) for v in size)
+    wx, wy = (float(v) for v in pocket)
+    box_with_box_feature((sx, sy, sz), (wx, wy), -depth)  # checks the numbers
+    hx, hy = sx / 2, sy / 2
+    floor = sz - depth
+    walls = _rect_walls("pocket", wx, wy, sz - depth / 2, -1.0)
+    faces = [
+        _plane("bottom", [0, 0, -1], [0, 0, 0]),
+        _plane("top", [0, 0, 1], [0, 0, sz]),
+        *_box_side_faces(hx, hy, sz),
+        *walls,
+        _plane("pocket_floor", [0, 0, 1], [0, 0, floor]),
+    ]
+    return {
+        "format": FORMAT,
+        "name": name,
+        "description": (
+            f"Generated block (iras.geometry.partgen): a {_mm(sx)} x {_mm(sy)} x {_mm(sz)} mm "
+            f"box with a rectangular blind hole of {_mm(wx)} x {_mm(wy)} mm, {_mm(depth)} mm "
+            "deep, in the middle of its top face. Part frame: origin at the centre of the bottom "
+            "face, x along the first edge and the hole's first side, z up along the hole axis. "
+            "Lengths in metres."
+        ),
+        "density_kg_m3": DENSITY,
+        "shape": {
+            "kind": "box_with_box_feature",
+            "size": _pt([sx, sy, sz]),
+            "feature": {"size": _pt([wx, wy]), "height": _r(-depth)},
+        },
+        "faces": faces,
+        "fiducials": _box_marks(hx, hy, sz, "top", _outside_rect(wx, wy)),
+        "grasp_features": [
+            {"id": "x_pair", "kind": "parallel_faces", "faces": ["xpos", "xneg"]},
+            {"id": "y_pair", "kind": "parallel_faces", "faces": ["ypos", "yneg"]},
+            {"id": "z_pair", "kind": "parallel_faces", "faces": ["top", "bottom"]},
+        ],
+        "mate_features": [
+            {
+                "id": "pocket",
+                "kind": "rect_hole",
+                "faces": [w["id"] for w in walls],
+                "entry_point": _pt([0, 0, sz]),
+                "axis": [0.0, 0.0, 1.0],
+                "x_axis": [1.0, 0.0, 0.0],
+                "size": _pt([wx, wy]),
+                "depth": _r(depth),
+            }
+        ],
+        "mates": [],
+    }
+
+
+def rect_peg_part(
+    name: str,
+    head_size: Sequence[float],
+    shaft: Sequence[float],
+    shaft_length: float,
+    block: str,
+    hole: str = "pocket",
+    angle: float = 0.0,
+) -> dict[str, Any]:
+    """A peg with a box head ``head_size`` = (sx, sy, h) (m) and a rectangular shaft
+    ``shaft`` = (wx, wy) (wx along x), ``shaft_length`` long, on the head's top (shape
+    ``box_with_box_feature``), mated into ``block``'s rectangular ``hole`` turned ``angle``
+    (rad; the shaft's x side along the hole's x at 0). Faces as :func:`box_peg_part`'s with
+    ``shaft_xpos`` ... ``shaft_yneg`` instead of ``shaft_side``; grasp features ``x_pair``,
+    ``y_pair`` (the head) and ``shaft_x_pair``, ``shaft_y_pair`` (the shaft's walls); mate
+    feature ``shaft`` (``rect_peg``).
+
+    Raises:
+        ValueError: the shaft does not fit the head, a bad size, no room for a mark.
+    """
+    sx, sy, h = (float(v) for v in head_size)
+    wx, wy = (float(v) for v in shaft)
+    L = float(shaft_length)
+    box_with_box_feature((sx, sy, h), (wx, wy), L)
+    hx, hy = sx / 2, sy / 2
+    walls = _rect_walls("shaft", wx, wy, h + L / 2, 1.0)
+    faces = [
+        _plane("bottom", [0, 0, -1], [0, 0, 0]),
+        _plane("shoulder", [0, 0, 1], [0, 0, h]),
+        *_box_side_faces(hx, hy, h),
+        *walls,
+        _plane("shaft_tip", [0, 0, 1], [0, 0, h + L]),
+    ]
+    return {
+        "format": FORMAT,
+        "name": name,
+        "description": (
+            f"Generated peg (iras.geometry.partgen): a {_mm(sx)} x {_mm(sy)} x {_mm(h)} mm box "
+            f"head with a rectangular shaft of {_mm(wx)} x {_mm(wy)} mm, {_mm(L)} mm long, "
+            f"inserted into {block}'s {hole}. Part frame: origin at the centre of the head's "
+            "bottom face, x along the first edge and the shaft's first side, z along the shaft "
+            "(from the head towards the tip). Lengths in metres."
+        ),
+        "density_kg_m3": DENSITY,
+        "shape": {
+            "kind": "box_with_box_feature",
+            "size": _pt([sx, sy, h]),
+            "feature": {"size": _pt([wx, wy]), "height": _r(L)},
+        },
+        "faces": faces,
+        "fiducials": _box_marks(hx, hy, h, "shoulder", _outside_rect(wx, wy)),
+        "grasp_features": [
+            {"id": "x_pair", "kind": "parallel_faces", "faces": ["xpos", "xneg"]},
+            {"id": "y_pair", "kind": "parallel_faces", "faces": ["ypos", "yneg"]},
+            {"id": "shaft_x_pair", "kind": "parallel_faces", "faces": ["shaft_xpos", "shaft_xneg"]},
+            {"id": "shaft_y_pair", "kind": "parallel_faces", "faces": ["shaft_ypos", "shaft_yneg"]},
+        ],
+        "mate_features": [
+            {
+                "id": "shaft",
+                "kind": "rect_peg",
+                "faces": [w["id"] for w in walls],
+                "base_point": _pt([0, 0, h]),
+                "axis": [0.0, 0.0, 1.0],
+                "x_axis": [1.0, 0.0, 0.0],
+                "size": _pt([wx, wy]),
+                "length": _r(L),
+            }
+        ],
         "mates": [_mate(name, block, hole, angle)],
     }
 
@@ -642,8 +802,8 @@ def ngon_peg_part(
 
 
 def shape_mesh(part: dict[str, Any]) -> tuple[np.ndarray, np.ndarray]:
-    """Vertices and triangles of a part dict's ``shape`` (``box_with_round_feature`` or
-    ``mesh``; part frame, m).
+    """Vertices and triangles of a part dict's ``shape`` (``box_with_round_feature``,
+    ``box_with_box_feature`` or ``mesh``; part frame, m).
 
     Raises:
         ValueError: another shape kind.
@@ -652,6 +812,9 @@ def shape_mesh(part: dict[str, Any]) -> tuple[np.ndarray, np.ndarray]:
     if s["kind"] == "box_with_round_feature":
         f = s["feature"]
         return box_with_round_feature(s["size"], f["radius"], f["height"], s.get("sections", 32))
+    if s["kind"] == "box_with_box_feature":
+        f = s["feature"]
+        return box_with_box_feature(s["size"], f["size"], f["height"], f.get("center", (0, 0)))
     if s["kind"] == "mesh":
         return np.asarray(s["vertices"], dtype=float), np.asarray(s["faces"], dtype=np.int64)
     raise ValueError(f"shape kind {s['kind']!r} has no mesh here")
@@ -708,13 +871,17 @@ class PairSpec:
             regular n-gon head (``head_size`` = (across flats,)).
         head_size: see ``head_sides``.
         head_height: the head's height.
-        shaft_radius: R_p; the hole's radius is R_p + ``clearance``.
+        shaft_radius: R_p of a round shaft; the hole's radius is R_p + ``clearance``
+            (unused for a rect shaft).
         shaft_length: the shaft's length; the hole is ``hole_extra_depth`` deeper.
         block_size: (sx, sy, sz) of the block.
         mesh_file: write both parts as mesh-file parts (binary STL in mm).
         mate_angle: the mate's turn of the peg about the hole axis (rad).
-        clearance: R_h - R_p.
+        clearance: R_h - R_p, or the rect hole's clearance on each side.
         hole_extra_depth: hole depth - shaft length.
+        rect_shaft: (wx, wy) of a rectangular shaft (a box head only): the hole is then a
+            rectangular pocket around the shaft's extents turned by ``mate_angle`` (wx + 2·
+            clearance by wy + 2·clearance at angle 0), along the block's x and y; None: round.
     """
 
     name: str
@@ -728,6 +895,7 @@ class PairSpec:
     mate_angle: float = 0.0
     clearance: float = CLEARANCE
     hole_extra_depth: float = HOLE_EXTRA_DEPTH
+    rect_shaft: tuple[float, float] | None = None
 
     @property
     def block(self) -> str:
@@ -745,8 +913,11 @@ class PairSpec:
         """The numbers as plain JSON values (mm for lengths)."""
         d = asdict(self)
         out: dict[str, Any] = {"head": "box" if self.head_sides == 0 else f"{self.head_sides}-gon"}
+        out["shaft"] = "round" if self.rect_shaft is None else "rect"
         for k, v in d.items():
-            if k in ("name", "head_sides", "mesh_file"):
+            if k in ("name", "head_sides", "mesh_file") or v is None:
+                continue
+            if k == "shaft_radius" and self.rect_shaft is not None:
                 continue
             if k == "mate_angle":
                 out["mate_angle_deg"] = round(math.degrees(v), 6)
@@ -765,10 +936,26 @@ def pair_parts(spec: PairSpec) -> list[tuple[dict[str, Any], bytes | None]]:
     Raises:
         ValueError: numbers that make no part (see the part functions).
     """
-    hole_r = spec.shaft_radius + spec.clearance
     depth = spec.shaft_length + spec.hole_extra_depth
-    block = block_part(spec.block, spec.block_size, hole_r, depth)
-    if spec.head_sides == 0:
+    if spec.rect_shaft is not None:
+        if spec.head_sides != 0:
+            raise ValueError(f"pair {spec.name}: a rect shaft needs a box head (head_sides 0)")
+        wx, wy = spec.rect_shaft
+        c, s = abs(math.cos(spec.mate_angle)), abs(math.sin(spec.mate_angle))
+        c2 = 2 * spec.clearance  # the pocket around the shaft's extents turned by the angle
+        pocket = (c * wx + s * wy + c2, s * wx + c * wy + c2)
+        block = rect_block_part(spec.block, spec.block_size, pocket, depth)
+        sx, sy = spec.head_size
+        peg = rect_peg_part(
+            spec.peg,
+            (sx, sy, spec.head_height),
+            (wx, wy),
+            spec.shaft_length,
+            spec.block,
+            angle=spec.mate_angle,
+        )
+    elif spec.head_sides == 0:
+        block = block_part(spec.block, spec.block_size, spec.shaft_radius + spec.clearance, depth)
         sx, sy = spec.head_size
         peg = box_peg_part(
             spec.peg,
@@ -779,6 +966,7 @@ def pair_parts(spec: PairSpec) -> list[tuple[dict[str, Any], bytes | None]]:
             angle=spec.mate_angle,
         )
     else:
+        block = block_part(spec.block, spec.block_size, spec.shaft_radius + spec.clearance, depth)
         (across,) = spec.head_size
         peg = ngon_peg_part(
             spec.peg,
@@ -799,19 +987,32 @@ def pair_parts(spec: PairSpec) -> list[tuple[dict[str, Any], bytes | None]]:
     return out
 
 
-def block_rotations(size: Sequence[float], sections: int = 32) -> int:
+def _square(size: Sequence[float]) -> bool:
+    return math.isclose(float(size[0]), float(size[1]), rel_tol=0.0, abs_tol=1e-12)
+
+
+def block_rotations(
+    size: Sequence[float], sections: int = 32, rect: Sequence[float] | None = None
+) -> int:
     """The order of a generated block's (or box-head peg's) group of proper rotations, all
-    about z: 4 with a square top and ``sections`` a multiple of 4, else 2."""
-    square = math.isclose(float(size[0]), float(size[1]), rel_tol=0.0, abs_tol=1e-12)
-    return 4 if square and sections % 4 == 0 else 2
+    about z: 4 with a square top and a round feature of ``sections`` a multiple of 4 (or a
+    square ``rect`` section), else 2."""
+    if rect is not None:
+        return 4 if _square(size) and _square(rect) else 2
+    return 4 if _square(size) and sections % 4 == 0 else 2
 
 
-def peg_rotations(head_sides: int, head_size: Sequence[float], sections: int | None = None) -> int:
+def peg_rotations(
+    head_sides: int,
+    head_size: Sequence[float],
+    sections: int | None = None,
+    rect: Sequence[float] | None = None,
+) -> int:
     """The order of a generated peg's group of proper rotations, all about z: that of its box
-    head (``head_sides`` 0, :func:`block_rotations`, 32 sections) or gcd(n, sections) for an
-    n-gon head (``sections`` by default :func:`ngon_sections`)."""
+    head (``head_sides`` 0, :func:`block_rotations`, 32 sections or the ``rect`` shaft) or
+    gcd(n, sections) for an n-gon head (``sections`` by default :func:`ngon_sections`)."""
     if head_sides == 0:
-        return block_rotations(head_size, 32 if sections is None else sections)
+        return block_rotations(head_size, 32 if sections is None else sections, rect)
     n = int(head_sides)
     return math.gcd(n, ngon_sections(n) if sections is None else int(sections))
 
@@ -835,12 +1036,14 @@ def fits_clamp(
     )
 
 
-def mate_goal(peg: str, block: str, clamp: bool) -> str:
-    """The goal text of the pair's mate: the peg held and its shaft in the block's hole, the
-    block fixtured in the clamp (``bottom-base, yneg-fixed_jaw``, the paper's goal) when
-    ``clamp``, else standing on its bottom in the regrasp area (``peg_in_block_table``)."""
+def mate_goal(peg: str, block: str, clamp: bool, rect: bool = False) -> str:
+    """The goal text of the pair's mate: the peg held and its shaft in the block's hole (a
+    ``rect`` pair's shaft in its pocket), the block fixtured in the clamp (``bottom-base,
+    yneg-fixed_jaw``, the paper's goal) when ``clamp``, else standing on its bottom in the
+    regrasp area (``peg_in_block_table``)."""
+    faces = "shaft_xpos-pocket_xpos" if rect else "shaft_side-hole_wall"
     common = (
-        "mate_faces([shaft_side-hole_wall, shoulder-top]), "
+        f"mate_faces([{faces}, shoulder-top]), "
         f"mate_transform({mate_id(peg, block)}), mate_vector([0, 0, -1])"
     )
     if clamp:
@@ -856,7 +1059,7 @@ def mate_goal(peg: str, block: str, clamp: bool) -> str:
 
 
 def scenario_file(
-    name: str, peg: str, block: str, clamp: bool, noise=(0.0005, 0.005)
+    name: str, peg: str, block: str, clamp: bool, noise=(0.0005, 0.005), rect: bool = False
 ) -> dict[str, Any]:
     """An ``iras-scenario/2`` dict throwing ``block`` and ``peg`` (each its own instance)
     with the goal :func:`mate_goal` and the shipped scenarios' sensor noise."""
@@ -865,7 +1068,7 @@ def scenario_file(
         "format": "iras-scenario/2",
         "name": name,
         "description": f"Generated pair: {peg} into {block}'s hole, {block} {where}.",
-        "goal": mate_goal(peg, block, clamp),
+        "goal": mate_goal(peg, block, clamp, rect),
         "parts": {block: block, peg: peg},
         "regrasp_area": "regrasp_area",
         "sensor_noise": {"xy_m": noise[0], "theta_rad": noise[1]},
@@ -886,7 +1089,13 @@ def write_pair(folder: str | Path, spec: PairSpec, clamp: bool | None = None) ->
     sc = folder / "scenarios" / f"{spec.name}.json"
     sc.parent.mkdir(parents=True, exist_ok=True)
     sc.write_text(
-        json.dumps(scenario_file(spec.name, spec.peg, spec.block, use_clamp), indent=1) + "\n",
+        json.dumps(
+            scenario_file(
+                spec.name, spec.peg, spec.block, use_clamp, rect=spec.rect_shaft is not None
+            ),
+            indent=1,
+        )
+        + "\n",
         encoding="utf-8",
     )
     out["scenario"] = sc
@@ -908,6 +1117,8 @@ __all__ = [
     "ngon_sections",
     "pair_parts",
     "peg_rotations",
+    "rect_block_part",
+    "rect_peg_part",
     "scenario_file",
     "shape_mesh",
     "stl_bytes",

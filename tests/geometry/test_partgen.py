@@ -192,6 +192,31 @@ def test_the_shaft_sections_set_the_group(tmp_path):
     ]
 
 
+@pytest.mark.parametrize(
+    ("head", "shaft", "rotations", "angle"),
+    [
+        ((0.040, 0.036), (0.020, 0.012), 2, 0.0),
+        ((0.040, 0.040), (0.016, 0.016), 4, 0.0),  # square head and shaft: quarter turns
+        ((0.042, 0.036), (0.018, 0.012), 2, math.pi / 2),  # the pocket turned with the shaft
+    ],
+)
+def test_rect_pair_loads_with_its_symmetry_and_marks(tmp_path, head, shaft, rotations, angle):
+    spec = pg.PairSpec(
+        "rp", 0, head, 0.032, 0.0, 0.024, (0.080, 0.050, 0.040), True, angle, rect_shaft=shaft
+    )
+    block, peg, _ = _write(tmp_path, spec)
+    hole = block.mate_features["pocket"]
+    assert hole.kind == "rect_hole" and peg.mate_features["shaft"].kind == "rect_peg"
+    turned = (shaft[1], shaft[0]) if angle else shaft
+    assert hole.size == pytest.approx((turned[0] + 0.002, turned[1] + 0.002))
+    assert len(part_symmetries(peg)) == pg.peg_rotations(0, head, rect=shaft) == rotations
+    assert len(part_symmetries(block)) == 2  # the 80 x 50 block with its pocket
+    for part in (block, peg):
+        assert all(_about_z(S) for S in part_symmetries(part))
+        _fiducials_follow_the_symmetry(part)
+        _up_faces_have_marks(part)
+
+
 def test_mesh_file_is_the_same_solid(tmp_path):
     data = pg.ngon_peg_part("h6", 6, 0.040, 0.034, 0.010, 0.025, "b")
     inline = load_part(pg.write_part(tmp_path / "a", data))
@@ -231,17 +256,18 @@ def test_clamp_rule_and_goal_text():
 
 
 @pytest.mark.parametrize(
-    ("name", "sides", "block_size"),
+    ("name", "sides", "block_size", "rect"),
     [
-        ("plan_box", 0, (0.080, 0.050, 0.040)),  # the clamp
-        ("plan_hex", 6, (0.080, 0.050, 0.040)),
-        ("plan_hex_table", 6, (0.110, 0.060, 0.040)),  # too long for the clamp: the table
+        ("plan_box", 0, (0.080, 0.050, 0.040), None),  # the clamp
+        ("plan_hex", 6, (0.080, 0.050, 0.040), None),
+        ("plan_hex_table", 6, (0.110, 0.060, 0.040), None),  # too long for the clamp: the table
+        ("plan_rect", 0, (0.080, 0.050, 0.040), (0.020, 0.012)),
     ],
 )
-def test_generated_pairs_plan(data_dir, name, sides, block_size):
+def test_generated_pairs_plan(data_dir, name, sides, block_size, rect):
     from iras.planning import plan_goal
 
-    spec = _spec(name, sides, mesh_file=(sides == 6), block_size=block_size)
+    spec = _spec(name, sides, mesh_file=(sides == 6), block_size=block_size, rect_shaft=rect)
     _write(data_dir, spec)
     goal = json.loads((data_dir / "scenarios" / f"{name}.json").read_text())["goal"]
     assert ("fixture(clamp)" in goal) == pg.fits_clamp(block_size)
