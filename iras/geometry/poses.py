@@ -1,20 +1,28 @@
 """The pose table: symbolic ids for world-frame poses, so Prolog can use poses as labels.
 
-The fixture solver registers its placement and fixtured poses here (``tm_block_clamp_1``,
-``ftm_block_clamp_1``: Fig. 14's ``dbtm(tm_1)``, ``dbtm(ftm_1)``); the execution layer may
+The fixture solver registers its placement and fixtured poses here (``tm_block_clamp_<d>``,
+``ftm_block_clamp_<d>``: Fig. 14's ``dbtm(tm_1)``, ``dbtm(ftm_1)``); the execution layer may
 register located poses (:func:`register_pose`). ``pose_matrix`` returns the 4×4 of an id.
-The table lives for the process; the same inputs always give the same id.
+
+Ids are content-addressed (:func:`pose_id`): ``<prefix>_<d>`` with ``d`` ten hex digits of a
+SHA-256 over the prefix, the part, the kind and the pose rounded to
+:data:`~iras.geometry.tolerances.POSE_ID_DECIMALS`. The same pose has the same id in every
+process, so a plan read from the cache names its poses as the process that planned it did:
+:func:`adopt_pose` enters them into this process's table, checking each id against its
+content.
 """
 
 from __future__ import annotations
 
+import hashlib
 import threading
 from dataclasses import dataclass, field
 
 import numpy as np
 
+from iras.errors import IrasError
 from iras.geometry.errors import UnknownName
-from iras.geometry.tolerances import SAME_POSE_POS_TOL, SAME_POSE_ROT_TOL
+from iras.geometry.tolerances import POSE_ID_DECIMALS, SAME_POSE_POS_TOL, SAME_POSE_ROT_TOL
 from iras.geometry.transforms import check_transform, make_transform, rotation_angle
 from iras.types import Mat4
 
@@ -39,12 +47,16 @@ class PoseEntry:
 _lock = threading.Lock()
 _entries: dict[str, PoseEntry] = {}
 _by_key: dict[tuple, str] = {}
-_counters: dict[str, int] = {}
 
 
-def _new_id(prefix: str) -> str:
-    _counters[prefix] = _counters.get(prefix, 0) + 1
-    return f"{prefix}_{_counters[prefix]}"
+def pose_id(prefix: str, T_world_part, part: str | None = None, kind: str = "pose") -> str:
+    """The id of a pose: ``<prefix>_<10 hex digits>`` of its content (see the module
+    docstring). Pure: the same arguments give the same id in every process."""
+    R = np.round(np.asarray(T_world_part, dtype=float), POSE_ID_DECIMALS) + 0.0  # no -0.0
+    h = hashlib.sha256()
+    h.update(f"{prefix}|{part}|{kind}|".encode())
+    h.update(np.ascontiguousarray(R).tobytes())
+    return f"{prefix}_{h.hexdigest()[:10]}"
 
 
 def register_pose(
@@ -60,7 +72,7 @@ def register_pose(
         T_world_part: 4×4 rigid transform (array or list of rows).
         part: the part it is a pose of, if known.
         kind: what pose it is (``"placed"``, ``"fixtured"``, ``"pose"``).
-        prefix: id prefix; ids are ``<prefix>_<n>``.
+        prefix: id prefix; ids are ``<prefix>_<digest>`` (:func:`pose_id`).
         key: a hashable description of where the pose came from (memoizes the id).
 
     Raises:
@@ -70,13 +82,32 @@ def register_pose(
     with _lock:
         if key is not None and key in _by_key:
             return _by_key[key]
-        pid = _new_id(prefix)
-        T = T.copy()
-        T.setflags(write=False)
-        _entries[pid] = PoseEntry(pid, T, part, kind)
+        pid = pose_id(prefix, T, part, kind)
+        if pid not in _entries:
+            T = T.copy()
+            T.setflags(write=False)
+            _entries[pid] = PoseEntry(pid, T, part, kind)
         if key is not None:
             _by_key[key] = pid
         return pid
+
+
+def adopt_pose(pid: str, T_world_part, part: str | None = None, kind: str = "pose") -> bool:
+    """Enter a pose named elsewhere (a plan read from the cache) under its id ``pid``; False
+    (and nothing entered) when ``pid`` is not the id of that content (:func:`pose_id`)."""
+    prefix = pid.rsplit("_", 1)[0] if "_" in pid else ""
+    try:
+        T = check_transform(T_world_part, f"pose {pid}")
+    except IrasError:
+        return False
+    if not prefix or pose_id(prefix, T, part, kind) != pid:
+        return False
+    with _lock:
+        if pid not in _entries:
+            T = T.copy()
+            T.setflags(write=False)
+            _entries[pid] = PoseEntry(pid, T, part, kind)
+    return True
 
 
 def pose_entry(pose_id: str) -> PoseEntry:
@@ -120,13 +151,14 @@ def clear() -> None:
     with _lock:
         _entries.clear()
         _by_key.clear()
-        _counters.clear()
 
 
 __all__ = [
     "PoseEntry",
+    "adopt_pose",
     "clear",
     "pose_entry",
+    "pose_id",
     "pose_matrix",
     "poses_equal",
     "register_pose",

@@ -34,6 +34,11 @@ FACE_ANGLE_TOL = 1e-6
 
 #: Two poses are the same pose (same_pose/2) within this translation (m) and rotation (rad).
 SAME_POSE_POS_TOL = 1e-6
+
+#: Pose ids name their content (:func:`iras.geometry.poses.pose_id`): the pose's entries are
+#: rounded to this many decimals (0.1 µm, 1e-7 of a rotation entry) before they are digested,
+#: so the same pose computed in another process, or read back from a cache, has the same id.
+POSE_ID_DECIMALS = 7
 SAME_POSE_ROT_TOL = 1e-6
 
 #: A pose is in a stable pose class when the world down direction, seen in the part frame,

@@ -27,7 +27,7 @@ from iras.logic.engine import PROLOG_DIR
 _SOURCES = ("actions.pl", "planner.pl", "cell.pl", "goals.pl", "plan_export.pl")
 _GEOMETRY_DIR = Path(__file__).resolve().parents[1] / "geometry"
 #: Bump when the stored form changes.
-FORMAT = 2
+FORMAT = 3
 
 
 def cache_dir(override: str | Path | None = None) -> Path:

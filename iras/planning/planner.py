@@ -1,6 +1,6 @@
 """Plan a goal from Python: the entry point of the task planner.
 
-:func:`plan_goal` loads the planner (``prolog/plan_export.pl`` and what it uses), optional user
+:func:`plan_goal` loads the planner (``iras/logic/prolog/plan_export.pl`` and what it uses), optional user
 rule files, runs ``planner:plan_result/3`` through the embedded engine and returns a
 :class:`~iras.planning.plan.Plan` with a :class:`PlanInfo`. Plans are cached on disk
 (:mod:`iras.planning.cache`) by goal, rule files, planner sources and cell configuration.
@@ -21,7 +21,7 @@ from iras.planning import cache as plan_cache
 from iras.planning.errors import BadGoal, PlanningFailed
 from iras.planning.plan import Plan
 
-#: Goal aliases accepted besides the names of ``prolog/goals.pl``.
+#: Goal aliases accepted besides the names of ``iras/logic/prolog/goals.pl``.
 ALIASES = {
     "paper": "peg_in_block_clamp",
     "table": "peg_in_block_table",
@@ -74,7 +74,7 @@ _data_stamp: tuple | None = None
 
 
 def goal_names() -> list[str]:
-    """The named goals of ``prolog/goals.pl``."""
+    """The named goals of ``iras/logic/prolog/goals.pl``."""
     eng = engine()
     return sorted({str(r["N"]) for r in eng.query("goals:goal_name(N)")})
 
@@ -140,7 +140,7 @@ _KPEG = re.compile(r"kpeg_(-?\d+)")
 
 
 def _check_goal_name(text: str) -> None:
-    """Raise :class:`BadGoal` for a bare name that no goal of ``prolog/goals.pl`` has (the
+    """Raise :class:`BadGoal` for a bare name that no goal of ``iras/logic/prolog/goals.pl`` has (the
     built-in actions achieve only compound goals, so such a name can never be planned)."""
     if not _NAME.fullmatch(text):
         return
@@ -179,7 +179,7 @@ def unload_rules(paths: Sequence[str | Path]) -> None:
 
 
 def action_sources() -> dict[str, str]:
-    """Action name -> the file of the first rule that defines it (``prolog/actions.pl`` or a
+    """Action name -> the file of the first rule that defines it (``iras/logic/prolog/actions.pl`` or a
     user's rule file loaded now)."""
     out: dict[str, str] = {}
     q = (
@@ -206,7 +206,7 @@ def plan_goal(
     """Plan ``goal`` and return ``(plan, info)``.
 
     Args:
-        goal: a goal name of ``prolog/goals.pl`` (``peg_in_block_clamp``, ``kpeg_3``, ...), an
+        goal: a goal name of ``iras/logic/prolog/goals.pl`` (``peg_in_block_clamp``, ``kpeg_3``, ...), an
             alias (``paper``), or the text of a goal term or list of goal terms.
         rules: user rule files (``.pl``) with more actions, loaded before planning; rule
             files an earlier call loaded and this one does not name are unloaded first.
@@ -235,12 +235,12 @@ def plan_goal(
         hit = plan_cache.load(key, cache_dir)
         if hit is not None:
             plan = Plan.from_dict(hit["plan"])
-            if _restore_poses(plan, hit.get("pose_sources", [])):
+            if _adopt_poses(plan, hit.get("pose_entries", {})):
                 ms = (time.perf_counter() - t0) * 1000
                 return plan, PlanInfo(
                     text, "hit", ms, float(hit.get("search_ms", 0.0)), key, rule_paths
                 )
-            # the pose ids cannot be made the same in this process: plan afresh (a miss)
+            # the ids do not name their poses (another version's entry): plan afresh (a miss)
     if not rule_paths:  # (after the cache: a hit needs no Prolog)
         _check_goal_name(text)
     # exactly the given rule files: forget those an earlier call loaded
@@ -271,7 +271,7 @@ def plan_goal(
                 "goal": text,
                 "search_ms": search_ms,
                 "plan": plan.to_dict(),
-                "pose_sources": _pose_sources(plan),
+                "pose_entries": _pose_entries(plan),
             },
             cache_dir,
         )
@@ -283,57 +283,32 @@ def _false(v: Any) -> bool:
     return v is False or v == "false"
 
 
-def _pose_sources(plan: Plan) -> list[list[Any]]:
-    """How the plan's pose ids were made: ``[model, fixture, [[face, face], ...]]`` for each
-    fixture action, in action order (the geometry's pose table numbers ids per process)."""
+def _pose_entries(plan: Plan) -> dict[str, list[Any]]:
+    """``{id: [part, kind]}`` of the plan's poses (:attr:`Plan.poses`): with the matrices,
+    what another process needs to enter them under the same content-addressed ids."""
     from iras.geometry.poses import pose_entry
 
-    out = []
-    for a in plan.by_name("fixture"):
-        labels = plan.variables.get(str(a.args[3])) or ()
-        model = None
-        for lab in labels:
-            try:
-                model = pose_entry(lab).part
-            except IrasError:
-                continue
-        pairs = [
-            [str(p[1]), str(p[2])] for p in (a.args[2][1:] if isinstance(a.args[2], tuple) else ())
-        ]
-        if model:
-            out.append([model, str(a.args[1]), pairs])
+    out = {}
+    for k in plan.poses:
+        try:
+            e = pose_entry(k)
+        except IrasError:
+            continue
+        out[k] = [e.part, e.kind]
     return out
 
 
-def _restore_poses(plan: Plan, sources: list[list[Any]]) -> bool:
-    """Make the plan's pose ids known to this process's pose table (a cached plan read in a
-    new process): recompute the fixture poses as the planner did, then check every id names
-    the stored matrix. False when they do not agree."""
-    if not plan.poses:
-        return True
-    import numpy as np
+def _adopt_poses(plan: Plan, entries: dict[str, list[Any]]) -> bool:
+    """Enter a cached plan's poses into this process's pose table under their ids (which
+    are functions of the poses, :func:`iras.geometry.poses.pose_id`: nothing is recomputed).
+    False when an id does not name its stored content (a cache of another version)."""
+    from iras.geometry.poses import adopt_pose
 
-    from iras.geometry.poses import pose_entry
-
-    def agree() -> bool:
-        try:
-            return all(
-                np.allclose(pose_entry(k).T_world_part, np.array(v), atol=1e-9)
-                for k, v in plan.poses.items()
-            )
-        except IrasError:
+    for k, T in plan.poses.items():
+        part, kind = (entries.get(k) or [None, "pose"])[:2]
+        if not adopt_pose(k, T, part, kind):
             return False
-
-    if agree():
-        return True
-    from iras.geometry.predicates import fixture_poses
-
-    for model, fixture, pairs in sources:
-        try:
-            fixture_poses(model, fixture, [tuple(p) for p in pairs])
-        except IrasError:
-            return False
-    return agree()
+    return True
 
 
 def _with_poses(plan: Plan) -> Plan:
