@@ -19,12 +19,14 @@ test: setup
 bench: setup
 	@bash scripts/bench.sh
 
-# ruff (style and errors), then the walls of docs/architecture.md (import-linter contracts
-# in pyproject.toml's [tool.importlinter]). setup installs both (the dev extra).
+# ruff (style and errors), the walls of docs/architecture.md (import-linter contracts in
+# pyproject.toml's [tool.importlinter]), then mypy against its baseline (mypy-baseline.json,
+# which only shrinks). setup installs all three (the dev extra).
 lint: setup
 	@$(VENV)/bin/ruff check iras tests benchmarks
 	@$(VENV)/bin/ruff format --check iras tests benchmarks
 	@$(VENV)/bin/lint-imports
+	@$(PY) scripts/mypy_baseline.py
 
 format: setup
 	@$(VENV)/bin/ruff format iras tests benchmarks

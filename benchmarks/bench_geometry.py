@@ -6,7 +6,7 @@ object with
 - ``fixture_pose_us``: median CPU time of one full
   :func:`iras.geometry.fixture_pose.solve_fixture_pose` (rotation of Sec. V with Brent's
   method, translation, width, penetration and table checks; the solver memoizes nothing)
-  for the block in the clamp with the pairs of ``prolog/goals.pl``, each call from another
+  for the block in the clamp with the pairs of ``iras/logic/prolog/goals.pl``, each call from another
   random initial orientation R_0 (goal ≤ 100). An earlier line gives the rotation alone
   and the cached lookup the planner uses (:func:`fixture_pose_for`, an ``lru_cache``);
 - ``stable_poses_ms``: :func:`stable_pose_classes` from a loaded part with its caches cleared

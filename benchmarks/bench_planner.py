@@ -62,7 +62,7 @@ def ours(goal: str) -> tuple[float, int]:
 def kpeg_pddl(k: int) -> tuple[str, str]:
     """Ground STRIPS domain and problem: one block fixtured in the clamp, k pegs mated into it.
 
-    The same physics as prolog/actions.pl without label sets: locate, pickup, putdown (regrasp
+    The same physics as iras/logic/prolog/actions.pl without label sets: locate, pickup, putdown (regrasp
     area, two slots), fixture, unfixture, assemble, each action grounded per part.
     """
     parts = ["block"] + [f"peg{i}" for i in range(1, k + 1)]

@@ -175,7 +175,8 @@ def store_arrays(
             raise TypeError(f"cache entry {key}: array {k!r} holds Python objects")
     info = {"format": FORMAT, "key": key, "sha256": _arrays_digest(arrays)}
     buf = io.BytesIO()
-    np.savez(buf, __entry__=np.frombuffer(json.dumps(info).encode(), dtype=np.uint8), **arrays)
+    header = np.frombuffer(json.dumps(info).encode(), dtype=np.uint8)
+    np.savez(buf, **{"__entry__": header, **arrays})
     return _write(kind_dir(kind, folder) / f"{key}.npz", buf.getvalue())
 
 
@@ -208,7 +209,8 @@ def _write(path: Path, data: bytes) -> Path | None:
         return None
 
 
-def _corrupt(path: Path, why: str) -> None:
+def _corrupt(path: Path, why: str) -> Any:
+    """Report the corrupt entry ``path`` in one line, remove it; returns None (a miss)."""
     report(f"iras: cache: {path} is corrupt ({why}); rebuilding")
     path.unlink(missing_ok=True)
     return None

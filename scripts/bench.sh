@@ -4,7 +4,16 @@
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 PY="$ROOT/.venv/bin/python"
-mkdir -p "$ROOT/out"
+mkdir -p "$ROOT/out" "$ROOT/.venv/logs"
+# The benchmarks' anchors (Robotics Toolbox, Unified Planning with pyperplan) are the `bench`
+# extra: installed here when missing (idempotent; a second run only checks the imports).
+if ! "$PY" -c "import roboticstoolbox, unified_planning, up_pyperplan" >/dev/null 2>&1; then
+  echo "[bench] installing the bench extra (log: .venv/logs/bench-pip.log)" >&2
+  if ! "$PY" -m pip install -e "$ROOT[bench]" >"$ROOT/.venv/logs/bench-pip.log" 2>&1; then
+    echo "[bench] installing the bench extra failed; see .venv/logs/bench-pip.log" >&2
+    exit 1
+  fi
+fi
 shopt -s nullglob
 benches=("$ROOT"/benchmarks/bench_*.py)
 if [ ${#benches[@]} -eq 0 ]; then

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Provision everything iras needs, idempotently: a SWI-Prolog >= 9.1.12, then .venv with iras
-# (editable, with its dev extra: pytest, ruff, import-linter) and janus-swi built against that
+# (editable, with its dev extra: pytest, ruff, import-linter, mypy) and janus-swi built against that
 # SWI-Prolog. Run by `make setup`, and so by `make demo`, `make test`, `make lint` and
 # `make bench`. When everything is in place it only checks and takes well under 10 s.
 #
@@ -204,9 +204,10 @@ main() {
   local want
   want="$(cat "$ROOT/pyproject.toml" | sha256sum | cut -c1-16) $SWIPL_EXE $SWIPL_VER"
   # Up to date: same pyproject.toml and SWI-Prolog as the last install, iras and janus-swi
-  # importable, and the dev extra's tools (pytest, ruff, lint-imports) in place.
+  # importable, and the dev extra's tools (pytest, ruff, lint-imports, mypy) in place.
   if [ -f "$STAMP" ] && [ "$(cat "$STAMP")" = "$want" ] \
       && [ -x "$VENV/bin/pytest" ] && [ -x "$VENV/bin/ruff" ] && [ -x "$VENV/bin/lint-imports" ] \
+      && [ -x "$VENV/bin/mypy" ] \
       && "$VENV/bin/python" -c "import iras, janus_swi" >/dev/null 2>&1; then
     step "Python environment up to date ($VENV)"
   else

@@ -1,4 +1,4 @@
-"""Run every plunit suite (``prolog/*.plt``) inside the embedded engine.
+"""Run every plunit suite (``iras/logic/prolog/*.plt``) inside the embedded engine.
 
 One pytest test per ``.plt`` file; a failure names each failed Prolog test as
 ``unit:test``. The suites run in the same process as the Python predicates they call.
@@ -10,7 +10,7 @@ from pathlib import Path
 
 import pytest
 
-PROLOG = Path(__file__).resolve().parents[1] / "prolog"
+PROLOG = Path(__file__).resolve().parents[1] / "iras" / "logic" / "prolog"
 PLT_FILES = sorted(PROLOG.glob("*.plt"))
 
 

@@ -1,5 +1,5 @@
 """The walls of docs/architecture.md that import-linter cannot see (``make lint`` checks the
-imports): the simulator's cameras satisfy the camera port, and one file of prolog/ calls janus."""
+imports): the simulator's cameras satisfy the camera port, and one file of iras/logic/prolog/ calls janus."""
 
 from __future__ import annotations
 
@@ -10,7 +10,7 @@ import numpy as np
 
 from iras.interfaces import camera as port
 
-PROLOG = Path(__file__).resolve().parents[1] / "prolog"
+PROLOG = Path(__file__).resolve().parents[1] / "iras" / "logic" / "prolog"
 
 #: What calling Python from Prolog looks like: janus' library, its py_* predicates, janus:Goal.
 JANUS_USE = re.compile(r"library\(janus\)|\bjanus:|\bpy_(call|iter|import|run|setattr|free)\(")
@@ -52,4 +52,4 @@ def test_only_the_bridge_calls_python_from_prolog():
             code = line.split("%", 1)[0]
             if JANUS_USE.search(code):
                 offenders.append(f"{f.name}:{n}: {line.strip()}")
-    assert not offenders, "janus used outside prolog/bridge.pl:\n" + "\n".join(offenders)
+    assert not offenders, "janus used outside iras/logic/prolog/bridge.pl:\n" + "\n".join(offenders)

@@ -180,7 +180,7 @@ def _mated_pose(part, mate):
 
 
 def _mate_goals() -> list[dict[str, Any]]:
-    """The assembled goals of the named goals (``prolog/goals.pl``): goal name, held
+    """The assembled goals of the named goals (``iras/logic/prolog/goals.pl``): goal name, held
     instance, mate id, fixture (``None`` for a base placed on the table) and contact pairs."""
     from iras.planning.planner import engine
 

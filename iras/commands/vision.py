@@ -313,17 +313,17 @@ def _show(args) -> int:
     if args.json:
         emit_json({"ok": True, "seed": args.seed, "files": files, "parts": parts})
     else:
-        for e in parts:
-            t = e["truth"]
-            if "detection" in e:
-                d = e["detection"]
+        for entry in parts:
+            t = entry["truth"]
+            if "detection" in entry:
+                d = entry["detection"]
                 say(
-                    f"{e['part']}: {d['pose_class']} at ({d['x']:.4f}, {d['y']:.4f}) m, theta {d['theta']:.4f} rad "
+                    f"{entry['part']}: {d['pose_class']} at ({d['x']:.4f}, {d['y']:.4f}) m, theta {d['theta']:.4f} rad "
                     f"[truth {t['pose_class']}; error {d['error_mm']:.2f} mm, {d['error_deg']:.3f} deg; {d['ms']:.1f} ms]"
                 )
             else:
                 say(
-                    f"{e['part']}: not located ({e['failure']['reason']}: {e['failure']['detail']}) [truth {t['pose_class']}]"
+                    f"{entry['part']}: not located ({entry['failure']['reason']}: {entry['failure']['detail']}) [truth {t['pose_class']}]"
                 )
         for f in files:
             say(f"wrote {f}")

@@ -2,7 +2,7 @@
 out, and how each posted constraint kind is evaluated.
 
 Each action name maps to one **executor**, the Python mirror of the rule that defines the
-action on the Prolog side (``prolog/actions.pl`` and users' rule files). The six actions of
+action on the Prolog side (``iras/logic/prolog/actions.pl`` and users' rule files). The six actions of
 Fig. 5 have built-in executors (:mod:`iras.execution.builtin`); a user who adds an action in a
 rule file ``my_rules.pl`` adds its executor in a Python module of the same stem beside it,
 ``my_rules.py``, which defines any of

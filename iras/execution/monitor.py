@@ -79,10 +79,6 @@ class PickupFailed(ActionFailed):
     """The jaw width after closing (or after lifting) is not the grasp's width."""
 
 
-class MateFailed(ActionFailed):
-    """The mate could not be completed, even with the fine-motion search."""
-
-
 @dataclass
 class MonitorStats:
     """Time spent (ms) and counts, for the episode's report."""

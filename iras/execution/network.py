@@ -81,9 +81,9 @@ def action_schemas() -> dict[str, tuple[Schema, ...]]:
 
 
 def _prolog_file(name: str) -> str:
-    from pathlib import Path
+    from iras.logic.engine import PROLOG_DIR
 
-    return str(Path(__file__).resolve().parents[2] / "prolog" / name)
+    return str(PROLOG_DIR / name)
 
 
 # -- terms ----------------------------------------------------------------------------------
@@ -241,11 +241,6 @@ class ExecNetwork:
         if action_id in self.executed:
             raise IrasError(f"action {action_id} was already executed")
         self.executed.append(action_id)
-
-    def successors(self, action_id: str) -> list[PlannedAction]:
-        """Actions directly after ``action_id`` in prior_to, in plan order."""
-        after = {b for a, b in self.prior_to if a == action_id}
-        return [self.actions[i] for i in self.order if i in after]
 
     def consumer_of_holding(self, pickup: PlannedAction) -> PlannedAction | None:
         """The action that needs what ``pickup`` establishes (``holding(Part, Grasp, Pos)``):

@@ -74,11 +74,6 @@ def pairs_of(term: Term) -> tuple[tuple[str, str], ...]:
     return tuple((str(p[1]), str(p[2])) for p in items)
 
 
-def vector_of(term: Term) -> np.ndarray:
-    items = term[1:] if isinstance(term, tuple) and term and term[0] == LIST else term
-    return np.array([float(v) for v in items])
-
-
 class ExecutionPlanner:
     """Execution planning for one cell; reused by every execution of a process.
 

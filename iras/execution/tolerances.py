@@ -38,10 +38,8 @@ MATE_STOP_SHORT = 0.0025
 #: After releasing a mated part the gripper retreats this far along its approach axis (m).
 RETREAT_DISTANCE = 0.08
 
-#: A mate is confirmed when the axial force on the wrist is below this once seated (N) ...
+#: A mate is confirmed when the axial force on the wrist is below this once seated (N).
 MATE_MAX_AXIAL_FORCE = 25.0
-#: ... and the lateral force is below this (N).
-MATE_MAX_LATERAL_FORCE = 5.0
 
 #: Spiral fine-motion search about the hole axis after a jam (Sec. VIII item 5, [15]):
 #: back off this much along the axis (m), then try offsets on an Archimedean spiral with

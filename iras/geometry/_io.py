@@ -7,10 +7,11 @@ JSON path of the offending value (``faces[3].normal``).
 
 from __future__ import annotations
 
+import builtins
 import json
 import math
 from pathlib import Path
-from typing import Any
+from typing import Any, NoReturn
 
 import numpy as np
 
@@ -57,7 +58,7 @@ class Reader:
     def _key(self, key: str) -> str:
         return f"{self.where}.{key}" if self.where else key
 
-    def fail(self, problem: str) -> None:
+    def fail(self, problem: builtins.str) -> NoReturn:
         """Raise :class:`ModelFileError` for this file."""
         raise ModelFileError(self.path, problem)
 
@@ -80,13 +81,13 @@ class Reader:
             self.fail(f"{self._key(key)} must be a list")
         return [Reader(self.path, v, f"{self._key(key)}[{i}]") for i, v in enumerate(value)]
 
-    def str(self, key: str, default: Any = ...) -> str:
+    def str(self, key: builtins.str, default: Any = ...) -> builtins.str:
         value = self.raw(key, default)
         if not isinstance(value, str) or not value:
             self.fail(f"{self._key(key)} must be a non-empty string, got {value!r}")
         return value
 
-    def number(self, key: str, default: Any = ..., positive: bool = False) -> float:
+    def number(self, key: builtins.str, default: Any = ..., positive: bool = False) -> float:
         value = self.raw(key, default)
         if isinstance(value, bool) or not isinstance(value, (int, float)):
             self.fail(f"{self._key(key)} must be a number, got {value!r}")
@@ -96,7 +97,7 @@ class Reader:
             self.fail(f"{self._key(key)} must be positive, got {value!r}")
         return float(value)
 
-    def integer(self, key: str, default: Any = ..., minimum: int | None = None) -> int:
+    def integer(self, key: builtins.str, default: Any = ..., minimum: int | None = None) -> int:
         value = self.raw(key, default)
         if isinstance(value, bool) or not isinstance(value, int):
             self.fail(f"{self._key(key)} must be an integer, got {value!r}")
@@ -104,11 +105,15 @@ class Reader:
             self.fail(f"{self._key(key)} must be >= {minimum}, got {value}")
         return value
 
-    def vector(self, key: str, n: int = 3, default: Any = ..., unit: bool = False) -> np.ndarray:
+    def vector(
+        self, key: builtins.str, n: int = 3, default: Any = ..., unit: bool = False
+    ) -> np.ndarray:
         value = self.raw(key, default)
         return self.as_vector(value, self._key(key), n, unit)
 
-    def as_vector(self, value: Any, name: str, n: int = 3, unit: bool = False) -> np.ndarray:
+    def as_vector(
+        self, value: Any, name: builtins.str, n: int = 3, unit: bool = False
+    ) -> np.ndarray:
         if (
             not isinstance(value, list)
             or len(value) != n

@@ -48,11 +48,6 @@ def transform_boxes(T: Mat4, boxes: list[Box]) -> list[Box]:
     return [(s, T @ Tb) for s, Tb in boxes]
 
 
-def boxes_below_table(boxes: list[Box], table_z: float = 0.0) -> bool:
-    """True when any box (world frame) reaches below the table plane z = ``table_z``."""
-    return any(box_corners(s, T)[:, 2].min() < table_z for s, T in boxes)
-
-
 def _box_object(size: np.ndarray, T: Mat4) -> fcl.CollisionObject:
     return fcl.CollisionObject(
         fcl.Box(*map(float, size)), fcl.Transform(T[:3, :3].copy(), T[:3, 3].copy())

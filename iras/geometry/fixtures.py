@@ -102,11 +102,6 @@ class FixtureModel:
         except (KeyError, TypeError):
             raise UnknownFace(f"fixture {self.name}", face_id, list(self.faces)) from None
 
-    def face_point(self, face_id: str, opening: float) -> Vec3:
-        """A point of face ``face_id`` (fixture frame, m) with the jaws at ``opening`` (m)."""
-        f = self.face(face_id)
-        return f.point + (opening * self.clamping_axis if f.moves else 0.0)
-
     @functools.cached_property
     def fixed_jaw(self) -> FixtureFace | None:
         """The fixed face whose normal is the clamping axis (the moving jaw pushes a part

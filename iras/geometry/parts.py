@@ -915,8 +915,3 @@ def check_mate_kinds(part: PartModel, mate: Mate, other: PartModel) -> None:
             f"with the {f.kind} feature {f.id!r} of {other.name} (a {peg.kind} mates with a "
             f"{want} only)",
         )
-
-
-def face_error(part: PartModel, face_id: Any) -> UnknownFace:
-    """The error for an unknown face of ``part`` (for callers that validate ids)."""
-    return UnknownFace(f"part {part.name}", face_id, list(part.faces))

@@ -241,11 +241,6 @@ def placement_transform(cls: StablePoseClass, yaw: float, xy=(0.0, 0.0)) -> Mat4
     return T
 
 
-def same_class_normal(part: PartModel, n_a: Vec3, n_b: Vec3) -> bool:
-    """True when two contact normals (part frame) are equivalent under the part's symmetries."""
-    return any(np.dot(S @ n_a, n_b) > 1 - DIRECTION_TOL for S in _symmetries(part))
-
-
 def yaw_symmetry_order(part: PartModel, cls: StablePoseClass) -> int:
     """How many part symmetries turn the part about the vertical in class ``cls`` (1 if
     none): yaws that differ by 2π / order are the same placement."""

@@ -228,8 +228,8 @@ class EpisodeRunner:
         res.arcs = ex.net.arc_lines()
         res.violations = list(cell.violations())
         injected: dict[str, int] = {}
-        for e in cell.events:
-            f = e.data.get("fault") if isinstance(e.data, dict) else None
+        for ev in cell.events:
+            f = ev.data.get("fault") if isinstance(ev.data, dict) else None
             if f:
                 injected[f] = injected.get(f, 0) + 1
         res.faults["injected"] = injected

@@ -34,23 +34,6 @@ class NotWithinJointLimits(KinematicsError):
         )
 
 
-class UnreachablePose(KinematicsError):
-    """No arm configuration within the joint limits reaches a pose.
-
-    Args:
-        what: which pose (``"grasp peg_g3 at approach"``).
-        position: the target's position (m, in the frame named by ``frame``).
-        reason: why (``"out of reach"``, ``"outside joint limits"``, ...).
-        frame: the frame the position is given in.
-    """
-
-    def __init__(self, what: str, position: Sequence[float], reason: str, frame: str = "world"):
-        self.what, self.reason, self.frame = what, reason, frame
-        self.position = tuple(float(v) for v in position)
-        p = ", ".join(f"{v:.4f}" for v in self.position)
-        super().__init__(f"{what} at ({p}) m in {frame} is unreachable: {reason}")
-
-
 class IterativeIKFailed(KinematicsError):
     """Pinocchio's iterative IK did not converge.
 

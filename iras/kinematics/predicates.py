@@ -1,5 +1,5 @@
 """The kinematic constraints Prolog may call (paper Fig. 6): ``reachable`` and
-``mate_reachable`` over grasp sets, through the bridge (``prolog/kinematics.pl``).
+``mate_reachable`` over grasp sets, through the bridge (``iras/logic/prolog/kinematics.pl``).
 
 Registered in :data:`iras.logic.registry.PROVIDERS`. Arguments are plain data:
 

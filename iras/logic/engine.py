@@ -1,7 +1,7 @@
 """The embedded SWI-Prolog engine: the only module that imports ``janus_swi``.
 
 :func:`get_engine` finds SWI-Prolog (:mod:`iras.logic.swipl`), sets ``SWI_HOME_DIR`` before
-janus is imported, consults ``prolog/bridge.pl`` and returns the process-wide
+janus is imported, consults ``iras/logic/prolog/bridge.pl`` and returns the process-wide
 :class:`Engine`. Prolog exceptions come back as :class:`~iras.errors.PrologError` carrying
 the error term and, where Prolog names them, file and line; an :class:`~iras.errors.IrasError`
 raised by a Python predicate that Prolog called is re-raised as itself.
@@ -13,6 +13,7 @@ import os
 import re
 import threading
 from collections.abc import Iterator
+from importlib import resources
 from pathlib import Path
 from typing import Any
 
@@ -20,8 +21,13 @@ from iras.errors import IrasError, PrologError, RuleFileError, SetupError
 from iras.logic import registry
 from iras.logic.swipl import SwiInstallation, find_installation
 
-#: The project's Prolog sources (top-level ``prolog/``), overridable for tests.
-PROLOG_DIR = Path(os.environ.get("IRAS_PROLOG_DIR", Path(__file__).resolve().parents[2] / "prolog"))
+#: The Prolog sources: package data of ``iras`` (``iras/logic/prolog/``), found through
+#: :mod:`importlib.resources` so that an installed wheel finds them; ``IRAS_PROLOG_DIR``
+#: overrides (tests).
+PROLOG_DIR = Path(
+    os.environ.get("IRAS_PROLOG_DIR")
+    or str(resources.files("iras").joinpath("logic").joinpath("prolog"))
+)
 
 _lock = threading.Lock()
 _engine: Engine | None = None

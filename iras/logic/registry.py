@@ -1,6 +1,6 @@
 """The one registry of Python predicates that Prolog may call.
 
-Prolog reaches Python only through ``iras_call/3`` (``prolog/bridge.pl``), which calls
+Prolog reaches Python only through ``iras_call/3`` (``iras/logic/prolog/bridge.pl``), which calls
 :func:`dispatch` with a registered name and a list of arguments. Each layer that offers
 predicates (geometry, kinematics, ...) keeps a module-level mapping ``PREDICATES`` of
 ``name -> PredicateSpec`` in a module listed in :data:`PROVIDERS`; this module collects them

@@ -1,6 +1,6 @@
 """The assembly task planner's Python side (Sec. IV, VII).
 
-The search itself is Prolog (``prolog/planner.pl``, actions in ``prolog/actions.pl``); here:
+The search itself is Prolog (``iras/logic/prolog/planner.pl``, actions in ``iras/logic/prolog/actions.pl``); here:
 
 - :func:`plan_goal` ``(goal="paper", rules=None, use_cache=True, options=None) -> (Plan,
   PlanInfo)``, the entry point;

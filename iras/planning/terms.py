@@ -1,6 +1,6 @@
 """Prolog terms as plain Python values.
 
-The Prolog side (``prolog/plan_export.pl``) hands over terms as JSON-like data: atoms and
+The Prolog side (``iras/logic/prolog/plan_export.pl``) hands over terms as JSON-like data: atoms and
 numbers as themselves, lists as lists, a compound ``f(a, b)`` as ``{"f": "f", "args": [a, b]}``.
 Here they become hashable values: atoms ``str``, numbers ``int``/``float``, lists
 ``("[]", *items)`` and compounds ``(functor, *args)``, so facts can live in sets.

@@ -1,4 +1,4 @@
-"""An independent plan validator: shares no code with the planner (``prolog/planner.pl``).
+"""An independent plan validator: shares no code with the planner (``iras/logic/prolog/planner.pl``).
 
 It reads only the plan (a :class:`~iras.planning.plan.Plan` or its JSON dict): the actions with
 their instantiated preconditions, add and delete lists, the ``prior_to`` order, the label sets,
@@ -9,7 +9,7 @@ the non-codesignation pairs, the goal and the initial facts. A plan is valid whe
    action (``member``, ``same_pose``, ``in_pose_class``) admits the variable's labels, no
    non-codesignation pair forced equal;
 3. each action of the cell's six kinds has the effects the cell's physics demands (a table
-   written here, independently of ``prolog/actions.pl``: a pickup closes the gripper on the
+   written here, independently of ``iras/logic/prolog/actions.pl``: a pickup closes the gripper on the
    part and takes it off the table, a fixture frees the gripper and occupies the fixture, ...);
 4. every linearization of the partial order, executed under STRIPS semantics from the initial
    facts (nothing about a part is known: its pose must be sensed by ``locate``), has every

@@ -95,9 +95,6 @@ from iras.types import FloatArray, JointBatch, Mat4, Vec6
 #: The TCP orientation of a gripper-camera view: approach axis (TCP z) straight down.
 R_LOOK_DOWN = np.array([[1.0, 0.0, 0.0], [0.0, -1.0, 0.0], [0.0, 0.0, -1.0]])
 
-#: Where a part that fell off the table lies (below the table, out of the arm's way).
-FLOOR_NAME = "floor"
-
 
 @dataclass(frozen=True)
 class _Mating:

@@ -27,7 +27,7 @@ from iras.geometry.parts import load_part, part_path
 from iras.geometry.stable_poses import canonicalize, part_symmetries, pose_class
 from iras.geometry.transforms import make_transform, rotz
 
-FIXTURE_PAIRS = (("bottom", "base"), ("yneg", "fixed_jaw"))  # as prolog/goals.pl uses
+FIXTURE_PAIRS = (("bottom", "base"), ("yneg", "fixed_jaw"))  # as iras/logic/prolog/goals.pl uses
 
 
 @pytest.fixture(scope="module")

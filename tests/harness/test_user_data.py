@@ -37,28 +37,32 @@ def _renamed(model: str, new: str, partner: tuple[str, str] | None = None) -> di
     return data
 
 
+#: The user's peg4 into the shipped block on the table (a mate partner across folders).
 GOAL = (
-    "assembled(peg3_on_block3, gripper_held_object(peg3), "
-    "placed_object(block3, regrasp_area, block3_bottom), "
-    "mate_faces([shaft_side-hole_wall, shoulder-top]), mate_transform(peg3_in_block3_hole), "
+    "assembled(peg4_on_block, gripper_held_object(peg4), "
+    "placed_object(block, regrasp_area, block_bottom), "
+    "mate_faces([shaft_side-hole_wall, shoulder-top]), mate_transform(peg4_in_block_hole), "
     "mate_vector([0, 0, -1]))"
 )
 
 
 @pytest.fixture
 def user_dir(tmp_path):
+    """A folder with a block and a peg of the user's own (block3, peg3 into it), another peg
+    (peg4, into the shipped block) and a scenario for peg4."""
     d = tmp_path / "mydata"
     (d / "parts").mkdir(parents=True)
     (d / "scenarios").mkdir()
     (d / "parts" / "block3.json").write_text(json.dumps(_renamed("block", "block3")))
     (d / "parts" / "peg3.json").write_text(json.dumps(_renamed("peg", "peg3", ("block", "block3"))))
-    (d / "scenarios" / "peg3_on_block3.json").write_text(
+    (d / "parts" / "peg4.json").write_text(json.dumps(_renamed("peg", "peg4", ("block", "block"))))
+    (d / "scenarios" / "peg4_on_block.json").write_text(
         json.dumps(
             {
                 "format": "iras-scenario/2",
-                "description": "The user's peg into the user's block on the table.",
+                "description": "The user's peg into the shipped block on the table.",
                 "goal": GOAL,
-                "parts": {"block3": "block3", "peg3": "peg3"},
+                "parts": {"block": "block", "peg4": "peg4"},
             }
         )
     )
@@ -77,7 +81,7 @@ def test_folders_come_before_the_shipped_data_and_are_restored(user_dir, monkeyp
         assert os.environ["IRAS_DATA"] == str(user_dir.resolve())
         assert {"peg3", "block3", "peg", "block"} <= set(names("parts"))
         assert find_file("parts", "peg3") == user_dir.resolve() / "parts" / "peg3.json"
-        assert find_file("scenarios", "peg3_on_block3") is not None
+        assert find_file("scenarios", "peg4_on_block") is not None
         # a user's file of a shipped name overrides the shipped one
         (user_dir / "parts" / "peg.json").write_text("{}")
         assert find_file("parts", "peg") == user_dir.resolve() / "parts" / "peg.json"
@@ -136,7 +140,7 @@ def test_a_user_scenario_assembles_with_vision_trained_on_first_use(
     monkeypatch.setenv("IRAS_CACHE_DIR", str(tmp_path / "cache"))
     monkeypatch.delenv("IRAS_PLAN_CACHE", raising=False)
     before = _package_stamps()
-    argv = ["batch", "--data", str(user_dir), "--scenario", "peg3_on_block3"]
+    argv = ["batch", "--data", str(user_dir), "--scenario", "peg4_on_block"]
     argv += ["--trials", "3", "--seed", "40", "--sensor", "vision", "--json"]
     code = main(argv)
     captured = capsys.readouterr()
@@ -144,12 +148,12 @@ def test_a_user_scenario_assembles_with_vision_trained_on_first_use(
     assert code == 0, out
     assert out["success_rate"] == 1.0, [r["reason"] for r in out["rows"]]
     lines = [ln for ln in captured.err.splitlines() if "vision: training exemplars" in ln]
-    assert len(lines) == 1 and "block3" in lines[0] and "peg3" in lines[0]
+    assert len(lines) == 1 and "peg4" in lines[0] and "block" not in lines[0]
     cache = Path(tmp_path / "cache")
-    assert len(list((cache / "exemplars").glob("*.json"))) == 2
+    assert len(list((cache / "exemplars").glob("*.json"))) == 1  # the shipped block's fit
     assert list((cache / "gstar").glob("*.npz")) and list((cache / "plans").glob("*.json"))
     # the second run reads what the first stored: no training
-    again = ["batch", "--data", str(user_dir), "--scenario", "peg3_on_block3"]
+    again = ["batch", "--data", str(user_dir), "--scenario", "peg4_on_block"]
     code = main([*again, "--trials", "1", "--seed", "50", "--sensor", "vision", "--json"])
     captured = capsys.readouterr()
     assert code == 0 and "vision: training" not in captured.err

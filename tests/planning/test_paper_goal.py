@@ -133,7 +133,7 @@ def test_rationale_records_the_promotion(paper):
 
 
 def test_posted_kinematic_constraints_are_callable_by_execution(paper):
-    """The fixture's posted reachable/3 is in the form of prolog/kinematics.pl: with its pose
+    """The fixture's posted reachable/3 is in the form of iras/logic/prolog/kinematics.pl: with its pose
     variable at its label (PTm) it enumerates feasible grasps, and some are in grasp_2's set."""
     from iras.logic.engine import PROLOG_DIR, get_engine
     from iras.planning.terms import to_json

@@ -178,7 +178,7 @@ error_location(Term, Default, F, L) :-
 %   `Unit:Test` atoms of the tests that failed, raised or timed out.
 %
 %   ```
-%   ?- run_test_file('prolog/bridge.plt', R).
+%   ?- run_test_file('iras/logic/prolog/bridge.plt', R).
 %   R = _{blocked:0, failed:[], passed:4}.
 %   ```
 run_test_file(PltFile, Report) :-

@@ -36,7 +36,7 @@ an `uncertainty_check(Kind, Args)` term (evaluated at execution time,
 Sec. VI), an add list and a delete list.
 
 Kinematic constraints are only posted: the task planner never evaluates them
-(Sec. VII). They are in the form of prolog/kinematics.pl, so the execution
+(Sec. VII). They are in the form of iras/logic/prolog/kinematics.pl, so the execution
 planner can call them as they are: `reachable(Grasp, Pos, Approach)` with
 Approach a distance back along the grasp's approach axis (pickup, putdown)
 or the fixture's approach point `[X, Y, Z]` (fixture, unfixture), and
