@@ -47,13 +47,17 @@ def fixture_ok_grasps(part: PartModel, pose: FixturePose) -> list[Grasp]:
     ]
 
 
+# The caches below are keyed by the loaded part models (``PartModel`` is hashed by identity,
+# and load_part gives a new model when the part file changes), not by part names alone: an
+# edited part file, or another data folder's part of the same name, is never answered from
+# a stale entry.
+
+
 @functools.lru_cache(maxsize=64)
 def _fixture_pose(
-    part_name: str, fixture_name: str, pairs: tuple[tuple[str, str], ...]
+    part: PartModel, fixture_name: str, pairs: tuple[tuple[str, str], ...]
 ) -> FixturePose:
-    return solve_fixture_pose(
-        load_part(part_name), load_cell().fixture(fixture_name), pairs, check_contact=True
-    )
+    return solve_fixture_pose(part, load_cell().fixture(fixture_name), pairs, check_contact=True)
 
 
 def fixture_pose_for(
@@ -70,15 +74,15 @@ def fixture_pose_for(
     """
     part = load_part(part_name)
     norm = tuple((part.face(a).id, str(b)) for a, b in pairs)
-    return _fixture_pose(part.name, fixture_name, norm)
+    return _fixture_pose(part, fixture_name, norm)
 
 
 @functools.lru_cache(maxsize=64)
 def _fixture_grasp_ids(
-    part_name: str, fixture_name: str, pairs: tuple[tuple[str, str], ...]
+    part: PartModel, fixture_name: str, pairs: tuple[tuple[str, str], ...]
 ) -> tuple[str, ...]:
-    pose = _fixture_pose(part_name, fixture_name, pairs)
-    return tuple(g.id for g in fixture_ok_grasps(load_part(part_name), pose))
+    pose = _fixture_pose(part, fixture_name, pairs)
+    return tuple(g.id for g in fixture_ok_grasps(part, pose))
 
 
 def fixture_grasps(
@@ -86,7 +90,7 @@ def fixture_grasps(
 ) -> list[Grasp]:
     """OkGrasps of Fig. 5 for ``part`` in ``fixture`` with the contact ``pairs`` (cached)."""
     pose = fixture_pose_for(part_name, fixture_name, pairs)
-    ids = set(_fixture_grasp_ids(part_name, fixture_name, pose.pairs))
+    ids = set(_fixture_grasp_ids(load_part(part_name), fixture_name, pose.pairs))
     return [g for g in grasps(load_part(part_name)) if g.id in ids]
 
 
@@ -120,7 +124,6 @@ def mate_ok_grasps(
     ]
 
 
-@functools.lru_cache(maxsize=64)
 def _mate_grasp_ids(
     part_name: str,
     mate_id: str,
@@ -129,12 +132,28 @@ def _mate_grasp_ids(
     alternative: int = 0,
 ) -> tuple[str, ...]:
     """Ids of the grasps free in the ``alternative``-th configuration of
-    :func:`mate_alternatives` (0: the declared one, :func:`mated_pose`)."""
+    :func:`mate_alternatives` (0: the declared one, :func:`mated_pose`); cached per the
+    models of the held part and its partner."""
+    part = load_part(part_name)
+    mate = part.mates.get(mate_id)
+    other = load_part(mate.other_part) if mate is not None else None
+    return _mate_grasp_ids_of(part, other, mate_id, fixture_name, pairs, alternative)
+
+
+@functools.lru_cache(maxsize=64)
+def _mate_grasp_ids_of(
+    part: PartModel,
+    _other: PartModel | None,
+    mate_id: str,
+    fixture_name: str | None,
+    pairs: tuple[tuple[str, str], ...] | None,
+    alternative: int,
+) -> tuple[str, ...]:
     mate = mated_pose(mate_id) if alternative == 0 else mate_alternatives(mate_id)[alternative]
     fp = None
     if fixture_name is not None:
         fp = fixture_pose_for(mate.mate.other_part, fixture_name, pairs or ())
-    return tuple(g.id for g in mate_ok_grasps(load_part(part_name), mate, fp))
+    return tuple(g.id for g in mate_ok_grasps(part, mate, fp))
 
 
 def _key_pairs(

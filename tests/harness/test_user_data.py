@@ -173,3 +173,27 @@ def test_an_edited_part_file_is_never_used_with_stale_vision(user_dir, tmp_path,
         path.write_text(json.dumps(data))
         assert exemplar_key("peg3") != k1
         assert exemplar_key("peg") == exemplar_key("peg")  # the shipped one is untouched
+
+
+def test_an_edited_part_file_gives_fresh_grasp_sets_in_the_same_process(user_dir):
+    """The geometry's caches are keyed by the loaded model: after an edit of the part file, the
+    mate grasps are those of the new file, not a stale entry under the same part name."""
+    from iras.geometry.grasp_sets import fixture_grasps, mate_grasps
+
+    path = user_dir / "parts" / "peg4.json"
+    with using_data_folders([user_dir]):
+        before = len(mate_grasps("peg4", "peg4_in_block_hole"))
+        fixtured = len(
+            fixture_grasps("block", "clamp", [("bottom", "base"), ("yneg", "fixed_jaw")])
+        )
+        data = json.loads(path.read_text())
+        data["grasp_steps"] = {"position_m": 0.006, "approach_deg": 22.5}
+        path.write_text(json.dumps(data))
+        st = path.stat()
+        os.utime(path, ns=(st.st_atime_ns, st.st_mtime_ns + 1_000_000))
+        after = len(mate_grasps("peg4", "peg4_in_block_hole"))
+        assert after > before > 0
+        assert (
+            len(fixture_grasps("block", "clamp", [("bottom", "base"), ("yneg", "fixed_jaw")]))
+            == fixtured
+        )
