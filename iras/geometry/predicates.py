@@ -6,7 +6,7 @@ fail). Arguments arrive as plain data: atoms as ``str``, ``PartFace-FixtureFace`
 2-tuples, lists as lists; results are atoms (``str``), numbers, lists and booleans.
 
 Labels the planner uses: pose class names (``block_bottom``), grasp ids (``block_g9``), pose
-ids of the pose table (``tm_block_clamp_1`` is PTm, ``ftm_block_clamp_1`` is FTm; see
+ids of the pose table (``tm_block_clamp_fe2e4764f0`` is PTm, ``ftm_block_clamp_84147005bf`` is FTm; see
 :mod:`iras.geometry.poses`), mate ids (``peg_in_block_hole``). Units: metres, radians; poses
 are world-frame 4×4 transforms given as lists of four rows.
 

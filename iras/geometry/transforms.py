@@ -126,7 +126,7 @@ def check_transform(T: object, what: str, tol: float = 1e-6) -> Mat4:
 
     Args:
         T: anything array-like (a list of 4 rows from Prolog, an ndarray).
-        what: how to name it in the error, e.g. ``"pose tm_block_clamp_1"``.
+        what: how to name it in the error, e.g. ``"pose tm_block_clamp_fe2e4764f0"``.
         tol: tolerance on orthonormality and on the last row.
 
     Raises:

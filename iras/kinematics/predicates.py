@@ -3,7 +3,7 @@
 
 Registered in :data:`iras.logic.registry.PROVIDERS`. Arguments are plain data:
 
-* a **pose** is a pose id of geometry's pose table (``pos_peg_1``, ``ftm_block_clamp_1``) or a
+* a **pose** is a pose id of geometry's pose table (``pos_peg_1``, ``ftm_block_clamp_84147005bf``) or a
   world 4x4 given as four rows (m);
 * an **approach** for ``reachable`` is a distance (m) back along the grasp's approach axis, a
   world point ``[x, y, z]`` for the TCP (the fixture's approach point of Fig. 5), or a fixture

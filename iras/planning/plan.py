@@ -76,7 +76,7 @@ class Plan:
         stats: planner statistics (``nodes_expanded``, ``planning_cpu_ms``, ...).
         links: ``(establisher, condition, consumer)`` causal links (the rationale).
         declobbered: ``(clobberer, kind)`` for each threat the planner resolved.
-        poses: pose id (a label of a pose variable, e.g. ``tm_block_clamp_1``) -> its 4x4
+        poses: pose id (a label of a pose variable, e.g. ``tm_block_clamp_fe2e4764f0``) -> its 4x4
             world transform (rows, metres), so a plan read from the cache keeps them.
     """
 

@@ -22,7 +22,7 @@ Thin wrappers over the Python predicates of `iras.geometry.predicates`
 checks at the boundary, the tests as semidet predicates, PTm and FTm as
 separate arguments. The meaning of each is in `docs/predicates.md`.
 Labels are atoms: pose classes (`block_bottom`), grasps (`block_g9`), pose
-ids (`tm_block_clamp_1`, `ftm_block_clamp_1`), mates
+ids (`tm_block_clamp_fe2e4764f0`, `ftm_block_clamp_84147005bf`), mates
 (`peg_in_block_hole`). Contact face pairs are lists of
 `PartFace-FixtureFace`. Units: metres, radians; matrices are lists of four
 rows, world frame unless said otherwise.
@@ -72,7 +72,7 @@ pickup_grasps(Part, Class, Grasps) :-
 %
 %   ```
 %   ?- fixture_poses(block, clamp, [bottom-base, yneg-fixed_jaw], P, F, W).
-%   P = tm_block_clamp_1, F = ftm_block_clamp_1, W = 0.045.
+%   P = tm_block_clamp_fe2e4764f0, F = ftm_block_clamp_84147005bf, W = 0.045.
 %   ```
 %
 %   @error python_error('CoplanarFacePairs', _) for parallel face normals.

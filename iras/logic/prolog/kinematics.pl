@@ -18,7 +18,7 @@ with Grasp unbound the predicates enumerate the feasible grasps, with Grasp
 bound they test that one grasp.
 
 Arguments: Pos and FixPos are pose ids of geometry's pose table
-(`pos_peg_1`, `ftm_block_clamp_1`) or four rows of a world 4x4 (m).
+(`pos_peg_1`, `ftm_block_clamp_84147005bf`) or four rows of a world 4x4 (m).
 ApproachPt is a distance (m) back along the grasp's approach axis, a world
 point `[X, Y, Z]` or a fixture name (its approach point). MateTm is a mate
 id (`peg_in_block_hole`); Approach is a distance (m) back against the
