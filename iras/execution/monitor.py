@@ -112,6 +112,11 @@ class Monitor:
         #: transfers go through the lifted vias (set after a refusal by a part whose pose
         #: cannot be sensed again, e.g. one clamped in a fixture)
         self.lift_transfers = False
+        #: the last pickup: (part, the pose it was picked from, its class, the arm's
+        #: configuration after the lift), for :meth:`put_back`
+        self.last_lift: tuple | None = None
+        #: the last path commanded (the cell may have stopped the arm part way along it)
+        self.last_path: np.ndarray | None = None
 
     def cautious(self) -> bool:
         """True while some part has not been located: transfers then rise above the table
@@ -140,6 +145,7 @@ class Monitor:
             # ones (and, while a part is unseen, the cell's check is the only one that knows it)
             Q = densify(Q, FINE_PATH_RESOLUTION)
         t0 = time.perf_counter()
+        self.last_path = np.asarray(Q, dtype=float)
         self.cell.move(Q)
         self.stats.commands_ms += (time.perf_counter() - t0) * 1e3
         self.stats.motions += 1
@@ -332,6 +338,8 @@ class Monitor:
             abs(width - w) + JAW_WIDTH_RESOLUTION < off for w in rival_widths
         ):
             self._after_failed_pickup(part, action, width, grasp.width, "closing")
+        before = self.belief[part]
+        picked_from = (np.array(before.T_world_part), before.pose_class)
         self.belief.held(part, grasp.id, grasp.T_part_tcp)
         try:
             self.retreat(
@@ -357,7 +365,48 @@ class Monitor:
         width = float(self.cell.gripper_opening())
         if abs(width - grasp.width) > JAW_WIDTH_TOL:
             self._after_failed_pickup(part, action, width, grasp.width, "lifting")
+        self.last_lift = (part, picked_from[0], picked_from[1], self.q().copy(), grasp)
         return width
+
+    def put_back(self, part: str) -> bool:
+        """Set the held ``part`` down where it was picked up: back along the path the arm took
+        since the pickup's lift (a transfer the cell stopped part way), straight down the way
+        it rose, let go, back out. The part then lies where it lay (believed so, with its
+        class). Returns whether it was put back (False: the arm went elsewhere since).
+
+        Used to free the gripper camera (a held part fills its view) when a part must be
+        located before the arm can go on."""
+        if self.last_lift is None or self.last_lift[0] != part:
+            return False
+        _, T_world_part, cls, q_lifted, grasp = self.last_lift
+        if self.belief[part].state != "held":
+            return False
+        q = self.q()
+        if np.abs(q - q_lifted).max() > 1e-6:
+            Q = self.last_path
+            if Q is None or len(Q) < 2 or np.abs(Q[0] - q_lifted).max() > 1e-6:
+                return False
+            k = int(np.argmin(np.abs(Q - q).max(axis=1)))
+            if np.abs(Q[k] - q).max() > 2 * FINE_PATH_RESOLUTION:
+                return False
+            try:
+                self._move(np.vstack([q, Q[k::-1]]), acting_on=part)
+            except (IrasError, KinematicsError):
+                return False
+        try:
+            self.retreat(
+                LIFT_HEIGHT,
+                direction=np.array([0.0, 0.0, -1.0]),
+                held_ignore=("table",),
+                acting_on=part,
+            )
+        except (IrasError, KinematicsError):
+            return False
+        self.open_to(min(grasp.pregrasp_opening, self.gripper.max_opening))
+        self.belief.rest(part, T_world_part, cls)
+        self.last_lift = None
+        self.leave(RETREAT_DISTANCE)
+        return True
 
     def _after_failed_pickup(self, part, action, width, expected, when) -> None:
         self.belief.lost(part)

@@ -242,6 +242,17 @@ class ExecNetwork:
             raise IrasError(f"action {action_id} was already executed")
         self.executed.append(action_id)
 
+    def undo_pickup(self, part: str) -> str | None:
+        """The last executed pickup of ``part`` is undone (the part was put back where that
+        pickup took it from, :meth:`Monitor.put_back`): it counts as not executed, so the
+        chain it began is planned again. Returns its id (None: no executed pickup)."""
+        for i in reversed(self.executed):
+            a = self.actions.get(i)
+            if a is not None and a.name == "pickup" and a.args[0] == part:
+                self.executed.remove(i)
+                return i
+        return None
+
     def consumer_of_holding(self, pickup: PlannedAction) -> PlannedAction | None:
         """The action that needs what ``pickup`` establishes (``holding(Part, Grasp, Pos)``):
         the remaining action whose preconditions contain that fluent."""
@@ -454,13 +465,23 @@ class ExecNetwork:
     def unsplice_pending(self, part: str) -> list[str]:
         """Remove the spliced actions of ``part`` not yet executed (a failed pickup makes
         the chain obsolete); the original pickup takes the part from where the first removed
-        pickup would have. Returns the removed ids."""
+        pickup would have, or, when the chain's pickup was done and the part was put back
+        where it came from (:meth:`Monitor.put_back`), from where that pickup took it.
+        Returns the removed ids."""
         done = set(self.executed)
         gone = [i for i in self.spliced if i not in done and self.actions[i].args[0] == part]
         if not gone:
             return []
-        first_pick = next(self.actions[i] for i in gone if self.actions[i].name == "pickup")
-        from_pos = first_pick.args[2]
+        picks = [self.actions[i] for i in gone if self.actions[i].name == "pickup"]
+        if not picks:
+            picks = [
+                self.actions[i]
+                for i in reversed(self.executed)
+                if i in self.spliced
+                and self.actions[i].name == "pickup"
+                and self.actions[i].args[0] == part
+            ]
+        from_pos = picks[0].args[2] if picks else None
         succ = {b for a, b in self.prior_to if a in gone and b not in gone}
         preds = {a for a, b in self.prior_to if b in gone and a not in gone}
         self.prior_to = {(a, b) for a, b in self.prior_to if a not in gone and b not in gone}
@@ -468,7 +489,7 @@ class ExecNetwork:
             for x in preds:
                 self.prior_to.add((x, target))
             t = self.actions[target]
-            if t.name == "pickup" and t.args[0] == part:
+            if t.name == "pickup" and t.args[0] == part and from_pos is not None:
                 self.actions[target] = self._retarget(t, from_pos)
         for i in gone:
             del self.actions[i]

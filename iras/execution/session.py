@@ -234,6 +234,17 @@ class Execution:
         # locating a part never seen yet is sensing on demand, not a recovery from an error
         counted = self.belief[part].state != "unknown"
         self.recover("relocate_obstacle", counted=counted, part=part, why=why)
+        held = next((p for p, b in self.belief.parts.items() if b.state == "held"), None)
+        if (
+            held is not None
+            and getattr(self.sensor, "uses_gripper_camera", False)
+            and self.monitor.put_back(held)
+        ):
+            # a held part fills the gripper camera's view: it was put back where it was picked
+            # up (back along the path the cell stopped), to be picked up anew after the look
+            undone = self.net.undo_pickup(held)
+            self.recover("put_back_to_look", counted=False, part=held, obstacle=part, undone=undone)
+            self.reset_part(held, "")
         self.sense(part, near=near)
 
     def _obstacle_instance(self, part: str) -> str:

@@ -184,6 +184,9 @@ class VisionSensor:
     source = "vision"
     #: ``locate`` takes ``avoid_xy`` (the execution layer asks before passing it).
     accepts_avoid_xy = True
+    #: ``locate`` looks with the gripper camera: a part held in the gripper blocks its view
+    #: (the execution layer sets a held part down before it asks, where it can).
+    uses_gripper_camera = True
 
     def __init__(
         self,
