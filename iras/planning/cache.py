@@ -7,7 +7,7 @@ everything the plan depends on: the goal text, the planner options, the planner'
 sources (the cell database ``cell.pl`` among them), the model data of every data folder
 (part files with their mesh files, fixture files, the cell file and its user overlays:
 :mod:`iras.datafolders`), the geometry code that computes the label sets
-(``iras/geometry/*.py``) and the contents of the user rule files. Changing any of them gives
+(``iras/geometry/**/*.py``) and the contents of the user rule files. Changing any of them gives
 another key (a miss).
 """
 
@@ -71,7 +71,7 @@ def plan_key(goal: str, cell_signature: str, rule_files: Sequence[str], options:
         },
         cache.digest_files([PROLOG_DIR / s for s in _SOURCES]),
         cache.digest_files(data_files()),
-        cache.digest_files(sorted(_GEOMETRY_DIR.glob("*.py"))),
+        cache.digest_files(sorted(_GEOMETRY_DIR.rglob("*.py"))),
         cache.digest_files([Path(r) for r in rule_files]),
     )
 

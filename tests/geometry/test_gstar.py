@@ -23,6 +23,7 @@ from iras.geometry.grasps import (
     grasps,
     pickup_grasps,
 )
+from iras.geometry.gstar import store as gstore
 from iras.geometry.parts import load_part, part_path
 from iras.geometry.stable_poses import canonicalize, part_symmetries, pose_class
 from iras.geometry.transforms import make_transform, rotz
@@ -367,7 +368,7 @@ def test_second_load_comes_from_disk_with_the_same_graph(cache, block_g):
     gs.clear_memory_cache()
     again = gs.load_gstar("block")
     assert again is not block_g
-    for f in gs._FIELDS:
+    for f in gstore._FIELDS:
         a, b = getattr(again, f), getattr(block_g, f)
         assert np.array_equal(a, b) if isinstance(a, np.ndarray) else a == b
 
@@ -392,14 +393,14 @@ def test_corrupt_or_foreign_cache_file_is_rebuilt(cache, block_g, capsys):
         # an entry of another key (a renamed file) is not used
         other = gs.cache_path("0" * 64)
         other.write_bytes(good)
-        assert gs._load(other, "0" * 64) is None
+        assert gstore._load(other, "0" * 64) is None
         assert not other.exists()
         # a payload edited behind the digest's back
         with np.load(path) as z:
             arrays = {k: z[k] for k in z.files}
         arrays["dist"] = arrays["dist"] + 1
         np.savez(path, **arrays)
-        assert gs._load(path, block_g.key) is None
+        assert gstore._load(path, block_g.key) is None
         assert "do not match" in capsys.readouterr().err
     finally:
         path.write_bytes(good)
