@@ -290,7 +290,8 @@ def test_all_block_face_pairs_in_a_turned_clamp(block, clamp):
 def test_worked_example_of_the_docs(block, clamp):
     """docs/geometry.md's Fig. 8 example: the block on its yneg class face turned 30 deg."""
     from iras.geometry import placement_transform, pose_class
-    from iras.geometry.fixture_pose import _ROOTS, _align_first, _first_step, _to_z
+    from iras.geometry.fixture_pose.rotation import _align_first, _first_step, _to_z
+    from iras.geometry.fixture_pose.trig import _ROOTS
     from iras.geometry.transforms import rotx, roty, rotz
 
     R0 = placement_transform(pose_class(block, "block_yneg"), math.radians(30))[:3, :3]
@@ -317,7 +318,7 @@ def test_worked_example_of_the_docs(block, clamp):
 
 
 def test_public_brentq_fallback_gives_the_same_roots(monkeypatch):
-    import iras.geometry.fixture_pose as fpm
+    import iras.geometry.fixture_pose.trig as fpm
 
     rng = np.random.default_rng(RNG_SEED + 7)
     coeffs = [
@@ -343,7 +344,7 @@ def test_public_brentq_fallback_gives_the_same_roots(monkeypatch):
 
 
 def test_private_brentq_is_used_when_present():
-    import iras.geometry.fixture_pose as fpm
+    import iras.geometry.fixture_pose.trig as fpm
 
     # the fast path is the one measured by benchmarks/bench_geometry.py: keep it working
     assert fpm._c_brentq is not None
