@@ -1,9 +1,10 @@
 """Collision checks between the gripper's boxes, part meshes, fixture boxes and the table,
 with python-fcl.
 
-Boxes are ``(size (3,), T_frame_box (4, 4))``. Part meshes are fcl BVH models; because a BVH
-collides only at its surface, a box lying wholly inside a part is caught separately by the
-part's exact inside test (:meth:`iras.geometry.parts.PartModel.contains`) on the box centre.
+Boxes are ``(size (3,), T_frame_box (4, 4))``. Part meshes are fcl BVH models
+(:func:`mesh_bvh`); because a BVH collides only at its surface, a box lying wholly inside a
+part is caught separately by the part's exact inside test
+(:meth:`iras.geometry.parts.PartModel.contains`) on the box centre.
 The table is the half-space z < 0 of the world frame (its top is the world plane z = 0).
 """
 
@@ -48,6 +49,23 @@ def transform_boxes(T: Mat4, boxes: list[Box]) -> list[Box]:
     return [(s, T @ Tb) for s, Tb in boxes]
 
 
+def mesh_bvh(mesh) -> fcl.BVHModel:
+    """The fcl BVH model of a triangle mesh in its own frame: the one builder of mesh
+    collision geometry in iras (parts, the arm's scene and the simulator use it).
+
+    Args:
+        mesh: anything with ``vertices`` ``(N, 3)`` (m) and ``faces`` ``(M, 3)`` (vertex
+            indices), e.g. a :class:`trimesh.Trimesh`.
+    """
+    verts = np.asarray(mesh.vertices, dtype=float)
+    tris = np.asarray(mesh.faces, dtype=np.int64)
+    model = fcl.BVHModel()
+    model.beginModel(len(verts), len(tris))
+    model.addSubModel(verts, tris)
+    model.endModel()
+    return model
+
+
 def _box_object(size: np.ndarray, T: Mat4) -> fcl.CollisionObject:
     return fcl.CollisionObject(
         fcl.Box(*map(float, size)), fcl.Transform(T[:3, :3].copy(), T[:3, 3].copy())
@@ -77,12 +95,7 @@ class PartCollider:
 
     def __init__(self, part: PartModel):
         self.part = part
-        model = fcl.BVHModel()
-        verts = np.asarray(part.mesh.vertices, dtype=float)
-        tris = np.asarray(part.mesh.faces, dtype=np.int32)
-        model.beginModel(len(verts), len(tris))
-        model.addSubModel(verts, tris)
-        model.endModel()
+        model = mesh_bvh(part.mesh)
         self._geom = model
         self._obj = fcl.CollisionObject(model, fcl.Transform())
 

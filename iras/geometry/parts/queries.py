@@ -37,13 +37,9 @@ def surface_distance(mesh: trimesh.Trimesh, points: np.ndarray) -> np.ndarray:
     """Distance (m) of each point ``(N, 3)`` to the surface of ``mesh`` (python-fcl)."""
     import fcl
 
-    model = fcl.BVHModel()
-    model.beginModel(len(mesh.vertices), len(mesh.faces))
-    model.addSubModel(
-        np.asarray(mesh.vertices, dtype=float), np.asarray(mesh.faces, dtype=np.int32)
-    )
-    model.endModel()
-    surface = fcl.CollisionObject(model, fcl.Transform())
+    from iras.geometry.collision import mesh_bvh
+
+    surface = fcl.CollisionObject(mesh_bvh(mesh), fcl.Transform())
     out = []
     for p in np.atleast_2d(points):
         probe = fcl.CollisionObject(fcl.Sphere(1e-12), fcl.Transform(np.asarray(p, float)))
