@@ -453,8 +453,9 @@ def grasp_by_id(part: PartModel, grasp_id: str) -> Grasp:
     )
 
 
-def _corners_part(gs: Iterable[Grasp]) -> np.ndarray:
-    """Box corners of every grasp, shape (G, B·8, 3), part frame."""
+def grasp_corners(gs: Iterable[Grasp]) -> np.ndarray:
+    """Box corners of every grasp's gripper (grown and swept, :attr:`Grasp.boxes_part`),
+    shape ``(G, B·8, 3)``, part frame (m)."""
     return np.array([np.vstack([box_corners(s, T) for s, T in g.boxes_part]) for g in gs])
 
 
@@ -464,7 +465,7 @@ def table_free_mask(gs: list[Grasp], T_world_part: Mat4, table_z: float = 0.0) -
     T_world_part = check_finite_transform(T_world_part, "pose T_world_part of the grasped part")
     if not gs:
         return np.zeros(0, dtype=bool)
-    corners = _corners_part(gs)
+    corners = grasp_corners(gs)
     z = corners @ T_world_part[2, :3] + T_world_part[2, 3]
     return z.min(axis=1) >= table_z
 

@@ -53,7 +53,7 @@ def build_gstar(
         InvalidValue: a bad yaw step, a filter without an identity, or a filter that
             returns a mask of the wrong shape.
     """
-    from iras.geometry.grasps import GraspQuantization, grasps
+    from iras.geometry.grasps import GraspQuantization, grasp_corners, grasps
     from iras.geometry.parts import PartModel, load_part
     from iras.geometry.stable_poses import part_symmetries, stable_pose_classes
 
@@ -66,7 +66,7 @@ def build_gstar(
     classes = stable_pose_classes(model)
     gs = grasps(model, q)
     T_table = np.stack([c.T_table_part for c in classes])
-    corners = _grasp_corners(gs) if gs else np.zeros((0, 8, 3))
+    corners = grasp_corners(gs) if gs else np.zeros((0, 8, 3))
     class_free = _table_free(T_table, corners) if gs else np.zeros((len(classes), 0), dtype=bool)
     feasible = np.repeat(class_free, n_yaw, axis=0)
     gstar = GStar(
@@ -119,9 +119,3 @@ def _table_free(T_table_part: np.ndarray, corners_part: np.ndarray) -> np.ndarra
     z = np.einsum("gkj,cj->cgk", corners_part, T_table_part[:, 2, :3])
     z += T_table_part[:, 2, 3][:, None, None]
     return z.min(axis=2) >= 0.0
-
-
-def _grasp_corners(grasps: Sequence[Any]) -> np.ndarray:
-    from iras.geometry.collision import box_corners
-
-    return np.array([np.vstack([box_corners(s, T) for s, T in g.boxes_part]) for g in grasps])
