@@ -1,10 +1,12 @@
 """mypy over iras against a baseline that only shrinks (part of ``make lint``).
 
 Runs ``mypy`` (settings in pyproject.toml ``[tool.mypy]``) and counts its errors per file and
-error code. Fails (exit 1, naming each) when a file has more errors of a code than
-``mypy-baseline.json`` allows: new code is typed, old code is fixed over time. With
-``--update`` it writes the current counts, refusing to raise any (fix the new errors instead).
-When the counts fell, it says so and asks for ``--update``, so the baseline keeps shrinking.
+error code. Fails (exit 1, naming the codes and the files) when, for some error code, the
+whole tree has more errors than ``mypy-baseline.json`` allows: new code is typed, old code is
+fixed over time. Counting per code over the tree (the per-file counts are kept for the
+record) lets code move between modules without a false alarm. With ``--update`` it writes the
+current counts, refusing to raise any code's total (fix the new errors instead). When the
+counts fell, it says so and asks for ``--update``, so the baseline keeps shrinking.
 
 Usage: ``.venv/bin/python scripts/mypy_baseline.py [--update]``
 """
@@ -45,7 +47,19 @@ def main() -> int:
     args = ap.parse_args()
     counts, out = current()
     base = Counter(json.loads(BASELINE.read_text())) if BASELINE.is_file() else Counter()
-    worse = {k: (v, base.get(k, 0)) for k, v in counts.items() if v > base.get(k, 0)}
+    def by_code(c: Counter) -> Counter:
+        out: Counter = Counter()
+        for k, v in c.items():
+            out[k.rsplit(" [", 1)[1].rstrip("]")] += v
+        return out
+
+    now_codes, base_codes = by_code(counts), by_code(base)
+    worse_codes = {c for c, v in now_codes.items() if v > base_codes.get(c, 0)}
+    worse = {
+        k: (v, base.get(k, 0))
+        for k, v in counts.items()
+        if v > base.get(k, 0) and k.rsplit(" [", 1)[1].rstrip("]") in worse_codes
+    }
     if args.update and not BASELINE.is_file():
         worse = {}  # the first baseline: what there is
     if worse:
