@@ -27,13 +27,16 @@ written into a data folder's ``parts/`` (:func:`write_part`):
   a side), so they carry no fiducial and vision cannot be trained for that pose class.
 
 Every part: density 2700 kg/m³, every mesh triangle on exactly one named face, a fiducial
-(a right-angle triangle, legs up to 8 mm, 3 mm in from the face's edges, away from the
-shaft or hole) on every planar face that faces up when the part rests on the opposite face
-(not on the shaft tip nor the hole floor). The marks of faces that a symmetry of the part
-carries onto one another are each other's images under that symmetry (so every face of a
-pose class looks the same at the same yaw: no half-turn ambiguity as the shipped block's
-``xneg``/``xpos``), and one mark per face never has the symmetry of the face, so the vision
-module can fix the yaw.
+(a right-angle triangle, legs up to 8 mm, inside the face and away from the shaft or hole)
+on every planar face that faces up when the part rests on the opposite face (not on the
+shaft tip nor the hole floor). The marks of faces that a symmetry of the part carries onto
+one another are each other's images under that symmetry (so every face of a pose class looks
+the same at the same yaw: no half-turn ambiguity as the shipped block's ``xneg``/``xpos``),
+one mark per face never has the symmetry of the face, so the vision module can fix the yaw,
+and the marks of a box's faces sit at different places of their faces (a corner of the top,
+a quarter of the bottom, a quarter of the way along each side's top edge), so that two faces
+with the same outline (a block with two equal sides) still look different
+(``_box_marks``).
 
 **Symmetry.** The block is symmetric under the half turn about z (a quarter turn when its top
 is square), the box-head peg likewise (its shaft has ``sections`` a multiple of 4), the
@@ -218,9 +221,19 @@ def _outside_rect(wx: float, wy: float) -> Callable[[np.ndarray], np.ndarray]:
 def _box_marks(
     hx: float, hy: float, sz: float, top: str, clear: Callable[[np.ndarray], np.ndarray]
 ) -> list[dict]:
-    """Marks on the six faces of a box part (block or box head): ``top`` where ``clear``
-    (points -> mask) keeps it off the feature at its centre; the side marks images of each
-    other under the box's turns about z (quarter turns when its top is square)."""
+    """Marks on the six faces of a box part (block or box head): ``top``'s at its (+x, +y)
+    corner where ``clear`` (points -> mask) keeps it off the feature at its centre; the
+    bottom's inside its (-x, +y) quarter, centroid at (-hx/2, +hy/3); each side's near its
+    top edge a quarter of the way along (centroid at -1/4 of its width, ``MARK_INSET`` + a third
+    of a leg below the top edge), the side marks images of each other under the box's turns
+    about z (quarter turns when its top is square).
+
+    The marks of two faces with equal outlines sit at different places of that outline (and
+    of its half-turn), so the vision module's outline fit, which needs the template's
+    fiducial within 3 mm of an observed mark, tells apart pose classes whose 2-D features
+    are alike (a block with sy = sz shows the same 60 x 40 mm face, no hole, resting on its
+    top or on a y side); each mark lies clearly nearer one corner of its face, where the
+    templates start."""
     a = MARK_INSET
     in_top = _in_rect(hx, hy)
     steps = np.arange(0.0, min(hx, hy), 0.0005)
@@ -231,24 +244,24 @@ def _box_marks(
         [0, -1, 0],
         lambda p: bool(np.all(in_top(p) & clear(p))),
     )
-    bottom_mark = _fit_mark(
-        "bottom",
-        [[-hx + a, hy - a, 0.0]],
-        [1, 0, 0],
-        [0, -1, 0],
-        lambda p: bool(np.all(in_top(p))),
+    leg = min(MARK_LEG, hx, hy)
+    bottom_mark = _mark(
+        "bottom", [-hx / 2 - leg / 3, hy / 3 + leg / 3, 0.0], [1, 0, 0], [0, -1, 0], leg, leg
     )
-    side_leg = min(2 * hy, sz) - 2 * a
-    xpos = _mark(
-        "xpos", [hx, -hy + a, sz - a], [0, 1, 0], [0, 0, -1], *(2 * [min(MARK_LEG, side_leg)])
-    )
+    x_leg = min(MARK_LEG, hy, sz - 2 * a)
+    y_leg = min(MARK_LEG, hx, sz - 2 * a)
+    if min(leg, x_leg, y_leg) < MARK_MIN_LEG:
+        raise ValueError(
+            f"no room for a fiducial mark of {MARK_MIN_LEG * 1000:g} mm on the "
+            f"{2000 * hx:g} x {2000 * hy:g} x {1000 * sz:g} mm box"
+        )
+    xpos = _mark("xpos", [hx, -hy / 2 - x_leg / 3, sz - a], [0, 1, 0], [0, 0, -1], x_leg, x_leg)
     marks = [top_mark, bottom_mark, xpos]
     if math.isclose(hx, hy, rel_tol=0.0, abs_tol=1e-12):
         for k, face in ((1, "ypos"), (2, "xneg"), (3, "yneg")):
             marks.append(_rotated_mark(xpos, _rotz(k * math.pi / 2), face))
     else:
-        y_leg = min(MARK_LEG, min(2 * hx, sz) - 2 * a)
-        ypos = _mark("ypos", [-hx + a, hy, sz - a], [1, 0, 0], [0, 0, -1], y_leg, y_leg)
+        ypos = _mark("ypos", [-hx / 2 - y_leg / 3, hy, sz - a], [1, 0, 0], [0, 0, -1], y_leg, y_leg)
         marks += [
             _rotated_mark(xpos, _rotz(math.pi), "xneg"),
             ypos,
