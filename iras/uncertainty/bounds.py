@@ -39,7 +39,6 @@ angle for spans up to 90°), each a few 3x3 products; see ``benchmarks/bench_unc
 
 from __future__ import annotations
 
-import functools
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
@@ -53,8 +52,7 @@ from iras.uncertainty.tolerances import (
     ARC_SUBARC_MAX,
     ARC_VERTEX_SCALE,
     MAX_ANGLE_SPAN,
-    ROUNDING_SLACK_ABS,
-    ROUNDING_SLACK_REL,
+    ROUNDING_SLACK,
 )
 from iras.uncertainty.variables import Box
 
@@ -105,17 +103,18 @@ def _arc_rows(lo: float, hi: float, what: str) -> np.ndarray:
 class _Group:
     """The expressions on one chain, prepared for bounding (see :func:`_prepare`)."""
 
-    index: np.ndarray  # positions of its expressions in the set
+    index: np.ndarray | slice  # positions of its expressions in the set
     X0: FloatArray  # (3, 1, K S + n_t): the vectors' slots after the inner rotations, J = 0
-    ops: tuple  # the rest, application order: ("a", R, C): X <- R X + C | ("r", j, Q)
+    ops: tuple  # the rest, application order: ("a", R, C): X <- R X + C | ("r", j, Qa):
+    # X <- R_j X with R_j[a, b] = Σ_q rows_j[q] Qa[a, q, b] (rows_j = [1, cos, sin] of angle j)
     # with X (3, V, K S + n_t), V the outer vertices so far; column k S + s is vector k's
     # slot s, the last n_t columns the Jacobian
     inner: tuple[str, ...]  # the inner angles, in application order
     lengths: tuple[str, ...]  # the translation variables (the Jacobian columns)
     K: int  # vectors
     S: int  # slots: 3 ** len(inner)
-    W: FloatArray  # (K, n_e, 3): each vector's weights in each expression
-    Wp: FloatArray  # (n_e, 3): the weights of the points (what the translations move)
+    WT: FloatArray  # (3 K, n_e): the weights, row i K + k for row i of vector k
+    WpT: FloatArray  # (3, n_e): the weights of the points (what the translations move)
     offsets: FloatArray  # (n_e,)
 
 
@@ -148,7 +147,8 @@ class ExpressionSet:
         for idx in by_chain.values():
             c = exprs[idx[0]].chain
             names.update(c.variables)
-            groups.append(_prepare(c, [exprs[i] for i in idx], np.array(idx), outer))
+            index = slice(0, len(exprs)) if len(by_chain) == 1 else np.array(idx)
+            groups.append(_prepare(c, [exprs[i] for i in idx], index, outer))
         return cls(exprs, tuple(outer), tuple(sorted(names)), tuple(groups))
 
     def positions(
@@ -173,7 +173,7 @@ class ExpressionSet:
         return got
 
 
-def _prepare(c, exprs: list[Expression], index: np.ndarray, outer: list[str]) -> _Group:
+def _prepare(c, exprs: list[Expression], index: np.ndarray | slice, outer: list[str]) -> _Group:
     """Prepare one chain.
 
     The rotations applied before any translation variable (the *inner* angles, application
@@ -231,8 +231,8 @@ def _prepare(c, exprs: list[Expression], index: np.ndarray, outer: list[str]) ->
             R, C, pending = np.eye(3), np.zeros((3, K * S + nt)), False
             if s.name not in outer:
                 outer.append(s.name)
-            A0, Ac, As = s.parts()
-            ops.append(("r", outer.index(s.name), np.stack([A0, Ac, As]).reshape(3, 9)))
+            Qa = np.ascontiguousarray(np.stack(s.parts()).transpose(1, 0, 2))  # (a, q, b)
+            ops.append(("r", outer.index(s.name), Qa))
     flush()
     X0 = X0[:, None, :]  # (3, V = 1, K S + n_t)
     ops = [("a", op[1], op[2][:, None, :]) if op[0] == "a" else op for op in ops]
@@ -245,8 +245,8 @@ def _prepare(c, exprs: list[Expression], index: np.ndarray, outer: list[str]) ->
         lengths=lengths,
         K=K,
         S=S,
-        W=np.ascontiguousarray(np.transpose(W, (1, 0, 2))),
-        Wp=np.einsum("eki,k->ei", W, w),
+        WT=np.ascontiguousarray(np.transpose(W, (0, 2, 1)).reshape(len(exprs), 3 * K).T),
+        WpT=np.ascontiguousarray(np.einsum("eki,k->ei", W, w).T),
         offsets=np.array([e.offset for e in exprs]),
     )
 
@@ -269,44 +269,53 @@ def bound(
     apos, gpos = es.positions(box, what)
     lo, hi = box.lo.tolist(), box.hi.tolist()
     rows = [_arc_rows(lo[p], hi[p], es.outer[j]) for j, p in enumerate(apos)]
+    single = len(es.groups) == 1
     n = len(es.expressions)
-    inf, sup = np.empty(n), np.empty(n)
-    mid, rad = (box.lo + box.hi) * 0.5, (box.hi - box.lo) * 0.5
+    inf, sup = (None, None) if single else (np.empty(n), np.empty(n))
+    midrad = box.midrad
+    eps = ROUNDING_SLACK
     for g, (ipos, li) in zip(es.groups, gpos, strict=True):
         X: np.ndarray = g.X0  # (3, V, C)
         for op in g.ops:
             V, C = X.shape[1], X.shape[2]
             if op[0] == "a":
-                X = (op[1] @ X.reshape(3, V * C)).reshape(3, V, C) + op[2]
+                X = (op[1] @ X.reshape(3, V * C)).reshape(3, V, C)
+                X += op[2]
             else:
                 V1 = rows[op[1]]
-                nj = V1.shape[0]
-                # rows (a, j): row a of the rotation at vertex j, so that the product is
-                # already laid out (3, nj V, C)
-                R = (V1 @ op[2]).reshape(nj, 3, 3).transpose(1, 0, 2).reshape(3 * nj, 3)
-                X = (R @ X.reshape(3, V * C)).reshape(3, nj * V, C)
-        V, S = X.shape[1], g.S
-        B = sum(  # (n_e, V S): the expressions at each outer vertex and slot, t = 0
-            g.W[k] @ X[:, :, k * S : (k + 1) * S].reshape(3, V * S) for k in range(g.K)
-        )
-        if S > 1:  # the inner angles' vertices
-            Phi = _inner_basis(g.inner, ipos, lo, hi)  # (S, N)
-            B = B.reshape(-1, S) @ Phi  # (n_e V, N)
-        n_e = B.shape[0] // V if S > 1 else B.shape[0]
-        B = B.reshape(n_e, V, -1)  # (n_e, V, N)
-        if li.size:
-            G = (g.Wp @ X[:, :, g.K * S :].reshape(3, -1)).reshape(n_e, V, li.size)  # ∂E/∂t
-            Et = G @ mid[li]
-            St = np.abs(G) @ rad[li]
-            lo_e = (B + (Et - St)[:, :, None]).reshape(n_e, -1)
-            hi_e = (B + (Et + St)[:, :, None]).reshape(n_e, -1)
+                # rows a nj + j: row a of the rotation at vertex j, so that the product is
+                # laid out (3, nj V, C) already
+                R = (V1 @ op[2]).reshape(3 * V1.shape[0], 3)
+                X = (R @ X.reshape(3, V * C)).reshape(3, V1.shape[0] * V, C)
+        V, S, K = X.shape[1], g.S, g.K
+        if K == 1:
+            Xs = X[:, :, :S].reshape(3 * V, S).T  # (S, 3 V)
+        else:  # (S, (i K + k) V + v)
+            Xs = X[:, :, : K * S].reshape(3, V, K, S).transpose(3, 0, 2, 1).reshape(S, 3 * K * V)
+        if S > 1:  # the inner angles at their vertices (contracted before the weights: cheaper)
+            Xs = _inner_basis(g.inner, ipos, lo, hi).T @ Xs  # (N, 3 K V)
+        N = Xs.shape[0]
+        # each expression at each inner and outer vertex with the translations at 0, and its
+        # largest and smallest over the inner vertices (reductions over the leading axis)
+        B = Xs.reshape(N, 3 * K, V).transpose(0, 2, 1) @ g.WT  # (N, V, n_e)
+        if N > 1:
+            hi_e, lo_e = np.maximum.reduce(B, axis=0), np.minimum.reduce(B, axis=0)
         else:
-            lo_e = hi_e = B.reshape(n_e, -1)
-        inf[g.index] = _min1(lo_e) + g.offsets
-        sup[g.index] = _max1(hi_e) + g.offsets
-    inf -= ROUNDING_SLACK_ABS + ROUNDING_SLACK_REL * np.abs(inf)
-    sup += ROUNDING_SLACK_ABS + ROUNDING_SLACK_REL * np.abs(sup)
-    return inf, sup
+            hi_e = lo_e = B[0]
+        if li.size:
+            Gt = X[:, :, K * S :].transpose(1, 2, 0) @ g.WpT  # (V, n_t, n_e): ∂E/∂t
+            mr = midrad[:, li]
+            Et = mr[0] @ Gt + g.offsets  # the translations at their midpoints
+            St = mr[1] @ np.abs(Gt) + eps  # the most they add, and the rounding slack
+            g_inf = np.minimum.reduce(lo_e + Et - St, axis=0)
+            g_sup = np.maximum.reduce(hi_e + Et + St, axis=0)
+        else:
+            g_inf = np.minimum.reduce(lo_e, axis=0) + (g.offsets - eps)
+            g_sup = np.maximum.reduce(hi_e, axis=0) + (g.offsets + eps)
+        if single:
+            return g_inf, g_sup
+        inf[g.index], sup[g.index] = g_inf, g_sup  # type: ignore[index]
+    return inf, sup  # type: ignore[return-value]
 
 
 def _inner_basis(inner: tuple[str, ...], ipos: list[int], lo: list[float], hi: list[float]):
@@ -321,7 +330,3 @@ def _inner_basis(inner: tuple[str, ...], ipos: list[int], lo: list[float], hi: l
             3 * Phi.shape[0], Vt.shape[1] * Phi.shape[1]
         )
     return Phi
-
-
-_min1 = functools.partial(np.minimum.reduce, axis=1)
-_max1 = functools.partial(np.maximum.reduce, axis=1)

@@ -137,8 +137,9 @@ def after_locate(
 ) -> tuple[Mat4 | None, Box]:
     """The object box after a sensor reports the pose ``measured = (x, y, θ)`` with the
     bounds ``lower``, ``upper`` (each ``(x, y, θ)``: the true pose is within them; m, rad):
-    ``dx = [x_lo - x, x_hi - x]``, ``dy`` alike, ``dθ = [θ_lo - θ, θ_hi - θ]`` (wrapped
-    about θ), ``dz`` the table's (default exactly 0). The ideal pose becomes the measured one
+    ``dx = [x_lo - x, x_hi - x]``, ``dy`` alike, ``dθ = [θ_lo - θ, θ_lo - θ + w]`` with
+    ``θ_lo - θ`` wrapped to [-π, π] and the span ``w = (θ_hi - θ_lo) mod 2π`` (bounds that
+    straddle ±π are read the short way round), ``dz`` the table's (default exactly 0). The ideal pose becomes the measured one
     (returned as None: its rotation is the pose class's, which the caller knows).
 
     Raises:
@@ -149,11 +150,12 @@ def after_locate(
     lo = check_vector(lower, "lower bounds (x, y, theta)")
     hi = check_vector(upper, "upper bounds (x, y, theta)")
     t0 = math.remainder(float(lo[2] - m[2]), 2.0 * math.pi)
+    span = float(hi[2] - lo[2]) % (2.0 * math.pi)
     box = object_box(
         dx=(lo[0] - m[0], hi[0] - m[0]),
         dy=(lo[1] - m[1], hi[1] - m[1]),
         dz=dz,
-        dtheta=(t0, t0 + float(hi[2] - lo[2])),
+        dtheta=(t0, t0 + span),
     )
     return None, box
 

@@ -7,12 +7,11 @@ the same constants.
 
 from __future__ import annotations
 
-#: Outward widening of every bound (absolute part): covers the double-precision rounding of
-#: the chains at cell scale (coordinates of a few metres round to ~1e-15 m).
-ROUNDING_SLACK_ABS = 1e-12
-
-#: Outward widening of every bound (relative part, of the bound's magnitude).
-ROUNDING_SLACK_REL = 1e-12
+#: Outward widening of every bound (m, or unitless for the rect twist's and the propagation's
+#: rotation expressions): covers the double-precision rounding of the chains. A chain of
+#: about 20 products of coordinates up to 100 m rounds to within 20 x 100 x 1.1e-16 =
+#: 2.2e-13, fifty times less.
+ROUNDING_SLACK = 1e-11
 
 #: Outward scaling of the tangent vertices of an angle's (cos, sin) enclosure.
 ARC_VERTEX_SCALE = 1.0 + 1e-12

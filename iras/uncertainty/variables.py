@@ -28,6 +28,7 @@ The transforms are functions of a point of a box, vectorized over many points: `
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
@@ -178,15 +179,20 @@ class Box:
         i = self.index(name)
         return float(self.lo[i]), float(self.hi[i])
 
-    @property
+    @functools.cached_property
     def mid(self) -> FloatArray:
-        """Midpoints."""
-        return (self.lo + self.hi) / 2.0
+        """Midpoints (read-only)."""
+        return _read_only((self.lo + self.hi) / 2.0)
 
-    @property
+    @functools.cached_property
     def radius(self) -> FloatArray:
-        """Half-widths."""
-        return (self.hi - self.lo) / 2.0
+        """Half-widths (read-only)."""
+        return _read_only((self.hi - self.lo) / 2.0)
+
+    @functools.cached_property
+    def midrad(self) -> FloatArray:
+        """``(2, len)``: the midpoints, then the half-widths (read-only)."""
+        return _read_only(np.stack([self.mid, self.radius]))
 
     def as_dict(self) -> dict[str, Interval]:
         """``{name: (lo, hi)}``."""

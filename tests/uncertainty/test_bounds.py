@@ -122,18 +122,18 @@ def test_translations_alone_are_bounded_exactly():
     box = Box.from_intervals({"a": (0, 1), "b": 0.5, "c": (-2, 0), "d": (0.1, 0.2)})
     inf, sup = bound([e], box)
     v = evaluate([e], box.names, box.vertices())
-    assert_allclose([inf[0], sup[0]], [v.min(), v.max()], atol=1e-11)
+    assert_allclose([inf[0], sup[0]], [v.min(), v.max()], atol=2e-11)
 
 
 def test_one_angle_is_nearly_exact():
-    """x of a unit vector turned by θ ∈ [-a, a]: exact range [cos a, 1]; the bound's sup is
-    1 (the tangent vertex lies at 1 / cos(a))."""
+    """x of a unit vector turned by θ ∈ [-a, a]: exact range [cos a, 1]; the bounds are
+    [cos a, 1 / cos a] (the arc's end points, and its tangent vertex at radius 1 / cos a)."""
     c = chain(rotate("t", "z"), vectors=[direction([1.0, 0.0, 0.0])])
     e = component(c, 0, [1.0, 0.0, 0.0])
     a = 0.05
     inf, sup = bound([e], Box.from_intervals({"t": a}))
-    assert inf[0] == pytest.approx(math.cos(a), abs=1e-11)
-    assert sup[0] == pytest.approx(1.0 / math.cos(a), abs=1e-11)
+    assert inf[0] == pytest.approx(math.cos(a), abs=2e-11)
+    assert sup[0] == pytest.approx(1.0 / math.cos(a), abs=2e-11)
     assert sup[0] - 1.0 < a * a
 
 
