@@ -8,8 +8,9 @@ enclosure that is exact for a relaxation of the angles:
    on an arc of the unit circle. The arc is enclosed by the convex polygon
    ``A, M_1, ..., M_k, B``: ``A`` and ``B`` its end points, ``M_i`` the meeting points of the
    tangents at the ends of k equal sub-arcs (``M_i = (cos m_i, sin m_i) / cos(h)``, m_i the
-   sub-arc's middle angle, h its half-span, h < π/4). Every point of the arc lies in the
-   triangle of its sub-arc's end points and ``M_i``, so the arc lies in the polygon's hull.
+   sub-arc's middle angle, h its half-span; k is chosen so that a sub-arc spans at most
+   :data:`~iras.uncertainty.tolerances.ARC_SUBARC_MAX`, 22.5°). Every point of a sub-arc lies
+   in the triangle of its end points and its ``M_i``, so the arc lies in the polygon's hull.
    ``c = cos θ`` and ``s = sin θ`` then become independent variables ranging over that polygon.
 2. **Multilinear in the relaxed variables.** In a chain each angle occurs once (enforced by
    :class:`~iras.uncertainty.expressions.Chain`), and its rotation is
@@ -22,19 +23,29 @@ enclosure that is exact for a relaxation of the angles:
    the others fixed, an affine function plus absolute values of affine functions: convex. A
    convex function on a polygon takes its maximum at a vertex; fixing one pair at a time shows
    the maximum over the product of polygons is at a product of vertices. The inf likewise
-   (``E(mid) - Σ |a_i| r_i`` is concave). All vertex combinations are evaluated at once with
-   numpy broadcasting (one axis per angle; an angle of zero width has one vertex).
+   (``E(mid) - Σ |a_i| r_i`` is concave). So it suffices to evaluate every combination of
+   the angles' polygon vertices (an angle of zero width has one vertex).
+5. **Evaluation order.** The rotations applied before any translation variable (*inner*
+   angles: the held part's rotations, the object's turn about its origin) act on constant
+   vectors only; the coefficients a_i do not depend on them. They are expanded once per
+   expression set (:func:`_prepare`: each vector splits into the parts multiplied by 1, cos
+   and sin), the other (*outer*) rotations are applied to all their vertices at once as one
+   matrix product per rotation; at the end the inner vertices are contracted in, each
+   expression's largest and smallest value over them is taken, the closed form of step 3 added
+   (it depends on the outer vertices only), and the extremes taken over the outer vertices.
+   This is the same maximum as step 4's (the maximum over inner vertices of affine functions
+   of an outer pair is convex in it).
 
 Hence ``sup`` is the exact maximum over the relaxed set, which holds the true set: **sound**.
 It is not the exact maximum over the box (the relaxation adds at most about
 ``|a| (1 / cos h - 1) ≈ |a| h² / 2`` per angle, with |a| the coefficient of (c, s): 1.5e-4
-relative for a ±1° angle), and nothing is lost on the translations. Each bound is then moved
-outward by :data:`~iras.uncertainty.tolerances.ROUNDING_SLACK_ABS` plus
-:data:`~iras.uncertainty.tolerances.ROUNDING_SLACK_REL` of its size, which covers the
-floating-point rounding of the chains at cell scale.
+relative for a ±1° angle, 1.9 % at most), and nothing is lost on the translations. Each bound
+is then moved outward by :data:`~iras.uncertainty.tolerances.ROUNDING_SLACK` (1e-11), which
+covers the floating-point rounding of the chains for coordinates up to 100 m.
 
-Cost: ``∏ (k_j + 2)`` vertex combinations over the chain's angles of nonzero width (3 per
-angle for spans up to 90°), each a few 3x3 products; see ``benchmarks/bench_uncertainty_core.py``.
+Cost: ``∏ (k_j + 2)`` vertex combinations over the angles of nonzero width (3 per angle for
+spans up to 22.5°), the outer ones carried through the chain as a few matrix products; see
+``benchmarks/bench_uncertainty_core.py``.
 """
 
 from __future__ import annotations
