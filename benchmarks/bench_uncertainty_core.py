@@ -213,7 +213,7 @@ def propagated_cases(rng: np.random.Generator, n: int) -> list[tuple[Condition, 
         T_wo = make_transform(rotz(rng.uniform(-3, 3)), [*rng.uniform(0.2, 0.8, 2), 0.02])
         T_pt, w, og = _grasp(rng)
         s, a = rng.uniform(0.0005, 0.004), rng.uniform(0.002, 0.05)
-        _, obj = after_locate([0, 0, 0], [-s, -s, -a], [s, s, a])
+        obj = after_locate([0, 0, 0], [-s, -s, -a], [s, s, a])
         grip = gripper_box(dxg=2e-4, dyg=2e-4, dzg=2e-4, dthetag=0.003)
         out.append((pickup_condition(T_wo, T_pt, w, og), obj | grip))
         held = after_pickup(T_wo, obj, T_pt, grip)

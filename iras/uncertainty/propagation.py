@@ -132,15 +132,14 @@ def _pair(inf: np.ndarray, sup: np.ndarray, i: int) -> Interval:
 # --- locate ------------------------------------------------------------------------------------
 
 
-def after_locate(
-    measured: Any, lower: Any, upper: Any, dz: Interval = (0.0, 0.0)
-) -> tuple[Mat4 | None, Box]:
+def after_locate(measured: Any, lower: Any, upper: Any, dz: Interval = (0.0, 0.0)) -> Box:
     """The object box after a sensor reports the pose ``measured = (x, y, θ)`` with the
     bounds ``lower``, ``upper`` (each ``(x, y, θ)``: the true pose is within them; m, rad):
     ``dx = [x_lo - x, x_hi - x]``, ``dy`` alike, ``dθ = [θ_lo - θ, θ_lo - θ + w]`` with
     ``θ_lo - θ`` wrapped to [-π, π] and the span ``w = (θ_hi - θ_lo) mod 2π`` (bounds that
-    straddle ±π are read the short way round), ``dz`` the table's (default exactly 0). The ideal pose becomes the measured one
-    (returned as None: its rotation is the pose class's, which the caller knows).
+    straddle ±π are read the short way round), ``dz`` the table's (default exactly 0). The
+    ideal pose becomes the measured one (its rotation is the pose class's, which the caller
+    knows).
 
     Raises:
         InvalidValue: not three finite numbers each.
@@ -157,7 +156,7 @@ def after_locate(
         dz=dz,
         dtheta=(t0, t0 + span),
     )
-    return None, box
+    return box
 
 
 # --- pickup ------------------------------------------------------------------------------------

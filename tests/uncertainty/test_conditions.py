@@ -13,7 +13,7 @@ from iras.geometry import load_cell, load_part
 from iras.geometry.grasp_sets import fixture_ok_grasps, fixture_pose_for
 from iras.geometry.grasps import pickup_grasps
 from iras.geometry.stable_poses import placement_transform, pose_class
-from iras.geometry.transforms import invert, make_transform
+from iras.geometry.transforms import make_transform
 from iras.uncertainty import (
     MateSetup,
     MissingVariables,
@@ -199,4 +199,3 @@ def test_bad_condition_input(round_mate, rect_mates):
         round_mate_condition(MateSetup(round_mate, T, T), directions=3)
     with pytest.raises(InvalidValue):
         MateSetup(round_mate, np.full((4, 4), np.nan), T)
-    assert invert(T) is not None

@@ -70,8 +70,7 @@ def _contains(box, names, values):
 
 
 def test_after_locate_centres_the_box_on_the_measurement():
-    T, box = after_locate([0.5, 0.2, 3.1], [0.498, 0.199, 3.08], [0.503, 0.2015, -3.12])
-    assert T is None
+    box = after_locate([0.5, 0.2, 3.1], [0.498, 0.199, 3.08], [0.503, 0.2015, -3.12])
     assert_allclose(box.interval("dx"), (-0.002, 0.003), atol=1e-12)
     assert_allclose(box.interval("dy"), (-0.001, 0.0015), atol=1e-12)
     # θ bounds across ±π are taken about the measurement
@@ -295,7 +294,7 @@ def test_the_paper_assembly_step_by_step(round_mate):
     cls = pose_class(block, "block_bottom")
     T_wb = placement_transform(cls, 0.0, (0.45, 0.15))
     x, y, d = T_wb[0, 3], T_wb[1, 3], math.radians(1.0)
-    _, obj = after_locate([x, y, 0.0], [x - 0.002, y - 0.002, -d], [x + 0.002, y + 0.002, d])
+    obj = after_locate([x, y, 0.0], [x - 0.002, y - 0.002, -d], [x + 0.002, y + 0.002, d])
     pose = fixture_pose_for("block", "clamp", (("bottom", "base"), ("yneg", "fixed_jaw")))
     grasp = grasp_by_id(block, "block_g9")  # from above, the jaws along the block's x
     assert grasp.id in {g.id for g in fixture_ok_grasps(block, pose)}
@@ -323,14 +322,14 @@ def test_the_paper_assembly_step_by_step(round_mate):
     T_wp = placement_transform(pose_class(peg, "peg_shaft_tip"), 0.0, (0.3, 0.3))
     pg = grasp_by_id(peg, "peg_g5")
     e = math.radians(0.3)
-    _, pobj = after_locate([0, 0, 0], [-0.0002, -0.0002, -e], [0.0002, 0.0002, e])
+    pobj = after_locate([0, 0, 0], [-0.0002, -0.0002, -e], [0.0002, 0.0002, e])
     pheld = after_pickup(T_wp, pobj, pg.T_part_tcp, grip)
     setup = MateSetup(round_mate, pose.T_fixture_part, pg.T_part_tcp, in_fixture=True)
     res = check(mate_condition(setup), in_clamp | fix | grip | pheld)
     assert not res.holds and res.margin.min() < 0
     # locate the fixtured block (world frame, ±0.2 mm, ±0.3°): now the mate is guaranteed
     T_w_block = clamp.T_world_fixture @ pose.T_fixture_part
-    _, seen = after_locate([0, 0, 0], [-0.0002, -0.0002, -e], [0.0002, 0.0002, e])
+    seen = after_locate([0, 0, 0], [-0.0002, -0.0002, -e], [0.0002, 0.0002, e])
     setup = MateSetup(round_mate, T_w_block, pg.T_part_tcp, in_fixture=False)
     res = check(mate_condition(setup), seen | grip | pheld)
     assert res.holds, res.as_dict()
