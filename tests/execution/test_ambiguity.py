@@ -22,98 +22,11 @@ SX, SY, SZ = 0.050, 0.049, 0.040
 
 
 def _block(name: str) -> dict:
-    hx, hy, e, L = SX / 2, SY / 2, 0.003, 0.008
-    r, depth = 0.010, 0.025
+    """The near-square block: partgen's block (a box with a round blind hole in its top,
+    named faces, a fiducial on every face, the three parallel face pairs)."""
+    from iras.geometry.partgen import block_part
 
-    def plane(fid, n, p):
-        return {"id": fid, "kind": "plane", "normal": n, "point": p}
-
-    return {
-        "format": "iras-part/1",
-        "name": name,
-        "description": "A near-square block: its two side classes look alike from above.",
-        "shape": {
-            "kind": "box_with_round_feature",
-            "size": [SX, SY, SZ],
-            "feature": {"radius": r, "height": -depth},
-        },
-        "faces": [
-            plane("bottom", [0, 0, -1], [0, 0, 0]),
-            plane("top", [0, 0, 1], [0, 0, SZ]),
-            plane("xpos", [1, 0, 0], [hx, 0, SZ / 2]),
-            plane("xneg", [-1, 0, 0], [-hx, 0, SZ / 2]),
-            plane("ypos", [0, 1, 0], [0, hy, SZ / 2]),
-            plane("yneg", [0, -1, 0], [0, -hy, SZ / 2]),
-            {
-                "id": "hole_wall",
-                "kind": "cylinder",
-                "axis_point": [0, 0, SZ - depth],
-                "axis": [0, 0, 1],
-                "radius": r,
-                "length": depth,
-            },
-            plane("hole_floor", [0, 0, 1], [0, 0, SZ - depth]),
-        ],
-        "fiducials": [
-            {
-                "face": "top",
-                "vertices": [
-                    [hx - e, hy - e, SZ],
-                    [hx - e - L, hy - e, SZ],
-                    [hx - e, hy - e - L, SZ],
-                ],
-            },
-            {
-                "face": "bottom",
-                "vertices": [
-                    [-hx + e, hy - e, 0],
-                    [-hx + e + L, hy - e, 0],
-                    [-hx + e, hy - e - L, 0],
-                ],
-            },
-            {
-                "face": "xpos",
-                "vertices": [
-                    [hx, -hy + e, SZ - e],
-                    [hx, -hy + e + L, SZ - e],
-                    [hx, -hy + e, SZ - e - L],
-                ],
-            },
-            {
-                "face": "xneg",
-                "vertices": [[-hx, -hy + e, e], [-hx, -hy + e + L, e], [-hx, -hy + e, e + L]],
-            },
-            {
-                "face": "ypos",
-                "vertices": [
-                    [-hx + e, hy, SZ - e],
-                    [-hx + e + L, hy, SZ - e],
-                    [-hx + e, hy, SZ - e - L],
-                ],
-            },
-            {
-                "face": "yneg",
-                "vertices": [[hx - e, -hy, e], [hx - e - L, -hy, e], [hx - e, -hy, e + L]],
-            },
-        ],
-        "grasp_features": [
-            {"id": "x_pair", "kind": "parallel_faces", "faces": ["xpos", "xneg"]},
-            {"id": "y_pair", "kind": "parallel_faces", "faces": ["ypos", "yneg"]},
-            {"id": "z_pair", "kind": "parallel_faces", "faces": ["top", "bottom"]},
-        ],
-        "mate_features": [
-            {
-                "id": "hole",
-                "kind": "round_hole",
-                "face": "hole_wall",
-                "entry_point": [0, 0, SZ],
-                "axis": [0, 0, 1],
-                "radius": r,
-                "depth": depth,
-            }
-        ],
-        "mates": [],
-    }
+    return block_part(name, (SX, SY, SZ), hole_radius=0.010, hole_depth=0.025)
 
 
 @pytest.fixture
