@@ -181,7 +181,7 @@ def check(condition: Condition, box: Box) -> CheckResult:
     """
     inf, sup = bound(condition.prepared, box, f"{condition.action} condition")
     margin = np.minimum(inf - condition.lo, condition.hi - sup)
-    return CheckResult(condition, bool(np.all(margin > 0.0)), inf, sup, margin)
+    return CheckResult(condition, bool(margin.min() > 0.0), inf, sup, margin)
 
 
 # --- pickup (eq. 11) ---------------------------------------------------------------------------
