@@ -112,7 +112,9 @@ class _Obstacle:
     aabb_exact: bool = False
 
 
-def _fcl_mesh(mesh) -> fcl.BVHModel:
+def mesh_bvh(mesh) -> fcl.BVHModel:
+    """An fcl BVH model of a trimesh ``mesh`` (in the mesh's own frame). The one builder of
+    mesh collision models for the arm's scene and the simulator's mesh checks."""
     bvh = fcl.BVHModel()
     verts = np.asarray(mesh.vertices, dtype=float)
     faces = np.asarray(mesh.faces, dtype=np.int64)
@@ -282,7 +284,7 @@ class CollisionScene:
             old.obj.setTransform(fcl.Transform(T[:3, :3], T[:3, 3]))
             obj = old.obj
         else:
-            obj = fcl.CollisionObject(_fcl_mesh(mesh), fcl.Transform(T[:3, :3], T[:3, 3]))
+            obj = fcl.CollisionObject(mesh_bvh(mesh), fcl.Transform(T[:3, :3], T[:3, 3]))
         pts = np.asarray(mesh.vertices) @ T[:3, :3].T + T[:3, 3]
         self._obstacles[key] = _Obstacle(key, obj, pts.min(axis=0), pts.max(axis=0), mesh)
         self._obs_cache = None
@@ -302,7 +304,7 @@ class CollisionScene:
         self._held = _Shape(
             f"held/{name}",
             "tcp",
-            _fcl_mesh(mesh),
+            mesh_bvh(mesh),
             np.asarray(T_tcp_part, dtype=float),
             (hi - lo) / 2.0,
             None,

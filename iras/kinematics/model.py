@@ -28,6 +28,7 @@ import pinocchio as pin
 
 from iras.datafolders import cell_data
 from iras.errors import InvalidValue
+from iras.geometry.cell import CellModel
 from iras.kinematics.errors import NotWithinJointLimits
 from iras.kinematics.tolerances import JOINT_LIMIT_EPS
 from iras.types import FloatArray, JointBatch, Mat4, Vec6
@@ -188,21 +189,28 @@ class Puma762:
                 raise NotWithinJointLimits(JOINT_NAMES[j], q[j], self.lower[j], self.upper[j])
 
 
-def load_puma762(cell: dict[str, Any] | None = None) -> Puma762:
+def load_puma762(cell: CellModel | dict[str, Any] | None = None) -> Puma762:
     """Build the PUMA 762 of the cell from the shipped URDF.
 
     Args:
-        cell: the parsed cell description (``iras/data/cell.json``); read from the package
-            when omitted. Its ``robot.T_world_base`` places the arm and its
-            ``gripper.T_flange_tcp`` defines the ``tcp`` frame.
+        cell: the cell (a :class:`~iras.geometry.cell.CellModel`, or the parsed cell
+            description of ``iras/data/cell.json``); the cell in force when omitted. Its
+            ``T_world_base`` places the arm and its gripper's ``T_flange_tcp`` defines the
+            ``tcp`` frame.
 
     Returns:
         A new :class:`Puma762` (with its own Pinocchio data).
     """
-    if cell is None:
-        cell = _read_cell()
+    if isinstance(cell, CellModel):
+        T_flange_tcp = np.array(cell.gripper.T_flange_tcp, dtype=float)
+        T_world_base = np.array(cell.T_world_base, dtype=float)
+        max_opening = float(cell.gripper.max_opening)
+    else:
+        spec = _read_cell() if cell is None else cell
+        T_flange_tcp = pose_from_xyz_rpy(spec["gripper"]["T_flange_tcp"])
+        T_world_base = pose_from_xyz_rpy(spec["robot"]["T_world_base"])
+        max_opening = float(spec["gripper"]["max_opening"])
     model = pin.buildModelFromXML(urdf_text())
-    T_flange_tcp = pose_from_xyz_rpy(cell["gripper"]["T_flange_tcp"])
     flange_id = model.getFrameId("flange")
     flange = model.frames[flange_id]
     tcp = pin.Frame(
@@ -214,7 +222,6 @@ def load_puma762(cell: dict[str, Any] | None = None) -> Puma762:
     )
     model.addFrame(tcp)
     frame_ids = {name: model.getFrameId(name) for name in (*LINK_FRAMES, "tcp")}
-    T_world_base = pose_from_xyz_rpy(cell["robot"]["T_world_base"])
     T_link6_flange = np.eye(4)
     T_link6_flange[2, 3] = FLANGE_OFFSET
     T_link6_tcp = T_link6_flange @ T_flange_tcp
@@ -228,7 +235,7 @@ def load_puma762(cell: dict[str, Any] | None = None) -> Puma762:
         T_tcp_link6=np.linalg.inv(T_link6_tcp),
         lower=np.array(model.lowerPositionLimit),
         upper=np.array(model.upperPositionLimit),
-        gripper_max_opening=float(cell["gripper"]["max_opening"]),
+        gripper_max_opening=max_opening,
         frame_ids=frame_ids,
     )
 

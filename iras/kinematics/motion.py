@@ -36,7 +36,7 @@ from iras.kinematics.tolerances import (
     LIFT_Z,
     PATH_JOINT_RESOLUTION,
 )
-from iras.types import FloatArray, Mat4, Vec3, Vec6
+from iras.types import FloatArray, JointBatch, Mat4, Vec3, Vec6
 
 
 @dataclass(frozen=True)
@@ -61,6 +61,17 @@ def _six(q: Vec6, what: str) -> FloatArray:
     if q.shape != (6,) or not np.all(np.isfinite(q)):
         raise InvalidValue(what, np.asarray(q).tolist(), "must be 6 finite joint angles (rad)")
     return q
+
+
+def densify(Q: JointBatch, resolution: float) -> FloatArray:
+    """The path through the waypoints ``Q`` (N, 6) so that no joint moves more than
+    ``resolution`` (rad) between neighbours: ``Q`` itself when it already is, else each
+    segment cut into equal steps (the configurations of :func:`interpolate_joint_path`,
+    computed in one batch)."""
+    Q = np.atleast_2d(np.asarray(Q, dtype=float))
+    if len(Q) < 2 or np.abs(np.diff(Q, axis=0)).max() <= resolution:
+        return Q
+    return interpolate_joint_path(Q, resolution)
 
 
 def lifted_configuration(scene: CollisionScene, q: Vec6, z: float = LIFT_Z) -> FloatArray | None:

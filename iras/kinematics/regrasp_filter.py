@@ -25,7 +25,6 @@ batches, so a filter call for a part of ~300 grasps at 48 vertices takes under a
 from __future__ import annotations
 
 import hashlib
-import json
 from typing import Any
 
 import numpy as np
@@ -139,5 +138,5 @@ def regrasp_area_filter(
     """
     cell = cell if cell is not None else load_cell()
     if robot is None:
-        robot = load_puma762(json.loads(cell.path.read_text()))
+        robot = load_puma762(cell)
     return RegraspAreaFilter(robot, cell, approach, putdown)

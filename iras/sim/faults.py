@@ -4,6 +4,12 @@ Three faults (``docs/simulator.md``): a grasp that **slips** (the jaws close on 
 the part drops while being lifted), a resting part **bumped** to a new nearby pose by a
 motion passing close to it, and a **jam** while a peg is mated. Each is drawn from the cell's
 seeded random stream, so an episode with the same seed and commands repeats exactly.
+
+This module holds the rates (:class:`FaultRates`, :func:`parse_faults`; light, for the command
+line); the faults are drawn where they happen: the bump in :mod:`iras.sim.bumps`, the slip
+where the jaws close (:func:`iras.sim.gripper.close_gripper`) and where the arm lifts
+(:func:`iras.sim.arm.move`), the jam along a mating motion
+(:func:`iras.sim.mating.check_mating`).
 """
 
 from __future__ import annotations

@@ -31,7 +31,7 @@ def test_a_failed_locate_is_retried_then_reported_with_its_reason(runner):
     ep, cell, res = _episode(runner)
     ep.sense("peg")  # on the table: found at the first look
     assert res.sensing_requests == 1
-    cell._w.held = "peg"  # the simulated truth: in the gripper, where no sensor sees it
+    cell._sim.w.held = "peg"  # the simulated truth: in the gripper, where no sensor sees it
     with pytest.raises(SensingFailure):
         ep.sense("peg")
     # looked again: where it was believed, then unaided
@@ -42,7 +42,7 @@ def test_a_failed_locate_is_retried_then_reported_with_its_reason(runner):
 
 def test_the_episode_reason_is_the_sensing_reason(runner):
     ep, cell, res = _episode(runner, seed=1)
-    cell._w.held = "block"
+    cell._sim.w.held = "block"
     with pytest.raises(SensingFailure):
         ep.run()
     assert res.reason.startswith("sensing: not_found (block")

@@ -3,13 +3,13 @@
 import numpy as np
 
 from iras.geometry.transforms import make_transform
-from iras.sim import cell as cell_mod
+from iras.sim import meshes as meshes_mod
 
 from .scenario import carry_to, make_cell, mate_goal, peg_for_mate
 
 
 def test_mesh_collisions_reuse_one_bvh_per_mesh():
-    cache = cell_mod._MeshCache()
+    cache = meshes_mod.MeshCache()
     cell = make_cell()
     peg, block = cell.parts["peg"].mesh, cell.parts["block"].mesh
     T_block = cell.world.T_world_part["block"]
@@ -30,10 +30,10 @@ def test_violations_and_moves_build_no_bvh_once_the_meshes_are_known():
     carry_to(cell, mate_goal(cell), back=0.06, vertical=True)
     assert cell.violations() == []
     built = {"n": 0}
-    real = cell_mod._mesh_bvh
+    real = meshes_mod.mesh_bvh
     from iras.kinematics import collision as coll
 
-    real_k = coll._fcl_mesh
+    real_k = coll.mesh_bvh
 
     def counting(mesh, _f=real):
         built["n"] += 1
@@ -43,7 +43,7 @@ def test_violations_and_moves_build_no_bvh_once_the_meshes_are_known():
         built["n"] += 1
         return _f(mesh)
 
-    cell_mod._mesh_bvh, coll._fcl_mesh = counting, counting_k
+    meshes_mod.mesh_bvh, coll.mesh_bvh = counting, counting_k
     try:
         T = cell.world.T_world_part["peg"].copy()
         T[2, 3] += 0.05
@@ -51,7 +51,7 @@ def test_violations_and_moves_build_no_bvh_once_the_meshes_are_known():
         moves_built = built["n"]
         assert cell.violations() == []
     finally:
-        cell_mod._mesh_bvh, coll._fcl_mesh = real, real_k
+        meshes_mod.mesh_bvh, coll.mesh_bvh = real, real_k
     assert moves_built == 0
     # the checks' own scene gets each part (and the held part) once, not once per motion
     assert built["n"] <= len(cell.parts) + 1

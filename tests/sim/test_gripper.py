@@ -9,6 +9,7 @@ from iras.geometry import pickup_grasps, stable_pose_classes
 from iras.geometry.transforms import make_transform, rotx
 from iras.interfaces.errors import GripperRefused
 from iras.sim.resting import lowest_z
+from iras.sim.table import arm_hits_part
 
 from .scenario import go_above_and_down, ik_near, joint_move, line_to, offset, pick, tcp
 
@@ -154,7 +155,7 @@ def test_opening_jaws_push_a_loose_part_aside_but_not_the_table():
     assert pushed and pushed[-1].data["part"] == "peg"
     assert not np.allclose(w.T_world_part["peg"], before)
     assert w.resting_class["peg"] == "peg_bottom"
-    assert c._arm_hits_part("peg", w.T_world_part["peg"]) is None
+    assert arm_hits_part(c._sim, "peg", w.T_world_part["peg"]) is None
     assert c.violations() == []
     # fingers that would open into the clamp are blocked
     c2 = KinematicCell(seed=0)

@@ -9,7 +9,7 @@ import pytest
 from iras.geometry.transforms import make_transform
 from iras.interfaces.errors import PathRefused
 from iras.kinematics.collision import CollisionScene
-from iras.sim.cell import densify
+from iras.kinematics.motion import densify
 from iras.sim.tolerances import PATH_RESOLUTION
 
 from .scenario import ik_near, joint_move, make_cell
@@ -82,7 +82,7 @@ def test_the_checks_see_the_configurations_move_checked():
     q = cell.joint_positions()
     goal = q + np.array([0.2, -0.1, 0.05, 0.3, 0.0, -0.2])
     cell.move(goal[None])
-    Q = cell._records[-1].Q
+    Q = cell._sim.records[-1].Q
     assert np.max(np.abs(np.diff(Q, axis=0))) <= PATH_RESOLUTION + 1e-12
     assert densify(Q, PATH_RESOLUTION) is Q or np.array_equal(densify(Q, PATH_RESOLUTION), Q)
     assert cell.violations() == []

@@ -6,6 +6,7 @@ from iras.geometry import pose_class, stable_pose_classes
 from iras.sim import footprint as fp
 from iras.sim.cell import KinematicCell
 from iras.sim.resting import lowest_z, yaw_of
+from iras.sim.table import fixture_footprints
 from iras.sim.tolerances import CLAMP_GAP, THROW_MIN_GAP
 
 
@@ -29,7 +30,7 @@ def test_throw_is_reproducible_from_seed():
 def test_thrown_parts_rest_in_region_apart_and_clear_of_clamp():
     c = KinematicCell(seed=0)
     region = c.cell.area("throw_region")
-    clamp = c._fixture_footprints()["clamp"]
+    clamp = fixture_footprints(c._sim)["clamp"]
     for s in range(60):
         out = c.throw(seed=s)
         w = c.world
