@@ -45,11 +45,11 @@ from iras.geometry.collision import box_corners
 from iras.geometry.gripper import named_gripper_boxes
 from iras.interfaces.cell import CellInterface
 from iras.interfaces.errors import MatingJammed, PathRefused
-from iras.kinematics.collision import interpolate_joint_path as densify
 from iras.kinematics.errors import CollisionError, DiscontinuousPath, KinematicsError
 from iras.kinematics.ik import solve_batch
 from iras.kinematics.model import Puma762
 from iras.kinematics.motion import approach_path, joint_path, linear_path
+from iras.kinematics.motion import interpolate_joint_path as densify
 from iras.kinematics.tolerances import (
     CARTESIAN_MAX_JOINT_STEP,
     CARTESIAN_ROT_STEP,

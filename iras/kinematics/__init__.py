@@ -6,13 +6,16 @@ filter. See ``docs/kinematics.md``.
 Imports only ``iras.geometry``, ``iras.errors`` and ``iras.types`` from the rest of iras.
 """
 
-from iras.kinematics.collision import CollisionScene, cartesian_line, interpolate_joint_path
+from iras.kinematics.collision import CollisionScene
 from iras.kinematics.ik import CONFIG_NAMES, CONFIGS, IKSolutions, solve_batch, solve_single
 from iras.kinematics.iterative import solve_iterative
 from iras.kinematics.model import Q_READY, Puma762, default_puma762, load_puma762
 from iras.kinematics.motion import (
     JointPath,
     approach_path,
+    cartesian_line,
+    densify,
+    interpolate_joint_path,
     joint_path,
     linear_path,
     retreat_path,
@@ -34,6 +37,7 @@ __all__ = [
     "approach_path",
     "cartesian_line",
     "default_puma762",
+    "densify",
     "interpolate_joint_path",
     "joint_path",
     "linear_path",

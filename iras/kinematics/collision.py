@@ -29,11 +29,15 @@ Meshes collide at their surface only (fcl's BVH models): an arm object entirely 
 is not reported. Arm and gripper objects are much larger than the gaps they could slip into,
 so this does not arise for the cell's parts.
 
-Paths: a joint-space segment is checked at configurations no further apart than
-:data:`~iras.kinematics.tolerances.PATH_JOINT_RESOLUTION` in any joint; a straight Cartesian
-line at :data:`~iras.kinematics.tolerances.CARTESIAN_STEP` /
-:data:`~iras.kinematics.tolerances.CARTESIAN_ROT_STEP`, each pose solved by IK in one
-configuration family.
+Paths: :meth:`CollisionScene.check_joint_path` checks a joint-space segment at configurations
+no further apart than :data:`~iras.kinematics.tolerances.PATH_JOINT_RESOLUTION` in any joint
+(:func:`iras.kinematics.motion.interpolate_joint_path`); the motions themselves (interpolation,
+straight Cartesian lines, transfers) are :mod:`iras.kinematics.motion`'s.
+
+Why this module is over 600 lines: it is one class, :class:`CollisionScene`, whose batched
+query (shape poses, exact bounding boxes, the AABB prefilter and fcl's narrow phase) works on
+private arrays that the scene-editing methods rebuild; splitting the class across modules
+would expose those arrays without making either half simpler.
 """
 
 from __future__ import annotations
@@ -50,17 +54,11 @@ from iras.errors import InvalidValue
 from iras.geometry.cell import CellModel, load_cell
 from iras.geometry.gripper import named_gripper_boxes
 from iras.geometry.transforms import rpy_to_matrix
-from iras.kinematics.errors import CollisionError, DiscontinuousPath
+from iras.kinematics.errors import CollisionError
 from iras.kinematics.fk_batch import BatchFK
-from iras.kinematics.ik import TWO_PI, solve_batch
-from iras.kinematics.model import JOINT_NAMES, Puma762, urdf_text
-from iras.kinematics.tolerances import (
-    CARTESIAN_MAX_JOINT_STEP,
-    CARTESIAN_ROT_STEP,
-    CARTESIAN_STEP,
-    CONTACT_SHRINK,
-    PATH_JOINT_RESOLUTION,
-)
+from iras.kinematics.model import Puma762, urdf_text
+from iras.kinematics.motion import interpolate_joint_path
+from iras.kinematics.tolerances import CONTACT_SHRINK, PATH_JOINT_RESOLUTION
 from iras.types import FloatArray, JointBatch, Mat4, Vec6
 
 #: Distance of the pedestal's top below the shoulder (m): the rotating trunk (``link1/trunk``,
@@ -716,106 +714,3 @@ class CollisionScene:
             if h:
                 raise CollisionError(h[0][0], h[0][1], q)
         return W
-
-
-def interpolate_joint_path(
-    waypoints: JointBatch, resolution: float = PATH_JOINT_RESOLUTION
-) -> FloatArray:
-    """Densify a joint-space path so no joint moves more than ``resolution`` (rad) per step.
-
-    Returns:
-        (N, 6) configurations, the first and last waypoint included.
-    """
-    W = np.atleast_2d(np.asarray(waypoints, dtype=float))
-    if W.ndim != 2 or W.shape[1] != 6 or not np.all(np.isfinite(W)):
-        raise InvalidValue("joint path", W.shape, "must be (N, 6) finite angles (rad)")
-    if not resolution > 0:
-        raise InvalidValue("path resolution", resolution, "must be > 0 rad")
-    if len(W) < 2:
-        return W.copy()
-    # Segment i is cut into n_i equal steps; all segments in one vectorized pass.
-    D = np.diff(W, axis=0)
-    n = np.maximum(1, np.ceil(np.abs(D).max(axis=1) / resolution - 1e-12).astype(np.int64))
-    seg = np.repeat(np.arange(len(D)), n)
-    k = np.arange(1, len(seg) + 1) - np.repeat(np.cumsum(n) - n, n)
-    t = (k / n[seg])[:, None]
-    return np.concatenate([W[:1], W[seg] + t * D[seg]])
-
-
-def _slerp_poses(T0: Mat4, T1: Mat4, n: int) -> FloatArray:
-    """n + 1 poses from T0 to T1: straight line for the position, geodesic for the rotation
-    (Rodrigues' formula, batched)."""
-    R0, R1 = T0[:3, :3], T1[:3, :3]
-    w = pin.log3(R0.T @ R1)
-    t = np.linspace(0.0, 1.0, n + 1)
-    theta = np.linalg.norm(w)
-    out = np.zeros((n + 1, 4, 4))
-    out[:, 3, 3] = 1.0
-    if theta < 1e-12:
-        out[:, :3, :3] = R0
-    else:
-        k = w / theta
-        Kx = np.array([[0.0, -k[2], k[1]], [k[2], 0.0, -k[0]], [-k[1], k[0], 0.0]])
-        a = (t * theta)[:, None, None]
-        Rt = np.eye(3) + np.sin(a) * Kx + (1.0 - np.cos(a)) * (Kx @ Kx)
-        out[:, :3, :3] = R0 @ Rt
-    out[:, :3, 3] = (1 - t)[:, None] * T0[:3, 3] + t[:, None] * T1[:3, 3]
-    out[-1, :3, :3] = R1  # exactly the goal
-    return out
-
-
-def cartesian_line(
-    robot: Puma762,
-    q_start: Vec6,
-    T_world_tcp_goal: Mat4,
-    step: float = CARTESIAN_STEP,
-    rot_step: float = CARTESIAN_ROT_STEP,
-    max_joint_step: float = CARTESIAN_MAX_JOINT_STEP,
-) -> FloatArray:
-    """Joint configurations that move the TCP on a straight line from ``fk(q_start)`` to
-    ``T_world_tcp_goal``, staying in ``q_start``'s configuration family.
-
-    Each intermediate pose (no more than ``step`` m and ``rot_step`` rad apart) is solved in
-    closed form with the previous configuration as reference; the solution nearest it is
-    kept, and must be within ``max_joint_step`` rad in every joint.
-
-    Returns:
-        (N, 6) configurations from ``q_start`` to the goal.
-
-    Raises:
-        DiscontinuousPath: the line leaves the workspace or the joint limits, or crosses a
-            singularity (a joint would jump).
-    """
-    q_start = np.asarray(q_start, dtype=float)
-    T0 = robot.fk(q_start, "tcp")
-    T1 = np.asarray(T_world_tcp_goal, dtype=float)
-    dist = float(np.linalg.norm(T1[:3, 3] - T0[:3, 3]))
-    ang = float(np.linalg.norm(pin.log3(T0[:3, :3].T @ T1[:3, :3])))
-    n = max(1, int(np.ceil(max(dist / step, ang / rot_step) - 1e-12)))
-    poses = robot.tcp_to_link6(_slerp_poses(T0, T1, n))
-    # all poses in one batch; joints 4 and 6 (ranges over a turn) are then moved by whole
-    # turns towards the previous configuration, as a solve with it as reference would
-    sol = solve_batch(poses[1:], q_ref=q_start)
-    Qs, valid, reached = sol.q, sol.valid, sol.reached
-    lo46, hi46 = robot.lower[[3, 5]] - 1e-9, robot.upper[[3, 5]] + 1e-9
-    path = [q_start]
-    q = q_start
-    for i in range(n):
-        if not valid[i].any():
-            why = "out of reach" if not reached[i].any() else "outside the joint limits"
-            raise DiscontinuousPath((i + 1) / n, why)
-        cand = np.array(Qs[i])
-        w = cand[:, [3, 5]]
-        shifted = w + TWO_PI * np.rint((q[[3, 5]] - w) / TWO_PI)
-        cand[:, [3, 5]] = np.where((shifted >= lo46) & (shifted <= hi46), shifted, w)
-        d = np.abs(cand - q).max(axis=1)
-        d[~valid[i]] = np.inf
-        k = int(np.argmin(d))
-        if d[k] > max_joint_step:
-            j = int(np.argmax(np.abs(cand[k] - q)))
-            raise DiscontinuousPath(
-                (i + 1) / n, f"{JOINT_NAMES[j]} would jump {d[k]:.3f} rad (singularity or limit)"
-            )
-        q = cand[k]
-        path.append(q)
-    return np.array(path)

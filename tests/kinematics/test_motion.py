@@ -10,11 +10,18 @@ import trimesh
 from iras.errors import InvalidValue
 from iras.geometry import grasps, load_part, placement_transform, stable_pose_classes
 from iras.kinematics.collision import CollisionScene
-from iras.kinematics.errors import CollisionError, NoFreePath, NotWithinJointLimits
+from iras.kinematics.errors import (
+    CollisionError,
+    DiscontinuousPath,
+    NoFreePath,
+    NotWithinJointLimits,
+)
 from iras.kinematics.ik import solve_batch
 from iras.kinematics.model import Q_READY
 from iras.kinematics.motion import (
     approach_path,
+    cartesian_line,
+    interpolate_joint_path,
     joint_path,
     lifted_configuration,
     linear_path,
@@ -187,3 +194,36 @@ def test_every_grasp_reachable_with_its_line_has_a_free_approach_path(robot, sce
     for i in f:
         Q = approach_path(scene, res.q_approach[i], res.q_target[i], opening=res.opening[i])
         np.testing.assert_allclose(Q[-1], res.q_target[i])
+
+
+def test_interpolation_resolution_and_bad_input():
+    W = interpolate_joint_path([np.zeros(6), np.full(6, 0.1)], resolution=0.03)
+    assert len(W) == 5
+    np.testing.assert_allclose(W[0], 0.0)
+    np.testing.assert_allclose(W[-1], 0.1)
+    with pytest.raises(InvalidValue):
+        interpolate_joint_path([np.zeros(5)])
+    with pytest.raises(InvalidValue):
+        interpolate_joint_path([np.zeros(6), np.full(6, np.nan)])
+
+
+def test_cartesian_line_is_straight_and_stays_in_family(robot):
+    T0 = np.eye(4)
+    T0[:3, :3] = np.diag([1.0, -1.0, -1.0])
+    T0[:3, 3] = [0.8, 0.1, 0.25]
+    sol = solve_batch(robot.tcp_to_link6(T0))
+    k = int(np.flatnonzero(sol.valid[0])[0])
+    q0 = sol.q[0, k]
+    T1 = T0.copy()
+    T1[2, 3] = 0.05
+    Q = cartesian_line(robot, q0, T1)
+    P = robot.fk_batch(Q, "tcp")
+    np.testing.assert_allclose(P[:, :2, 3], np.broadcast_to(T0[:2, 3], (len(Q), 2)), atol=1e-9)
+    np.testing.assert_allclose(P[-1], T1, atol=1e-9)
+    np.testing.assert_allclose(P[:, :3, :3], np.broadcast_to(T0[:3, :3], (len(Q), 3, 3)), atol=1e-9)
+    assert np.all(np.diff(P[:, 2, 3]) < 0)
+    # a line out of the workspace is refused
+    T2 = T0.copy()
+    T2[:3, 3] = [2.5, 0.0, 0.25]
+    with pytest.raises(DiscontinuousPath):
+        cartesian_line(robot, q0, T2)

@@ -8,9 +8,9 @@ from __future__ import annotations
 import numpy as np
 
 from iras.interfaces.errors import PathRefused
-from iras.kinematics.collision import cartesian_line
 from iras.kinematics.ik import solve_batch
 from iras.kinematics.model import Q_READY
+from iras.kinematics.motion import cartesian_line
 from iras.sim.cell import KinematicCell
 from iras.sim.faults import FaultRates
 
