@@ -27,7 +27,6 @@ import time
 from dataclasses import dataclass, field
 
 import numpy as np
-import pinocchio as pin
 
 from iras.errors import IrasError
 from iras.execution.belief import Belief
@@ -46,14 +45,15 @@ from iras.geometry.gripper import named_gripper_boxes
 from iras.interfaces.cell import CellInterface
 from iras.interfaces.errors import MatingJammed, PathRefused
 from iras.kinematics.errors import CollisionError, DiscontinuousPath, KinematicsError
-from iras.kinematics.ik import solve_batch
 from iras.kinematics.model import Puma762
-from iras.kinematics.motion import approach_path, joint_path, linear_path
-from iras.kinematics.motion import interpolate_joint_path as densify
+from iras.kinematics.motion import (
+    approach_path,
+    interpolate_joint_path,
+    joint_path,
+    linear_path,
+    retreat_path,
+)
 from iras.kinematics.tolerances import (
-    CARTESIAN_MAX_JOINT_STEP,
-    CARTESIAN_ROT_STEP,
-    CARTESIAN_STEP,
     LIFT_Z,
 )
 
@@ -138,7 +138,7 @@ class Monitor:
         if len(Q) > 1:
             # every configuration that was checked is commanded, so the cell checks the same
             # ones (and, while a part is unseen, the cell's check is the only one that knows it)
-            Q = densify(Q, FINE_PATH_RESOLUTION)
+            Q = interpolate_joint_path(Q, FINE_PATH_RESOLUTION)
         t0 = time.perf_counter()
         self.cell.move(Q)
         self.stats.commands_ms += (time.perf_counter() - t0) * 1e3
@@ -146,15 +146,18 @@ class Monitor:
         self._screen(Q, acting_on)
 
     def line(self, T_goal, ignore=(), held_ignore=()) -> np.ndarray:
-        """A straight TCP line from where the arm is to ``T_goal``, collision-checked.
-
-        All poses are solved in one closed-form IK batch and the start's configuration family
-        is followed (the kinematics layer's :func:`~iras.kinematics.motion.linear_path` solves
-        them one by one, which it falls back on when the batch does not give a continuous
-        line).
+        """A straight TCP line from where the arm is to ``T_goal``, collision-checked at
+        FINE_PATH_RESOLUTION (the kinematics layer's :func:`~iras.kinematics.motion.linear_path`).
         """
         return self._timed_check(
-            _fast_line, self.scene, self.q(), T_goal, self.opening, ignore, held_ignore
+            linear_path,
+            self.scene,
+            self.q(),
+            T_goal,
+            self.opening,
+            ignore,
+            held_ignore,
+            resolution=FINE_PATH_RESOLUTION,
         )
 
     def transfer(
@@ -214,13 +217,18 @@ class Monitor:
     def approach(
         self, q_approach, q_target, ignore=(), held_ignore=(), acting_on: str | None = None
     ) -> None:
-        T = self.robot.fk(np.asarray(q_target, dtype=float), "tcp")
-        Q = self.line(T, ignore, held_ignore)
-        if np.abs(Q[-1] - q_target).max() > 1e-6:
-            Q = self._timed_check(
-                approach_path, self.scene, q_approach, q_target, self.opening, ignore, held_ignore
-            )
-        Q[-1] = q_target
+        """The straight TCP line from where the arm is (at ``q_approach``) onto ``q_target``
+        (:func:`~iras.kinematics.motion.approach_path`, checked at FINE_PATH_RESOLUTION)."""
+        Q = self._timed_check(
+            approach_path,
+            self.scene,
+            self.q(),
+            q_target,
+            self.opening,
+            ignore,
+            held_ignore,
+            resolution=FINE_PATH_RESOLUTION,
+        )
         self._move_or_replan(Q, acting_on, "approach")
 
     def retreat(
@@ -231,11 +239,20 @@ class Monitor:
         held_ignore=(),
         acting_on: str | None = None,
     ) -> None:
-        T = self.robot.fk(self.q(), "tcp")
-        d = -T[:3, 2] if direction is None else np.asarray(direction, dtype=float)
-        goal = T.copy()
-        goal[:3, 3] += distance * d / np.linalg.norm(d)
-        Q = self.line(goal, ignore, held_ignore)
+        """Move the TCP ``distance`` m in a straight line, back along the approach axis or in
+        world ``direction`` (:func:`~iras.kinematics.motion.retreat_path`, checked at
+        FINE_PATH_RESOLUTION)."""
+        Q = self._timed_check(
+            retreat_path,
+            self.scene,
+            self.q(),
+            distance,
+            direction,
+            self.opening,
+            ignore,
+            held_ignore,
+            resolution=FINE_PATH_RESOLUTION,
+        )
         self._move(Q, acting_on)
 
     def leave(self, distance: float, acting_on: str | None = None) -> None:
@@ -467,7 +484,7 @@ def _direct_or_planned(
             return _lifted(scene, q_start, q_goal, opening, ignore, held_ignore)
         except (CollisionError, DiscontinuousPath):
             pass
-    Q = densify(np.array([q_start, q_goal]), FINE_PATH_RESOLUTION)
+    Q = interpolate_joint_path(np.array([q_start, q_goal]), FINE_PATH_RESOLUTION)
     if scene.robot.within_limits(Q).all():
         hits = scene.collisions(Q, opening, ignore, held_ignore)
         if not any(hits):
@@ -483,14 +500,18 @@ def _lifted(scene, q_start, q_goal, opening, ignore, held_ignore) -> np.ndarray:
     up_s, up_g = T_s.copy(), T_g.copy()
     up_s[2, 3] = max(T_s[2, 3], LIFT_Z)
     up_g[2, 3] = max(T_g[2, 3], LIFT_Z)
-    A = _fast_line(scene, q_start, up_s, opening, ignore, held_ignore)
-    B = _fast_line(scene, q_goal, up_g, opening, ignore, held_ignore)[::-1]
-    mid = densify(np.array([A[-1], B[0]]), FINE_PATH_RESOLUTION)
+    A = linear_path(
+        scene, q_start, up_s, opening, ignore, held_ignore, resolution=FINE_PATH_RESOLUTION
+    )
+    B = linear_path(
+        scene, q_goal, up_g, opening, ignore, held_ignore, resolution=FINE_PATH_RESOLUTION
+    )[::-1]
+    mid = interpolate_joint_path(np.array([A[-1], B[0]]), FINE_PATH_RESOLUTION)
     if robot.fk_batch(mid[::5], "tcp")[:, 2, 3].min() < SAFE_TRANSFER_Z:
         # the joint interpolation dips towards the table: go through the arm upright
         from iras.kinematics.motion import upright_configuration
 
-        mid = densify(
+        mid = interpolate_joint_path(
             np.array([A[-1], upright_configuration(A[-1]), upright_configuration(B[0]), B[0]]),
             FINE_PATH_RESOLUTION,
         )
@@ -501,39 +522,3 @@ def _lifted(scene, q_start, q_goal, opening, ignore, held_ignore) -> np.ndarray:
         if h:
             raise CollisionError(h[0][0], h[0][1], mid[i])
     return np.concatenate([A, mid[1:], B[1:]])
-
-
-def _fast_line(scene, q_start, T_goal, opening, ignore, held_ignore) -> np.ndarray:
-    robot = scene.robot
-    q_start = np.asarray(q_start, dtype=float)
-    T0 = robot.fk(q_start, "tcp")
-    T1 = np.asarray(T_goal, dtype=float)
-    dist = float(np.linalg.norm(T1[:3, 3] - T0[:3, 3]))
-    w = pin.log3(T0[:3, :3].T @ T1[:3, :3])
-    ang = float(np.linalg.norm(w))
-    n = max(1, int(np.ceil(max(dist / CARTESIAN_STEP, ang / CARTESIAN_ROT_STEP) - 1e-12)))
-    t = np.linspace(0.0, 1.0, n + 1)
-    poses = np.repeat(np.eye(4)[None], n + 1, axis=0)
-    for i, ti in enumerate(t):
-        poses[i, :3, :3] = T0[:3, :3] @ pin.exp3(ti * w)
-    poses[:, :3, 3] = (1 - t)[:, None] * T0[:3, 3] + t[:, None] * T1[:3, 3]
-    sol = solve_batch(robot.tcp_to_link6(poses), q_ref=q_start)
-    d0 = np.abs(sol.q[0] - q_start).max(axis=1)
-    d0[~sol.valid[0]] = np.inf
-    k = int(np.argmin(d0))
-    ok = d0[k] < 1e-6 and sol.valid[:, k].all()
-    if ok:
-        Q = sol.q[:, k].copy()
-        Q[0] = q_start
-        ok = np.abs(np.diff(Q, axis=0)).max(initial=0.0) <= CARTESIAN_MAX_JOINT_STEP
-    if not ok:
-        try:
-            return linear_path(scene, q_start, T1, opening, ignore, held_ignore)
-        except DiscontinuousPath:
-            raise
-    Q = densify(Q, FINE_PATH_RESOLUTION)
-    hits = scene.collisions(Q, opening, ignore, held_ignore)
-    for i, h in enumerate(hits):
-        if h:
-            raise CollisionError(h[0][0], h[0][1], Q[i])
-    return Q

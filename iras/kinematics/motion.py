@@ -74,25 +74,23 @@ def interpolate_joint_path(
     return np.concatenate([W[:1], W[seg] + t * D[seg]])
 
 
-def _slerp_poses(T0: Mat4, T1: Mat4, n: int) -> FloatArray:
-    """n + 1 poses from T0 to T1: straight line for the position, geodesic for the rotation
-    (Rodrigues' formula, batched)."""
+def tcp_line_poses(
+    T0: Mat4, T1: Mat4, step: float = CARTESIAN_STEP, rot_step: float = CARTESIAN_ROT_STEP
+) -> FloatArray:
+    """TCP poses (n + 1, 4, 4) on the straight line from ``T0`` to ``T1``: the position
+    linear, the rotation along the geodesic (``R0 exp(t w)``, ``w = log(R0^T R1)``), in the
+    fewest equal steps no longer than ``step`` m and ``rot_step`` rad; the first pose is
+    ``T0``, the last ``T1`` (to rounding)."""
     R0, R1 = T0[:3, :3], T1[:3, :3]
     w = pin.log3(R0.T @ R1)
+    theta = float(np.linalg.norm(w))
+    dist = float(np.linalg.norm(T1[:3, 3] - T0[:3, 3]))
+    n = max(1, int(np.ceil(max(dist / step, theta / rot_step) - 1e-12)))
     t = np.linspace(0.0, 1.0, n + 1)
-    theta = np.linalg.norm(w)
-    out = np.zeros((n + 1, 4, 4))
-    out[:, 3, 3] = 1.0
-    if theta < 1e-12:
-        out[:, :3, :3] = R0
-    else:
-        k = w / theta
-        Kx = np.array([[0.0, -k[2], k[1]], [k[2], 0.0, -k[0]], [-k[1], k[0], 0.0]])
-        a = (t * theta)[:, None, None]
-        Rt = np.eye(3) + np.sin(a) * Kx + (1.0 - np.cos(a)) * (Kx @ Kx)
-        out[:, :3, :3] = R0 @ Rt
+    out = np.repeat(np.eye(4)[None], n + 1, axis=0)
+    for i, ti in enumerate(t):
+        out[i, :3, :3] = R0 @ pin.exp3(ti * w)
     out[:, :3, 3] = (1 - t)[:, None] * T0[:3, 3] + t[:, None] * T1[:3, 3]
-    out[-1, :3, :3] = R1  # exactly the goal
     return out
 
 
@@ -105,11 +103,16 @@ def cartesian_line(
     max_joint_step: float = CARTESIAN_MAX_JOINT_STEP,
 ) -> FloatArray:
     """Joint configurations that move the TCP on a straight line from ``fk(q_start)`` to
-    ``T_world_tcp_goal``, staying in ``q_start``'s configuration family.
+    ``T_world_tcp_goal``, staying in ``q_start``'s configuration family. The one Cartesian
+    line planner: the execution monitor's approach, retreat and lifted moves, the recovery's
+    fine motions and the transfers' vertical lines all use it.
 
-    Each intermediate pose (no more than ``step`` m and ``rot_step`` rad apart) is solved in
-    closed form with the previous configuration as reference; the solution nearest it is
-    kept, and must be within ``max_joint_step`` rad in every joint.
+    The poses (:func:`tcp_line_poses`, no more than ``step`` m and ``rot_step`` rad apart) are
+    solved in closed form in one batch. When the start's family is valid all along and no
+    joint moves more than ``max_joint_step`` between poses, its solutions are the line (one
+    vectorized check). Otherwise the line is followed pose by pose: joints 4 and 6 (ranges
+    over a turn) move by whole turns towards the previous configuration, the solution nearest
+    it is kept, and it must be within ``max_joint_step`` rad in every joint.
 
     Returns:
         (N, 6) configurations from ``q_start`` to the goal.
@@ -121,21 +124,27 @@ def cartesian_line(
     q_start = np.asarray(q_start, dtype=float)
     T0 = robot.fk(q_start, "tcp")
     T1 = np.asarray(T_world_tcp_goal, dtype=float)
-    dist = float(np.linalg.norm(T1[:3, 3] - T0[:3, 3]))
-    ang = float(np.linalg.norm(pin.log3(T0[:3, :3].T @ T1[:3, :3])))
-    n = max(1, int(np.ceil(max(dist / step, ang / rot_step) - 1e-12)))
-    poses = robot.tcp_to_link6(_slerp_poses(T0, T1, n))
-    # all poses in one batch; joints 4 and 6 (ranges over a turn) are then moved by whole
-    # turns towards the previous configuration, as a solve with it as reference would
-    sol = solve_batch(poses[1:], q_ref=q_start)
+    poses = robot.tcp_to_link6(tcp_line_poses(T0, T1, step, rot_step))
+    n = len(poses) - 1
+    sol = solve_batch(poses, q_ref=q_start)
     Qs, valid, reached = sol.q, sol.valid, sol.reached
+    # the start's own family, when it is continuous all along
+    d0 = np.abs(Qs[0] - q_start).max(axis=1)
+    d0[~valid[0]] = np.inf
+    k = int(np.argmin(d0))
+    if d0[k] < 1e-6 and valid[:, k].all():
+        Q = Qs[:, k].copy()
+        Q[0] = q_start
+        if np.abs(np.diff(Q, axis=0)).max(initial=0.0) <= max_joint_step:
+            return Q
+    # else pose by pose, from the solution nearest the previous configuration
     lo46, hi46 = robot.lower[[3, 5]] - 1e-9, robot.upper[[3, 5]] + 1e-9
     path = [q_start]
     q = q_start
-    for i in range(n):
+    for i in range(1, n + 1):
         if not valid[i].any():
             why = "out of reach" if not reached[i].any() else "outside the joint limits"
-            raise DiscontinuousPath((i + 1) / n, why)
+            raise DiscontinuousPath(i / n, why)
         cand = np.array(Qs[i])
         w = cand[:, [3, 5]]
         shifted = w + TWO_PI * np.rint((q[[3, 5]] - w) / TWO_PI)
@@ -146,7 +155,7 @@ def cartesian_line(
         if d[k] > max_joint_step:
             j = int(np.argmax(np.abs(cand[k] - q)))
             raise DiscontinuousPath(
-                (i + 1) / n, f"{JOINT_NAMES[j]} would jump {d[k]:.3f} rad (singularity or limit)"
+                i / n, f"{JOINT_NAMES[j]} would jump {d[k]:.3f} rad (singularity or limit)"
             )
         q = cand[k]
         path.append(q)
@@ -340,9 +349,16 @@ def linear_path(
     held_ignore: Collection[str] = (),
     step: float = CARTESIAN_STEP,
     rot_step: float = CARTESIAN_ROT_STEP,
+    resolution: float | None = None,
 ) -> FloatArray:
     """Configurations (N, 6) that move the TCP in a straight line from ``fk(q_start)`` to
-    ``T_world_tcp_goal`` in ``q_start``'s configuration family, every one collision-checked.
+    ``T_world_tcp_goal`` in ``q_start``'s configuration family (:func:`cartesian_line`), every
+    one collision-checked.
+
+    Args:
+        resolution: when given (rad), the line's configurations are first interpolated so
+            that no joint moves more than this between neighbours (the configurations a cell
+            checks at that resolution are then the ones checked here).
 
     Raises:
         DiscontinuousPath: the line leaves the reach or the limits, or crosses a singularity.
@@ -354,6 +370,8 @@ def linear_path(
     if T_goal.shape != (4, 4) or not np.all(np.isfinite(T_goal)):
         raise InvalidValue("straight-line goal pose", T_goal.shape, "must be a finite 4x4")
     Q = cartesian_line(scene.robot, qs, T_goal, step, rot_step)
+    if resolution is not None:
+        Q = interpolate_joint_path(Q, resolution)
     hit = _first_hit(scene, Q, opening, ignore, held_ignore)
     if hit is not None:
         i, (obj, obs) = hit
@@ -368,15 +386,18 @@ def approach_path(
     opening: float = 0.0,
     ignore: Collection[str] = (),
     held_ignore: Collection[str] = (),
+    resolution: float | None = None,
 ) -> FloatArray:
     """The straight TCP line from the approach configuration to the target (grasp or mate)
     configuration, e.g. ``ReachResult.q_approach[i]`` -> ``q_target[i]``.
 
     The line is solved in ``q_approach``'s family and must end at ``q_target`` (the same
     family, the same angles), otherwise :class:`DiscontinuousPath` is raised.
+    ``resolution`` as for :func:`linear_path`.
     """
     qa, qt = _six(q_approach, "approach configuration"), _six(q_target, "target configuration")
-    Q = linear_path(scene, qa, scene.robot.fk(qt, "tcp"), opening, ignore, held_ignore)
+    T_target = scene.robot.fk(qt, "tcp")
+    Q = linear_path(scene, qa, T_target, opening, ignore, held_ignore, resolution=resolution)
     if np.abs(Q[-1] - qt).max() > 1e-6:
         raise DiscontinuousPath(1.0, "the line ends in another configuration than the target")
     Q[-1] = qt
@@ -391,12 +412,14 @@ def retreat_path(
     opening: float = 0.0,
     ignore: Collection[str] = (),
     held_ignore: Collection[str] = (),
+    resolution: float | None = None,
 ) -> FloatArray:
     """Move the TCP ``distance`` m in a straight line from ``fk(q)``, orientation kept.
 
     Args:
         direction: world direction of the move; None moves back along the approach axis
             (-z of the TCP), the reverse of :func:`approach_path`.
+        resolution: as for :func:`linear_path`.
     """
     q = _six(q, "start configuration")
     if not (np.isfinite(distance) and distance >= 0):
@@ -408,4 +431,4 @@ def retreat_path(
         raise InvalidValue("retreat direction", np.asarray(d).tolist(), "a nonzero 3-vector")
     goal = T.copy()
     goal[:3, 3] += distance * d / n
-    return linear_path(scene, q, goal, opening, ignore, held_ignore)
+    return linear_path(scene, q, goal, opening, ignore, held_ignore, resolution=resolution)

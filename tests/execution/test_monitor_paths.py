@@ -9,8 +9,8 @@ import numpy as np
 import pytest
 
 from iras.errors import InvalidValue
-from iras.execution.monitor import densify
 from iras.execution.tolerances import FINE_PATH_RESOLUTION
+from iras.kinematics.motion import interpolate_joint_path as densify
 
 
 def _per_segment(W, resolution):
