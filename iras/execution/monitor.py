@@ -44,7 +44,7 @@ from iras.geometry.collision import box_corners
 from iras.geometry.gripper import named_gripper_boxes
 from iras.interfaces.cell import CellInterface
 from iras.interfaces.errors import MatingJammed, PathRefused
-from iras.kinematics.errors import CollisionError, DiscontinuousPath, KinematicsError
+from iras.kinematics.errors import KinematicsError
 from iras.kinematics.model import Puma762
 from iras.kinematics.motion import (
     approach_path,
@@ -52,9 +52,6 @@ from iras.kinematics.motion import (
     joint_path,
     linear_path,
     retreat_path,
-)
-from iras.kinematics.tolerances import (
-    LIFT_Z,
 )
 
 
@@ -163,24 +160,30 @@ class Monitor:
     def transfer(
         self, q_goal, ignore=(), held_ignore=(), acting_on: str | None = None, lifted: bool = False
     ) -> None:
-        """A collision-checked joint path from where the arm is to ``q_goal``.
+        """A collision-checked joint path from where the arm is to ``q_goal``
+        (:func:`~iras.kinematics.motion.joint_path` at FINE_PATH_RESOLUTION). With ``lifted``,
+        after a refusal by a part that cannot be sensed again, and while some part has not been
+        located, the lifted transfer is tried first, through the arm upright when its move
+        across would take the TCP below SAFE_TRANSFER_Z.
 
         When the cell refuses the path because of a part the execution layer has not located
         yet (or not since it moved), that part is located (``on_obstacle``) and
         :class:`Replan` is raised: a transfer is always the first motion of an action, so
         the action can be planned again from the start.
         """
-        Q = self._timed_check(
-            _direct_or_planned,
+        path = self._timed_check(
+            joint_path,
             self.scene,
             self.q(),
             q_goal,
             self.opening,
             ignore,
             held_ignore,
-            lifted or self.lift_transfers or self.cautious(),
+            resolution=FINE_PATH_RESOLUTION,
+            lift_first=lifted or self.lift_transfers or self.cautious(),
+            safe_z=SAFE_TRANSFER_Z,
         )
-        self._move_or_replan(Q, acting_on, "transfer")
+        self._move_or_replan(path.q, acting_on, "transfer")
 
     def _move_or_replan(self, Q, acting_on, what: str) -> None:
         """Move; when the cell refuses because of a part, have it located and raise
@@ -470,55 +473,3 @@ class Monitor:
         wr = self.read_wrench_world()
         axial = float(wr[:3] @ axis_out)
         return abs(axial) < MATE_MAX_AXIAL_FORCE, wr
-
-
-def _direct_or_planned(
-    scene, q_start, q_goal, opening, ignore, held_ignore, lifted: bool = False
-) -> np.ndarray:
-    """The straight joint interpolation when it is free (one batch check), else the
-    kinematics layer's :func:`~iras.kinematics.motion.joint_path` (lifted / upright vias).
-    With ``lifted`` the TCP first rises to LIFT_Z, moves there and comes down vertically."""
-    q_start, q_goal = np.asarray(q_start, dtype=float), np.asarray(q_goal, dtype=float)
-    if lifted:
-        try:
-            return _lifted(scene, q_start, q_goal, opening, ignore, held_ignore)
-        except (CollisionError, DiscontinuousPath):
-            pass
-    Q = interpolate_joint_path(np.array([q_start, q_goal]), FINE_PATH_RESOLUTION)
-    if scene.robot.within_limits(Q).all():
-        hits = scene.collisions(Q, opening, ignore, held_ignore)
-        if not any(hits):
-            return Q
-    return joint_path(
-        scene, q_start, q_goal, opening, ignore, held_ignore, resolution=FINE_PATH_RESOLUTION
-    ).q
-
-
-def _lifted(scene, q_start, q_goal, opening, ignore, held_ignore) -> np.ndarray:
-    robot = scene.robot
-    T_s, T_g = robot.fk(q_start, "tcp"), robot.fk(q_goal, "tcp")
-    up_s, up_g = T_s.copy(), T_g.copy()
-    up_s[2, 3] = max(T_s[2, 3], LIFT_Z)
-    up_g[2, 3] = max(T_g[2, 3], LIFT_Z)
-    A = linear_path(
-        scene, q_start, up_s, opening, ignore, held_ignore, resolution=FINE_PATH_RESOLUTION
-    )
-    B = linear_path(
-        scene, q_goal, up_g, opening, ignore, held_ignore, resolution=FINE_PATH_RESOLUTION
-    )[::-1]
-    mid = interpolate_joint_path(np.array([A[-1], B[0]]), FINE_PATH_RESOLUTION)
-    if robot.fk_batch(mid[::5], "tcp")[:, 2, 3].min() < SAFE_TRANSFER_Z:
-        # the joint interpolation dips towards the table: go through the arm upright
-        from iras.kinematics.motion import upright_configuration
-
-        mid = interpolate_joint_path(
-            np.array([A[-1], upright_configuration(A[-1]), upright_configuration(B[0]), B[0]]),
-            FINE_PATH_RESOLUTION,
-        )
-    if not robot.within_limits(mid).all():
-        raise DiscontinuousPath(0.5, "the lifted transfer leaves the joint limits")
-    hits = scene.collisions(mid, opening, ignore, held_ignore)
-    for i, h in enumerate(hits):
-        if h:
-            raise CollisionError(h[0][0], h[0][1], mid[i])
-    return np.concatenate([A, mid[1:], B[1:]])

@@ -1,31 +1,34 @@
 """Arm motions of the PUMA 762: joint-space path interpolation, straight Cartesian TCP lines
-and the collision-checked motions of the execution monitor, joint-space transfers and
-straight-line approach / retreat moves.
+and the collision-checked motions, joint-space transfers and straight-line approach / retreat
+moves. One implementation of each, used by the execution monitor, its recoveries and the
+simulated cell alike.
 
 * :func:`interpolate_joint_path` cuts each segment of a joint-space path into equal steps no
   larger than a resolution; :func:`densify` does so only when a path is not fine enough.
 * :func:`cartesian_line` moves the TCP on a straight line (position linear, orientation
-  geodesic) every :data:`~iras.kinematics.tolerances.CARTESIAN_STEP` m /
-  :data:`~iras.kinematics.tolerances.CARTESIAN_ROT_STEP` rad, each pose solved in closed form
-  in the start's configuration family (no collision check).
+  geodesic, :func:`tcp_line_poses`) every :data:`~iras.kinematics.tolerances.CARTESIAN_STEP`
+  m / :data:`~iras.kinematics.tolerances.CARTESIAN_ROT_STEP` rad, the poses solved in closed
+  form in one batch and followed in the start's configuration family (no collision check).
 * :func:`joint_path` moves between two configurations by straight joint interpolation; when
   that collides it goes through **lifted** via configurations: the TCP raised on a vertical
   line to :data:`~iras.kinematics.tolerances.LIFT_Z` above the start and above the goal
   (same configuration family, same orientation), then, if that still collides, also the arm
   upright (joints 2 and 3 of ``Q_READY``) in between. The first candidate whose every
-  configuration is free is returned.
-* :func:`linear_path` is :func:`cartesian_line` collision-checked; :func:`approach_path` and
-  :func:`retreat_path` are its two uses.
+  configuration is free is returned. A cautious transfer takes the lifted candidate first
+  (``lift_first``, with a lowest TCP height ``safe_z`` for its move across).
+* :func:`linear_path` is :func:`cartesian_line` collision-checked (optionally interpolated
+  to a resolution first); :func:`approach_path` and :func:`retreat_path` are its two uses.
 
-Every returned path is an (N, 6) array of configurations (rad) no more than
-:data:`~iras.kinematics.tolerances.PATH_JOINT_RESOLUTION` apart in any joint for joint moves,
-starting at the start configuration and ending at the goal; every configuration on it has
-been checked against the scene as it is (parts, fixture openings, held part).
+Every returned path is an (N, 6) array of configurations (rad) no more than the resolution
+(:data:`~iras.kinematics.tolerances.PATH_JOINT_RESOLUTION` by default) apart in any joint for
+transfers, vertical lines included, starting at the start configuration and ending at the
+goal; every configuration on it has been checked against the scene as it is (parts, fixture
+openings, held part).
 """
 
 from __future__ import annotations
 
-from collections.abc import Collection
+from collections.abc import Callable, Collection
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
@@ -179,9 +182,10 @@ class JointPath:
     """A checked joint-space path.
 
     Attributes:
-        q: (N, 6) configurations (rad), start first, goal last, at most
-            ``PATH_JOINT_RESOLUTION`` apart in any joint.
-        waypoints: (M, 6) the corners of the piecewise-linear path (start, vias, goal).
+        q: (N, 6) configurations (rad), start first, goal last, at most the resolution
+            (``PATH_JOINT_RESOLUTION`` by default) apart in any joint; none repeated.
+        waypoints: (M, 6) the start, the ends of the pieces (vertical lines, joint moves)
+            and the goal.
         kind: ``"direct"``, ``"lifted"`` (via the raised TCP) or ``"upright"`` (via the arm
             upright above start and goal).
     """
@@ -202,18 +206,20 @@ def lifted_configuration(scene: CollisionScene, q: Vec6, z: float = LIFT_Z) -> F
     """The configuration of ``q``'s family with the TCP raised on a vertical line to world
     height ``z`` (``q`` itself if already higher), orientation unchanged; None when the line
     leaves the reach or the limits. Collisions are not checked here."""
-    line = _vertical(scene, _six(q, "configuration to lift"), z)
+    q = _six(q, "configuration to lift")
+    if scene.robot.fk(q, "tcp")[2, 3] >= z:
+        return q.copy()
+    line = _rise(scene, q, z)
     return None if line is None else line[-1]
 
 
-def _vertical(scene: CollisionScene, q: FloatArray, z: float) -> FloatArray | None:
-    """The straight vertical TCP line from ``fk(q)`` up to height ``z`` (configurations, q
-    first), or None when it cannot be followed in q's family."""
+def _rise(scene: CollisionScene, q: FloatArray, z: float) -> FloatArray | None:
+    """The straight vertical TCP line from ``fk(q)`` up to height ``z`` (to its own height
+    when it is higher: a line of no length), configurations with ``q`` first; None when it
+    cannot be followed in q's family."""
     T = scene.robot.fk(q, "tcp")
-    if T[2, 3] >= z:
-        return q[None].copy()
     goal = T.copy()
-    goal[2, 3] = z
+    goal[2, 3] = max(T[2, 3], z)
     try:
         return cartesian_line(scene.robot, q, goal)
     except DiscontinuousPath:
@@ -250,13 +256,20 @@ def joint_path(
     held_ignore: Collection[str] = (),
     resolution: float = PATH_JOINT_RESOLUTION,
     lift_z: float = LIFT_Z,
+    lift_first: bool = False,
+    safe_z: float | None = None,
 ) -> JointPath:
-    """A collision-free joint path from ``q_start`` to ``q_goal``.
+    """A collision-free joint path from ``q_start`` to ``q_goal``: the one transfer planner
+    (the execution monitor's transfers, the simulated cell's camera moves).
 
-    Tries, in order: the straight joint interpolation; a vertical straight TCP line up to
-    ``lift_z`` above the start, a joint move to the same height above the goal, and the
-    vertical line down to the goal ("lifted"); the same with the arm upright (joints 2 and 3
-    of ``Q_READY``) between the two raised configurations ("upright").
+    Tries, in order: the straight joint interpolation ("direct"); a vertical straight TCP
+    line up to ``lift_z`` above the start, a joint move to the same height above the goal,
+    and the vertical line down to the goal ("lifted"); the same with the arm upright (joints
+    2 and 3 of ``Q_READY``) between the two raised configurations ("upright"; a vertical
+    line that cannot be followed is left out). With ``lift_first`` the lifted candidate comes
+    first, and with ``safe_z`` it goes through the arm upright when the joint move between
+    the raised configurations would take the TCP below ``safe_z`` (a cautious transfer, away
+    from where unseen parts may lie).
 
     Start and goal should be free configurations (an approach pose, not a grasp with the
     fingers around a part: leave that with :func:`retreat_path` first).
@@ -267,8 +280,12 @@ def joint_path(
         opening: gripper opening during the move (m).
         ignore: obstacles not checked.
         held_ignore: obstacles the held part may touch (e.g. the table at a pick-up).
-        resolution: largest joint step between checked configurations (rad).
+        resolution: largest joint step between checked configurations (rad); the vertical
+            lines are interpolated to it too.
         lift_z: world height (m) of the raised TCP.
+        lift_first: try the lifted candidate before the direct one.
+        safe_z: lowest TCP height (m) of the first lifted candidate's joint move (``lift_first``
+            only), sampled every fifth configuration; None: no such limit.
 
     Returns:
         The first free candidate as a :class:`JointPath`.
@@ -283,29 +300,42 @@ def joint_path(
     qs, qg = _six(q_start, "start configuration"), _six(q_goal, "goal configuration")
     robot.check_limits(qs)
     robot.check_limits(qg)
-    for q in (qs, qg):
-        hit = _first_hit(scene, q[None], opening, ignore, held_ignore)
-        if hit is not None:
-            raise CollisionError(hit[1][0], hit[1][1], q)
+    ends = scene.collisions(np.array([qs, qg]), opening, ignore, held_ignore)
+    for q, h in zip((qs, qg), ends, strict=True):
+        if h:
+            raise CollisionError(h[0][0], h[0][1], q)
     attempts: list[tuple[str, str]] = []
-
-    def direct():
-        return [("joint", np.array([qs, qg]))]
-
     lines: dict[str, FloatArray | None] = {}
 
     def ups() -> tuple[FloatArray | None, FloatArray | None]:
-        if not lines:  # the vertical lines are solved only when a via is needed
-            lines["s"], lines["g"] = _vertical(scene, qs, lift_z), _vertical(scene, qg, lift_z)
+        """The vertical lines up from start and goal, interpolated to ``resolution`` (solved
+        only when a via is needed)."""
+        if not lines:
+            for key, q in (("s", qs), ("g", qg)):
+                line = _rise(scene, q, lift_z)
+                lines[key] = None if line is None else interpolate_joint_path(line, resolution)
         return lines["s"], lines["g"]
 
-    def lifted():
+    Candidate = tuple[str, list[tuple[str, FloatArray]]]
+
+    def direct() -> Candidate:
+        return "direct", [("joint", np.array([qs, qg]))]
+
+    def lifted(limit_z: float | None = None) -> Candidate | None:
         up_s, up_g = ups()
         if up_s is None or up_g is None:
             return None
-        return [("line", up_s), ("joint", np.array([up_s[-1], up_g[-1]])), ("line", up_g[::-1])]
+        a, b = up_s[-1], up_g[-1]
+        via = np.array([a, b])
+        kind = "lifted"
+        if limit_z is not None:
+            mid = interpolate_joint_path(via, resolution)
+            if robot.fk_batch(mid[::5], "tcp")[:, 2, 3].min() < limit_z:
+                via = np.array([a, upright_configuration(a), upright_configuration(b), b])
+                kind = "upright"
+        return kind, [("line", up_s), ("joint", via), ("line", up_g[::-1])]
 
-    def upright():
+    def upright() -> Candidate:
         up_s, up_g = ups()
         a = qs if up_s is None else up_s[-1]
         b = qg if up_g is None else up_g[-1]
@@ -317,24 +347,32 @@ def joint_path(
         )
         if up_g is not None:
             pieces.append(("line", up_g[::-1]))
-        return pieces
+        return "upright", pieces
 
-    # each candidate: name and its pieces, each either ("joint", waypoints) or ("line", Q)
-    for name, make in (("direct", direct), ("lifted", lifted), ("upright", upright)):
-        parts = make()
-        if parts is None:
+    candidates: list[tuple[str, Callable[[], Candidate | None]]] = [
+        ("direct", direct),
+        ("lifted", lifted),
+        ("upright", upright),
+    ]
+    if lift_first:
+        candidates.insert(0, ("lifted", lambda: lifted(safe_z)))
+    # each candidate: its pieces, each ("joint", waypoints) or ("line", configurations),
+    # joined without repeating the configuration they share
+    for name, make in candidates:
+        made = make()
+        if made is None:
             continue
-        joint_w = np.concatenate([w for kind, w in parts if kind == "joint"])
+        kind, parts = made
+        joint_w = np.concatenate([w for k, w in parts if k == "joint"])
         if not robot.within_limits(joint_w).all():
             attempts.append((name, "a via configuration is outside the joint limits"))
             continue
-        Q = np.concatenate(
-            [w if kind == "line" else interpolate_joint_path(w, resolution) for kind, w in parts]
-        )
+        pieces = [w if k == "line" else interpolate_joint_path(w, resolution) for k, w in parts]
+        Q = np.concatenate([pieces[0], *(p[1:] for p in pieces[1:])])
         hit = _first_hit(scene, Q, opening, ignore, held_ignore)
         if hit is None:
             corners = [qs] + [w[-1] for _, w in parts]
-            return JointPath(Q, np.array(corners), name)
+            return JointPath(Q, np.array(corners), kind)
         i, (obj, obs) = hit
         attempts.append((name, f"{obj} collides with {obs} at step {i} of {len(Q)}"))
     raise NoFreePath(attempts)

@@ -76,7 +76,7 @@ def test_wall_between_forces_a_lifted_path(robot, scene):
     assert any(scene.collisions(direct))
     p = joint_path(scene, qa, qb)
     assert p.kind in ("lifted", "upright")
-    _assert_free_continuous(scene, p.q, step=0.2)
+    _assert_free_continuous(scene, p.q)
     z = robot.fk_batch(p.q, "tcp")[:, 2, 3]
     assert z.max() >= LIFT_Z - 1e-9
     np.testing.assert_allclose(p.q[-1], qb, atol=1e-12)
@@ -105,7 +105,7 @@ def test_goal_in_a_cage_is_entered_from_above_and_refused_without_the_lift(robot
     assert scene.collisions(np.array([qa, qb])) == [[], []]
     p = joint_path(scene, qa, qb)
     assert p.kind == "lifted"
-    _assert_free_continuous(scene, p.q, step=0.2)
+    _assert_free_continuous(scene, p.q)
     T = robot.fk_batch(p.waypoints, "tcp")
     np.testing.assert_allclose(T[1:3, 2, 3], LIFT_Z, atol=1e-9)  # raised above both ends
     # with an unreachable lift height only the direct and upright candidates remain, and
@@ -114,6 +114,23 @@ def test_goal_in_a_cage_is_entered_from_above_and_refused_without_the_lift(robot
         joint_path(scene, qa, qb, lift_z=5.0)
     assert [a[0] for a in err.value.attempts] == ["direct", "upright"]
     assert all("cage" in a[1] for a in err.value.attempts)
+
+
+def test_lift_first_rises_even_when_the_direct_path_is_free(robot, scene):
+    qa = _down_config(robot, [0.7, -0.2, 0.12])
+    qb = _down_config(robot, [0.7, 0.2, 0.12], q_ref=qa)
+    assert joint_path(scene, qa, qb).kind == "direct"
+    p = joint_path(scene, qa, qb, lift_first=True)
+    assert p.kind == "lifted"
+    _assert_free_continuous(scene, p.q)  # the vertical lines are interpolated too
+    z = robot.fk_batch(p.q, "tcp")[:, 2, 3]
+    assert z.max() >= LIFT_Z - 1e-9
+    assert len(np.unique(p.q, axis=0)) == len(p.q)  # no configuration repeated at the corners
+    # a floor above the lift height for the move across: through the arm upright instead
+    up = joint_path(scene, qa, qb, lift_first=True, safe_z=LIFT_Z + 0.05)
+    assert up.kind == "upright"
+    _assert_free_continuous(scene, up.q)
+    assert np.all(np.isclose(up.q[:, 1:3], Q_READY[1:3]), axis=1).any()
 
 
 def test_bad_ends_are_refused(robot, scene):
