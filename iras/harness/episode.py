@@ -97,7 +97,7 @@ class EpisodeRunner:
         self.cell_model = load_cell()
         self.parts = dict(self.scenario.parts)
         self._check_parts()
-        self.robot = load_puma762()
+        self.robot = load_puma762(self.cell_model)
         self.planner = ExecutionPlanner(self.robot, self.cell_model, self.scenario.regrasp_area)
         for p, m in self.parts.items():
             self.planner.regrasp_planner(p, m).gstar  # noqa: B018 (load G* once per process)
@@ -139,11 +139,15 @@ class EpisodeRunner:
             return TruthSensor(
                 cell, self.scenario.noise_xy_m, self.scenario.noise_theta_rad, seed=seed
             )
-        from iras.sensing import VisionSensor
+        from iras.sensing.sensor import VisionSensor, fixture_points
 
         vd = self.vision_data()
         return VisionSensor(
-            cell, exemplars=vd.exemplars, calibration=vd.calibration, models=self.parts
+            cell,
+            exemplars=vd.exemplars,
+            calibration=vd.calibration,
+            fixtures_xy=fixture_points(self.cell_model),
+            models=self.parts,
         )
 
     def vision_data(self):

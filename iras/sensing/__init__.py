@@ -6,6 +6,8 @@
 - :mod:`~iras.sensing.contour`: sub-pixel contour, straight edges, corners.
 - :mod:`~iras.sensing.gripper`: the gripper-camera features and fiducial search.
 - :mod:`~iras.sensing.exemplars`: exemplars, classification, pose from corners.
+- :mod:`~iras.sensing.judging`: what one component of a gripper image is taken for.
+- :mod:`~iras.sensing.looks`: where the sensor looks, and what its looks explain.
 - :mod:`~iras.sensing.sensor`: :class:`VisionSensor`, the Sensor the execution layer uses.
 - :mod:`~iras.sensing.training`: the training session (the only one that renders).
 
@@ -15,14 +17,10 @@ See ``docs/sensing.md``.
 from iras.sensing.calibration import TwoPlaneCalibration
 from iras.sensing.exemplars import Exemplar, ExemplarSet, PoseEstimate, classify, estimate_pose
 from iras.sensing.gripper import GripperObservation, analyse_gripper_image
+from iras.sensing.judging import ComponentResult
+from iras.sensing.looks import GripperLook, LocateTrace
 from iras.sensing.overhead import Blob, analyse_overhead_image
-from iras.sensing.sensor import (
-    ComponentResult,
-    GripperLook,
-    LocateTrace,
-    NoExemplars,
-    VisionSensor,
-)
+from iras.sensing.sensor import NoExemplars, VisionSensor
 
 __all__ = [
     "Blob",

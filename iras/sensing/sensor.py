@@ -34,42 +34,44 @@ from __future__ import annotations
 import math
 import time
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass, field, replace
 
 import numpy as np
 
 from iras.errors import InvalidValue, IrasError, SensingFailure, UnknownPart
-from iras.geometry.cell import load_cell
+from iras.geometry.cell import CellModel, load_cell
 from iras.interfaces.sensor import PartDetection
 from iras.sensing.calibration import TwoPlaneCalibration
 from iras.sensing.exemplars import (
     CALIBRATION_FILE,
     EXEMPLAR_FILE,
     ExemplarSet,
-    PoseEstimate,
-    classify,
     inner_radius,
     looks_alike,
-    pose_fits,
-    select_pose,
 )
 from iras.sensing.gripper import GripperObservation, analyse_gripper_image, segment
+from iras.sensing.judging import ComponentResult, judge
+from iras.sensing.looks import (
+    GripperLook,
+    LocateTrace,
+    axis_views,
+    beside_views,
+    blob_overlap,
+    is_avoided,
+    is_explained,
+    measured_objects,
+    merged_or_cut,
+    objects_of_blob,
+    order_blobs,
+    outline,
+    unexplained_failures,
+    wanted_component,
+)
 from iras.sensing.overhead import Blob, analyse_overhead_image
 from iras.sensing.tolerances import (
-    ALIKE_RMS_MARGIN,
-    AVOID_MARGIN,
-    AXIS_VIEW_FRACTIONS,
-    BESIDE_VIEW_INSETS,
     BLOCKED_FRACTION,
     BLOCKED_GREY,
     CAMERA_HEIGHT_TOL,
     FIXTURE_RADIUS,
-    MATCH_D2,
-    MAX_CORNER_RMS,
-    MERGED_EXPLAINED_FRACTION,
-    MISFIT_OVERLAP_RMS,
-    OVERHEAD_PLANE_Z,
-    OVERLAP_AREA_FRACTION,
     RECENTRE_PX,
     VIEW_SPACING,
 )
@@ -77,63 +79,12 @@ from iras.sensing.tolerances import (
 _REASON_RANK = ("overlap", "out_of_view", "no_match", "unreachable_view", "not_found")
 
 
-@dataclass(frozen=True)
-class ComponentResult:
-    """What one component of a gripper image was taken for.
-
-    Attributes:
-        obs: the pipeline's observation of the component.
-        pose_class: the matched class (None: no match).
-        part: the matched part.
-        d2: squared scaled distance to the nearest exemplar.
-        pose: the pose estimate (None: not computed or refused).
-        failure: (reason, detail) when the component gave no usable detection.
-        merged: the component may be several objects side by side (another object within
-            :data:`~iras.sensing.tolerances.NEAR_PX` of it, or it matches no exemplar and
-            is as large as a part), or it is cut by the image border: another view may show
-            it whole and apart.
-    """
-
-    obs: GripperObservation
-    pose_class: str | None = None
-    part: str | None = None
-    d2: float = math.inf
-    pose: PoseEstimate | None = None
-    failure: tuple[str, str] | None = None
-    merged: bool = False
-    alternatives: tuple[tuple[str, PoseEstimate], ...] = ()
-
-
-@dataclass(frozen=True)
-class GripperLook:
-    """One gripper-camera image and what its components were taken for.
-
-    Attributes:
-        at_xy: where the camera was put (m).
-        image: the image (pixels + camera model); None when the arm could not get there.
-        results: per component analysed, nearest the image centre first.
-        failure: (reason, detail) when there was no image at all, or none to analyse.
-        ms: processing time (ms), without the cell's time to take the image.
-        blocked: the image does not see the table (something right in front of the camera).
-    """
-
-    at_xy: tuple[float, float]
-    image: object
-    results: tuple[ComponentResult, ...] = ()
-    failure: tuple[str, str] | None = None
-    ms: float = 0.0
-    blocked: bool = False
-
-
-@dataclass
-class LocateTrace:
-    """Everything one ``locate`` saw, for ``iras vision show`` and the benchmark."""
-
-    overhead_image: object = None
-    overhead_threshold: int = 0
-    blobs: list[Blob] = field(default_factory=list)
-    looks: list[GripperLook] = field(default_factory=list)
-    overhead_ms: float = 0.0
+def fixture_points(cell_model: CellModel) -> list[tuple[float, float]]:
+    """World x, y (m) of the cell's fixtures: the overhead blobs there are not parts."""
+    return [
+        (float(f.T_world_fixture[0, 3]), float(f.T_world_fixture[1, 3]))
+        for f in cell_model.fixtures.values()
+    ]
 
 
 class NoExemplars(UnknownPart):
@@ -162,7 +113,8 @@ class VisionSensor:
             :class:`~iras.sim.cameras.CameraImage`-like objects (``pixels``, ``camera``).
         exemplars: the trained exemplars (``iras/data/exemplars/exemplars.json`` when None).
         calibration: the overhead calibration (``overhead_calibration.json`` when None).
-        fixtures_xy: world x, y of fixtures whose blobs to ignore (cell.json's when None).
+        fixtures_xy: world x, y of fixtures whose blobs to ignore (:func:`fixture_points` of
+            the cell in force when None).
         max_looks: at most this many gripper looks per ``locate`` (None: the number of part
             instances + 2, at least 6).
         models: the part instances in the cell, instance -> model (``{"peg_a": "peg2",
@@ -203,10 +155,7 @@ class VisionSensor:
                 f"vision exemplars or calibration unusable ({exc}); run `iras vision train`"
             ) from None
         if fixtures_xy is None:
-            fixtures_xy = [
-                (float(f.T_world_fixture[0, 3]), float(f.T_world_fixture[1, 3]))
-                for f in load_cell().fixtures.values()
-            ]
+            fixtures_xy = fixture_points(load_cell())
         self.fixtures_xy = [tuple(map(float, xy)) for xy in fixtures_xy]
         trained = self.exemplars.models
         if models is None:
@@ -300,7 +249,14 @@ class VisionSensor:
         # Blobs too large for one part are looked at like the others: the gripper camera
         # resolves parts that the overhead camera cannot tell apart, and decides about
         # overlap. At most max_looks gripper images in all.
-        candidates = self._order([b for b in blobs if not b.touches_border], model, hint_xy, avoid)
+        candidates = order_blobs(
+            [b for b in blobs if not b.touches_border],
+            self.exemplars,
+            model,
+            hint_xy,
+            avoid,
+            self.avoid_radius[model],
+        )
         visited: list[tuple[Blob, list[GripperLook]]] = []
         unvisited: list[Blob] = []
         for b in candidates:
@@ -317,14 +273,16 @@ class VisionSensor:
                 raise SensingFailure(part, blocked.failure[0], blocked.failure[1])
         # A component refused in one view (seen askew at the view's edge, merged with a
         # neighbour) that another view measured cleanly is no failure.
-        measured = _measured(trace.looks)
+        measured = measured_objects(trace.looks)
         overhead_reasons: list[tuple[str, str]] = []
         for b, looks in visited:
-            failed = _unexplained(looks, measured)
+            failed = unexplained_failures(looks, measured)
             reasons.extend(failed)
-            if b.overlap and (failed or len(_own(_measured(looks), b, blobs)) < 2):
-                overhead_reasons.append(_blob_overlap(b, len(looks)))
-        overhead_reasons.extend(_blob_overlap(b, 0) for b in unvisited if b.overlap)
+            if b.overlap and (
+                failed or len(objects_of_blob(measured_objects(looks), b, blobs)) < 2
+            ):
+                overhead_reasons.append(blob_overlap(b, len(looks)))
+        overhead_reasons.extend(blob_overlap(b, 0) for b in unvisited if b.overlap)
         reasons.extend(overhead_reasons)
         if reasons:
             reasons.sort(key=lambda r: _REASON_RANK.index(r[0]))
@@ -333,7 +291,7 @@ class VisionSensor:
             r
             for lk in trace.looks
             for r in lk.results
-            if r.failure is None and r.part == model and self._avoided(r, avoid)
+            if r.failure is None and r.part == model and is_avoided(r, avoid)
         ]
         if avoided:
             at = ", ".join(sorted({f"({r.pose.xy[0]:.3f}, {r.pose.xy[1]:.3f})" for r in avoided}))
@@ -364,8 +322,9 @@ class VisionSensor:
         other blob's) merged or cut by the image border, or while the blob is too large for
         one part and fewer than two objects of it were measured, from other points of the
         blob as long as the budget of ``max_looks`` images lasts: just inside the rest of
-        the blob beside a neighbour that a view measured (:meth:`_beside_views`), else
-        points of its principal axis towards either end (:data:`AXIS_VIEW_FRACTIONS`).
+        the blob beside a neighbour that a view measured
+        (:func:`~iras.sensing.looks.beside_views`), else points of its principal axis towards
+        either end (:func:`~iras.sensing.looks.axis_views`).
 
         Returns:
             the first clean component of ``model`` whose outline holds no ``avoid`` point
@@ -374,19 +333,19 @@ class VisionSensor:
         looks = self.look(
             b.xy, model, trace, avoid=avoid, max_images=self.max_looks - len(trace.looks)
         )
-        hit = self._wanted(looks, model, avoid)
+        hit = wanted_component(looks, model, avoid)
         if hit is not None or any(lk.blocked for lk in looks):
             return hit, looks
-        axis = self._axis_views(b, hint_xy, avoid)
+        axis = axis_views(b, hint_xy, avoid)
         while self.max_looks > len(trace.looks):
-            measured = _measured(looks)
-            own = _own(measured, b, blobs)
+            measured = measured_objects(looks)
+            own = objects_of_blob(measured, b, blobs)
             # A blob too large for one part holds two objects at least.
-            if not (_merged_or_cut(looks, measured, b, blobs) or (b.overlap and len(own) < 2)):
+            if not (merged_or_cut(looks, measured, b, blobs) or (b.overlap and len(own) < 2)):
                 break
             pending = [
                 xy
-                for xy in self._beside_views(b, [_outline(m) for m in own]) + axis
+                for xy in beside_views(b, [outline(m) for m in own]) + axis
                 if all(math.dist(xy, lk.at_xy) >= VIEW_SPACING for lk in looks)
             ]
             if not pending:
@@ -398,66 +357,10 @@ class VisionSensor:
                 xy, model, trace, avoid=avoid, max_images=self.max_looks - len(trace.looks)
             )
             looks.extend(more)
-            hit = self._wanted(more, model, avoid)
+            hit = wanted_component(more, model, avoid)
             if hit is not None or any(lk.blocked for lk in more):
                 return hit, looks
         return None, looks
-
-    def _beside_views(self, b: Blob, outlines: list[np.ndarray]) -> list[tuple[float, float]]:
-        """For each object measured in the blob whose outline does not hold the blob's
-        centroid (a neighbour of what dominates the blob): the point of its outline nearest
-        the centroid, moved :data:`BESIDE_VIEW_INSETS` on towards the centroid. From there
-        the camera sees the gap between the neighbour and the rest of the blob nearly
-        straight down: a tall part's top edges, seen from above its middle, hang over a
-        neighbour a few millimetres away (parallax); seen from just inside its edge, they
-        do not."""
-        c = np.asarray(b.xy, dtype=float)
-        out = []
-        for inset in BESIDE_VIEW_INSETS:
-            for o in outlines:
-                if _in_polygon(o, b.xy):
-                    continue
-                q = _nearest_on_polygon(o, c)
-                d = c - q
-                n = float(np.linalg.norm(d))
-                if n < 1e-9:
-                    continue
-                p = q + d / n * min(inset, n)
-                out.append((float(p[0]), float(p[1])))
-        return out
-
-    def _axis_views(self, b: Blob, hint_xy, avoid) -> list[tuple[float, float]]:
-        """View points along ``b``'s principal axis, nearest the centroid first; of each
-        pair, first the end nearer the hint, else the end farther from the known
-        instances (``avoid``)."""
-        out = []
-        for f in AXIS_VIEW_FRACTIONS:
-            pair = [b.along_axis(f), b.along_axis(-f)]
-            if hint_xy is not None:
-                pair.sort(key=lambda p: math.dist(p, hint_xy))
-            elif avoid:
-                pair.sort(key=lambda p: -min(math.dist(p, a) for a in avoid))
-            out.extend(pair)
-        return out
-
-    def _wanted(
-        self, looks: list[GripperLook], model: str, avoid: list[tuple[float, float]]
-    ) -> ComponentResult | None:
-        """The first clean component of ``model`` not at an ``avoid`` point, the latest
-        look (the re-centred one, when there is one) first."""
-        for look in reversed(looks):
-            for r in look.results:
-                if r.failure is None and r.part == model and not self._avoided(r, avoid):
-                    return r
-        return None
-
-    def _avoided(self, r: ComponentResult, avoid: list[tuple[float, float]]) -> bool:
-        """The detection's outline (its corners on the table) holds a point of ``avoid``, or
-        passes within :data:`AVOID_MARGIN` of it: it is the instance known to lie there."""
-        if not avoid or r.pose is None:
-            return False
-        poly = np.asarray(r.pose.corners_world, dtype=float)
-        return any(_in_polygon(poly, a, AVOID_MARGIN) for a in avoid)
 
     # -- the two pipelines on the cell's images ---------------------------------------------
 
@@ -571,13 +474,13 @@ class VisionSensor:
                 )
                 continue
             obs = analyse_gripper_image(pixels, seg, comp)
-            r = self._judge(tuple(xy), img, obs, classes)
+            r = judge(tuple(xy), img, obs, classes, self.min_gripper_area)
             results.append(r)
             if (
                 want is not None
                 and r.failure is None
                 and r.part == want
-                and not self._avoided(r, avoid)
+                and not is_avoided(r, avoid)
             ):
                 break
         if not comps:
@@ -601,18 +504,16 @@ class VisionSensor:
         # view measured it already or was taken from there.
         cx, cy = W / 2, H / 2
         found = [
-            r
-            for r in results
-            if r.failure is None and r.part == want and not self._avoided(r, avoid)
+            r for r in results if r.failure is None and r.part == want and not is_avoided(r, avoid)
         ]
         earlier = trace.looks if trace is not None else [look]
-        measured = _measured(earlier)
+        measured = measured_objects(earlier)
         pool = found or [
             r
             for r in results
             if r.failure is not None
             and r.obs.component is not None
-            and not _explained(look, r, measured)
+            and not is_explained(look, r, measured)
         ]
         far = [
             r
@@ -630,129 +531,6 @@ class VisionSensor:
             if all(math.dist(new_xy, lk.at_xy) >= VIEW_SPACING for lk in earlier):
                 return [look, *self.look(new_xy, want, trace, recentre=False, avoid=avoid)]
         return [look]
-
-    def _judge(self, xy, img, obs: GripperObservation, classes: ExemplarSet) -> ComponentResult:
-        """The component as a class of ``classes``: the nearest exemplar by the features;
-        where other classes of the same model are within :data:`MATCH_D2` too (they look
-        alike, :func:`~iras.sensing.exemplars.alike_classes`), the outline decides: each
-        such class's templates are fitted and the smallest corner residual wins. Classes
-        whose outline fits within :data:`ALIKE_RMS_MARGIN` of the winner's stay as the
-        result's ``alternatives``: vision cannot tell them apart, execution must."""
-        ex, d2, ranking = classify(obs.features, classes)
-        first = self._judge_as(xy, img, obs, ex, d2, ranking)
-        if ex is None or first.merged or obs.crowded:
-            return first
-        rivals = [
-            (c, dd)
-            for c, dd in ranking[1:]
-            if dd <= MATCH_D2 and classes.by_class(c).part == ex.part
-        ]
-        if not rivals:
-            return first
-        results = [first] + [
-            self._judge_as(xy, img, obs, classes.by_class(c), dd, ranking) for c, dd in rivals
-        ]
-        ok = [r for r in results if r.failure is None and r.pose is not None]
-        if not ok:
-            return first
-        ok.sort(key=lambda r: r.pose.rms)
-        best = ok[0]
-        alts = tuple(
-            (r.pose_class, r.pose) for r in ok[1:] if r.pose.rms <= best.pose.rms + ALIKE_RMS_MARGIN
-        )
-        return replace(best, alternatives=alts)
-
-    def _judge_as(
-        self, xy, img, obs: GripperObservation, ex, d2: float, ranking
-    ) -> ComponentResult:
-        """The component taken for class ``ex`` (None: no class near enough)."""
-        if obs.crowded:
-            return ComponentResult(
-                obs,
-                d2=d2,
-                failure=(
-                    "overlap",
-                    f"at ({xy[0]:.3f}, {xy[1]:.3f}): another object touches this one, too close to measure its outline",
-                ),
-                merged=True,
-            )
-        if ex is None:
-            big = obs.area >= OVERLAP_AREA_FRACTION * self.min_gripper_area
-            reason = "overlap" if (big or obs.n_fiducials > 1) else "no_match"
-            why = f"features {np.round(obs.features, 1).tolist()} match no exemplar (nearest {ranking[0][0]}, d2 = {d2:.1f})"
-            if obs.n_fiducials > 1:
-                why += f"; {obs.n_fiducials} dark marks near its corners"
-            return ComponentResult(
-                obs, d2=d2, failure=(reason, f"at ({xy[0]:.3f}, {xy[1]:.3f}): {why}"), merged=big
-            )
-        at = f"at ({xy[0]:.3f}, {xy[1]:.3f})"
-        fits = pose_fits(obs, img.camera, ex)
-        if not fits:
-            return ComponentResult(
-                obs,
-                ex.pose_class,
-                ex.part,
-                d2,
-                None,
-                ("no_match", f"{ex.pose_class}: no outline template with {obs.n_corners} corners"),
-            )
-        pose = select_pose(fits)
-        if pose is None:
-            closest = min(fits, key=lambda f: f.rms)
-            if closest.rms > MAX_CORNER_RMS:
-                return self._misfit(obs, ex, d2, None, closest.rms, at)
-            else:
-                # Every stable pose shows a fiducial from above: something covers it.
-                failure = (
-                    "overlap",
-                    f"{at}: looks like {ex.pose_class} but shows no fiducial mark where the class has it (covered by another part?)",
-                )
-            return ComponentResult(obs, ex.pose_class, ex.part, d2, None, failure)
-        t = next(t for t in ex.templates if t.face == pose.face)
-        if pose.marks_unexplained:
-            return ComponentResult(
-                obs,
-                ex.pose_class,
-                ex.part,
-                d2,
-                None,
-                (
-                    "overlap",
-                    f"{at}: looks like {ex.pose_class} but shows {len(obs.marks_uv)} dark marks where one part shows {1 + len(t.holes_xy)} (another part on it?)",
-                ),
-            )
-        if pose.holes_missing:
-            return ComponentResult(
-                obs,
-                ex.pose_class,
-                ex.part,
-                d2,
-                None,
-                (
-                    "overlap",
-                    f"{at}: looks like {ex.pose_class} but {pose.holes_missing} of its {len(t.holes_xy)} holes are not seen (covered by another part?)",
-                ),
-            )
-        if pose.rms > MAX_CORNER_RMS:
-            return self._misfit(obs, ex, d2, pose, pose.rms, at)
-        return ComponentResult(obs, ex.pose_class, ex.part, d2, pose)
-
-    def _misfit(self, obs, ex, d2, pose, rms: float, at: str) -> ComponentResult:
-        """A component classified as ``ex`` whose corners do not fit its outline: no match;
-        overlap when they are far off (:data:`MISFIT_OVERLAP_RMS`) and the component is as
-        large as a part (several parts whose joint features happen to resemble a class)."""
-        why = f"{ex.pose_class}: corners off its outline by {rms * 1000:.2f} mm RMS"
-        if rms > MISFIT_OVERLAP_RMS and obs.area >= OVERLAP_AREA_FRACTION * self.min_gripper_area:
-            return ComponentResult(
-                obs,
-                ex.pose_class,
-                ex.part,
-                d2,
-                pose,
-                ("overlap", f"{at}: looks like {why} (several parts?)"),
-                merged=True,
-            )
-        return ComponentResult(obs, ex.pose_class, ex.part, d2, pose, ("no_match", why))
 
     def _detection(
         self,
@@ -802,171 +580,3 @@ class VisionSensor:
                 "wall_ms": (time.perf_counter() - t_start) * 1e3,
             },
         )
-
-    def _order(self, blobs: list[Blob], model: str, hint_xy, avoid=()) -> list[Blob]:
-        """Blobs nearest the hint first, else best fitting the model's overhead areas; those
-        at an ``avoid`` point last."""
-        if hint_xy is not None:
-            out = sorted(blobs, key=lambda b: math.dist(b.xy, hint_xy))
-        else:
-            areas = [e.overhead_area[1] for e in self.exemplars.exemplars if e.part == model]
-
-            def misfit(b: Blob) -> float:
-                return min(abs(math.log(b.area / a)) for a in areas)
-
-            out = sorted(blobs, key=misfit)
-        if avoid:
-            rad = self.avoid_radius[model]
-            out.sort(key=lambda b: any(math.dist(b.xy, a) < rad for a in avoid))
-        return out
-
-
-def _in_polygon(poly: np.ndarray, pt: tuple[float, float], margin: float = 0.0) -> bool:
-    """``pt`` inside the closed polygon ``poly`` ``(n, 2)`` (even-odd rule), or within
-    ``margin`` of its boundary."""
-    x, y = float(pt[0]), float(pt[1])
-    P, Q = poly, np.roll(poly, -1, axis=0)
-    E = Q - P
-    t = np.clip(
-        ((x - P[:, 0]) * E[:, 0] + (y - P[:, 1]) * E[:, 1])
-        / np.maximum(np.sum(E * E, axis=1), 1e-18),
-        0.0,
-        1.0,
-    )
-    if np.hypot(P[:, 0] + t * E[:, 0] - x, P[:, 1] + t * E[:, 1] - y).min() <= margin:
-        return True
-    crosses = (P[:, 1] > y) != (Q[:, 1] > y)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        x_at = P[:, 0] + (y - P[:, 1]) * E[:, 0] / E[:, 1]
-    return bool(np.count_nonzero(crosses & (x < x_at)) % 2)
-
-
-def _nearest_on_polygon(poly: np.ndarray, pt: np.ndarray) -> np.ndarray:
-    """The point of the closed polygon ``poly`` ``(n, 2)``'s boundary nearest ``pt``."""
-    P, Q = poly, np.roll(poly, -1, axis=0)
-    E = Q - P
-    t = np.clip(np.sum((pt - P) * E, axis=1) / np.maximum(np.sum(E * E, axis=1), 1e-18), 0, 1)
-    X = P + t[:, None] * E
-    return X[int(np.argmin(np.hypot(*(X - pt).T)))]
-
-
-def _component_xy(look: GripperLook, r: ComponentResult) -> tuple[float, float] | None:
-    """Table x, y under a component's centroid in ``look``'s image (None without one)."""
-    if look.image is None or r.obs.component is None:
-        return None
-    uv = np.array([r.obs.component.centroid], dtype=float)
-    xy = look.image.camera.backproject_to_plane(uv, OVERHEAD_PLANE_Z)[0, :2]
-    return float(xy[0]), float(xy[1])
-
-
-def _outline(r: ComponentResult) -> np.ndarray:
-    """The table outline ``(n, 2)`` of a measured component (its corners on the table)."""
-    return np.asarray(r.pose.corners_world, dtype=float)
-
-
-def _measured(looks: Sequence[GripperLook], tol: float = 0.005) -> list[ComponentResult]:
-    """The components measured cleanly in ``looks``, whatever their model, one per object
-    (the same object in several views: outline centroids within ``tol``, m)."""
-    out: list[ComponentResult] = []
-    for lk in looks:
-        for r in lk.results:
-            if r.failure is not None or r.pose is None:
-                continue
-            c = _outline(r).mean(axis=0)
-            if all(np.linalg.norm(c - _outline(m).mean(axis=0)) > tol for m in out):
-                out.append(r)
-    return out
-
-
-def _own(measured: list[ComponentResult], b: Blob, blobs: Sequence[Blob]) -> list[ComponentResult]:
-    """The objects of ``measured`` that belong to blob ``b``."""
-    return [m for m in measured if _nearest_blob(blobs, _outline(m).mean(axis=0)) is b]
-
-
-def _explained(lk: GripperLook, r: ComponentResult, measured: list[ComponentResult]) -> bool:
-    """A refused component of ``lk`` is explained by objects other views measured cleanly:
-    a component refused as merged by the objects whose outline centres fall inside its
-    contour, when their areas make up :data:`MERGED_EXPLAINED_FRACTION` of its own (the
-    image scale of a face depends on its height only); any other by an object whose
-    outline holds the component's table point."""
-    xy = _component_xy(lk, r)
-    if xy is None or not measured:
-        return False
-    contour = r.obs.contour
-    if r.merged and len(contour) >= 3:
-        c = np.array([_outline(m).mean(axis=0) for m in measured])
-        uv, z = lk.image.camera.project(np.column_stack([c, np.full(len(c), OVERHEAD_PLANE_Z)]))
-        inside = [
-            m
-            for m, p, d in zip(measured, uv, z, strict=True)
-            if d > 0 and _in_polygon(contour, (float(p[0]), float(p[1])))
-        ]
-        return sum(m.obs.area for m in inside) >= MERGED_EXPLAINED_FRACTION * r.obs.area
-    return any(_in_polygon(_outline(m), xy, 2 * AVOID_MARGIN) for m in measured)
-
-
-def _failures(
-    looks: Sequence[GripperLook], measured: list[ComponentResult]
-) -> list[tuple[tuple[str, str], ComponentResult | None]]:
-    """The failures of ``looks`` (with their component's result; None for a look without
-    one) that the objects other views measured do not explain (:func:`_explained`)."""
-    out: list[tuple[tuple[str, str], ComponentResult | None]] = []
-    for lk in looks:
-        if lk.failure is not None:
-            out.append((lk.failure, None))
-        for r in lk.results:
-            if r.failure is not None and not _explained(lk, r, measured):
-                out.append((r.failure, r))
-    return out
-
-
-def _unexplained(
-    looks: Sequence[GripperLook], measured: list[ComponentResult]
-) -> list[tuple[str, str]]:
-    return [f for f, _ in _failures(looks, measured)]
-
-
-def _merged_or_cut(
-    looks: Sequence[GripperLook],
-    measured: list[ComponentResult],
-    b: Blob,
-    blobs: Sequence[Blob],
-) -> bool:
-    """A component of ``looks`` that belongs to blob ``b`` (its table point is nearer
-    ``b``'s principal axis than any other blob's) was refused as possibly merged with
-    others or cut by the image border (``ComponentResult.merged``), and the objects
-    measured do not explain it."""
-    for lk in looks:
-        for r in lk.results:
-            if not r.merged or _explained(lk, r, measured):
-                continue
-            xy = _component_xy(lk, r)
-            if xy is not None and _nearest_blob(blobs, xy) is b:
-                return True
-    return False
-
-
-def _nearest_blob(blobs: Sequence[Blob], xy) -> Blob:
-    """The blob whose principal axis passes nearest the table point ``xy``."""
-    return min(blobs, key=lambda o: _axis_distance(o, (float(xy[0]), float(xy[1]))))
-
-
-def _axis_distance(b: Blob, xy: tuple[float, float]) -> float:
-    """Distance (m) from ``xy`` to the segment between the ends of ``b``'s principal axis."""
-    p = np.asarray(xy, dtype=float)
-    a, e = (np.asarray(v, dtype=float) for v in (b.ends_xy or (b.xy, b.xy)))
-    d = e - a
-    t = float(np.clip(np.dot(p - a, d) / max(float(np.dot(d, d)), 1e-18), 0.0, 1.0))
-    return float(np.linalg.norm(a + t * d - p))
-
-
-def _blob_overlap(b: Blob, views: int) -> tuple[str, str]:
-    seen = (
-        f"; {views} gripper view(s) did not resolve it"
-        if views
-        else "; not looked at (look budget spent)"
-    )
-    return (
-        "overlap",
-        f"overhead blob of {b.area} px at ({b.xy[0]:.3f}, {b.xy[1]:.3f}) is larger than one part{seen}",
-    )
