@@ -60,6 +60,7 @@ import numpy as np
 
 from iras.errors import IrasError
 from iras.execution.tolerances import FINAL_ANGLE_TOL, FINAL_POSITION_TOL
+from iras.harness.alike import atoms, interchangeable, rename, rename_all, renamings
 from iras.planning.terms import LIST, Term, to_text
 
 if TYPE_CHECKING:
@@ -503,20 +504,20 @@ def judge_goal(
     """
     goal = tuple(goal)
     user = dict(judges or {})
-    twins = _interchangeable(goal, cell)
+    twins = interchangeable(cell.parts)
     taken: dict[str, str] = {}  # goal instance -> the cell's instance it was matched with
     out = []
     for term in goal:
-        names = [n for n in _atoms(term) if n in twins]
+        names = [n for n in atoms(term) if n in twins]
         if not names:
             out.append(_judge_one(term, cell, user, goal, variables))
             continue
         # instances of one model are alike: the goal's peg_a may be whichever of the
         # cell's alike pegs went there; they are matched one to one, condition by condition
         best = None
-        for choice in _renamings(names, twins, taken):
-            renamed = _rename(term, choice)
-            check = _judge_one(renamed, cell, user, _rename_all(goal, choice), variables)
+        for choice in renamings(names, twins, taken):
+            renamed = rename(term, choice)
+            check = _judge_one(renamed, cell, user, rename_all(goal, choice), variables)
             if best is None or (check.ok and not best[0].ok):
                 best = (check, choice)
             if check.ok:
@@ -559,60 +560,6 @@ def _judge_one(term, cell, user, goal, variables) -> GoalCheck:
         except _Malformed as e:
             return GoalCheck(text, False, detail=f"malformed {key} condition: {e}")
     return GoalCheck(text, False, detail=f"no judge for {key}: {text}")
-
-
-def _atoms(term) -> list[str]:
-    out: list[str] = []
-    if isinstance(term, tuple):
-        for t in term[1:]:
-            out += _atoms(t)
-    elif isinstance(term, str):
-        out.append(term)
-    return out
-
-
-def _interchangeable(goal, cell) -> dict[str, list[str]]:
-    """Instance -> the cell's instances of the same model (itself first), for the models
-    the cell holds more than one instance of."""
-    by_model: dict[str, list[str]] = {}
-    for name, model in cell.parts.items():
-        by_model.setdefault(model.name, []).append(name)
-    out = {}
-    for names in by_model.values():
-        if len(names) > 1:
-            for n in names:
-                out[n] = [n] + [m for m in names if m != n]
-    return out
-
-
-def _renamings(names, twins, taken):
-    """Assignments of the goal instances ``names`` to alike cell instances (the identity
-    first), one to one with what earlier conditions took."""
-    import itertools
-
-    names = list(dict.fromkeys(names))
-    used = set(taken.values())
-    options = []
-    for n in names:
-        if n in taken:
-            options.append([taken[n]])
-        else:
-            options.append([m for m in twins[n] if m not in used] or [n])
-    for combo in itertools.product(*options):
-        if len(set(combo)) == len(combo):
-            yield dict(zip(names, combo, strict=True))
-
-
-def _rename(term, mapping):
-    if isinstance(term, tuple):
-        return (term[0], *(_rename(t, mapping) for t in term[1:]))
-    if isinstance(term, str):
-        return mapping.get(term, term)
-    return term
-
-
-def _rename_all(goal, mapping):
-    return tuple(_rename(t, mapping) for t in goal)
 
 
 __all__ = [
