@@ -17,7 +17,8 @@ JANUS_USE = re.compile(r"library\(janus\)|\bjanus:|\bpy_(call|iter|import|run|se
 
 
 def test_the_simulated_cameras_satisfy_the_camera_port():
-    from iras.sim.cameras import CameraRenderer, SimulatedStudio
+    from iras.sim.cameras import CameraRenderer
+    from iras.sim.studio import SimulatedStudio
 
     studio = SimulatedStudio()
     assert isinstance(studio, port.TrainingStudio)

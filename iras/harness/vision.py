@@ -151,7 +151,7 @@ def vision_for(
             fiducial, an unstable corner count), naming the part and class.
     """
     if studio_factory is None:
-        from iras.sim.cameras import SimulatedStudio
+        from iras.sim.studio import SimulatedStudio
 
         studio_factory = SimulatedStudio
     s = {**TRAINING, **(settings or {})}

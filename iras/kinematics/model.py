@@ -29,6 +29,7 @@ import pinocchio as pin
 from iras.datafolders import cell_data
 from iras.errors import InvalidValue
 from iras.geometry.cell import CellModel
+from iras.geometry.transforms import xyz_rpy_to_transform
 from iras.kinematics.errors import NotWithinJointLimits
 from iras.kinematics.tolerances import JOINT_LIMIT_EPS
 from iras.types import FloatArray, JointBatch, Mat4, Vec6
@@ -69,12 +70,12 @@ def urdf_text() -> str:
 def pose_from_xyz_rpy(spec: dict[str, Any]) -> Mat4:
     """Return the 4x4 transform of a ``{"xyz": [...], "rpy": [...]}`` entry of cell.json.
 
-    Roll-pitch-yaw are the URDF convention: R = Rz(yaw) Ry(pitch) Rx(roll).
+    Roll-pitch-yaw are the URDF convention: R = Rz(yaw) Ry(pitch) Rx(roll)
+    (:func:`iras.geometry.transforms.xyz_rpy_to_transform`, as the cell model has them).
     """
-    T = np.eye(4)
-    T[:3, :3] = pin.rpy.rpyToMatrix(*[float(v) for v in spec["rpy"]])
-    T[:3, 3] = [float(v) for v in spec["xyz"]]
-    return T
+    xyz = np.array([float(v) for v in spec["xyz"]])
+    rpy = np.array([float(v) for v in spec["rpy"]])
+    return xyz_rpy_to_transform(xyz, rpy)
 
 
 def _read_cell() -> dict[str, Any]:

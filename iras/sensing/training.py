@@ -20,7 +20,7 @@ the face looking up (the truth of the view), the holes are the other marks.
 
 The cameras come in through the camera port (:mod:`iras.interfaces.camera`): the caller
 hands in a :class:`~iras.interfaces.camera.TrainingStudio` (the simulator's is
-:class:`iras.sim.cameras.SimulatedStudio`), and this module places the
+:class:`iras.sim.studio.SimulatedStudio`), and this module places the
 :class:`~iras.interfaces.camera.SceneObject` s itself. No module of :mod:`iras.sensing`
 imports the simulator; the run-time pipelines get images and camera models.
 """
@@ -140,7 +140,7 @@ def train_exemplars(
     """Render training views of every stable pose class and average them into exemplars.
 
     Args:
-        studio: the cameras (:class:`iras.sim.cameras.SimulatedStudio` for the simulated cell).
+        studio: the cameras (:class:`iras.sim.studio.SimulatedStudio` for the simulated cell).
         views_per_face: gripper views per face variant (features).
         template_views: of those, how many also give the outline template (depth render).
         overhead_views: overhead views per class (blob areas).

@@ -9,7 +9,7 @@ with. The sensing pipelines see only that. These implement the camera port
 :mod:`iras.interfaces.camera`: :class:`CameraRenderer` is a
 :class:`~iras.interfaces.camera.Renderer`, :class:`CameraImage` a
 :class:`~iras.interfaces.camera.Snapshot`, :class:`PinholeCamera` a
-:class:`~iras.interfaces.camera.CameraModel`, and :class:`SimulatedStudio` the
+:class:`~iras.interfaces.camera.CameraModel`; :class:`iras.sim.studio.SimulatedStudio` is the
 :class:`~iras.interfaces.camera.TrainingStudio` that the vision training session is handed.
 
 Rendering: the meshes of the scene objects are projected through the pinhole and
@@ -44,7 +44,8 @@ from scipy import ndimage
 
 from iras.errors import InvalidValue
 from iras.geometry.cell import load_cell
-from iras.interfaces.camera import CalibrationTarget, SceneObject
+from iras.geometry.transforms import rpy_to_matrix
+from iras.interfaces.camera import SceneObject
 from iras.types import Mat3, Mat4
 
 #: The camera file.
@@ -160,21 +161,6 @@ def look_down_rotation(yaw: float = 0.0) -> Mat3:
     return np.column_stack([x, y, z])
 
 
-def _rpy(r: float, p: float, y: float) -> Mat3:
-    cr, sr, cp, sp, cy, sy = (
-        math.cos(r),
-        math.sin(r),
-        math.cos(p),
-        math.sin(p),
-        math.cos(y),
-        math.sin(y),
-    )
-    Rx = np.array([[1, 0, 0], [0, cr, -sr], [0, sr, cr]])
-    Ry = np.array([[cp, 0, sp], [0, 1, 0], [-sp, 0, cp]])
-    Rz = np.array([[cy, -sy, 0], [sy, cy, 0], [0, 0, 1]])
-    return Rz @ Ry @ Rx
-
-
 @functools.lru_cache(maxsize=4)
 def load_camera_file(path: str = str(CAMERAS_PATH)) -> dict[str, Any]:
     """The parsed ``cameras.json`` (cached)."""
@@ -215,7 +201,7 @@ def camera_spec(name: str) -> CameraSpec:
         T_nom[:3, :3] = R_nom
         T_nom[:3, 3] = c["position"]
         T = T_nom.copy()
-        T[:3, :3] = R_nom @ _rpy(*c.get("tilt_rpy", [0.0, 0.0, 0.0]))
+        T[:3, :3] = R_nom @ rpy_to_matrix(c.get("tilt_rpy", [0.0, 0.0, 0.0]))
     return CameraSpec(name, K, int(c["width"]), int(c["height"]), int(c["supersample"]), T, T_nom)
 
 
@@ -557,62 +543,3 @@ def gripper_camera_pose(x: float, y: float, height: float, yaw: float = 0.0) -> 
     T[:3, :3] = look_down_rotation(yaw)
     T[:3, 3] = (x, y, height)
     return T
-
-
-def calibration_targets(
-    z: float, rows: int, cols: int, pitch: float, center: Sequence[float], marker_size: float
-) -> tuple[SceneObject, np.ndarray]:
-    """A planar grid of square markers at height ``z`` (m), as one scene object, and the
-    world (x, y) of the marker centres ``(rows * cols, 2)``, row-major (rows along world x).
-    """
-    cx, cy = float(center[0]), float(center[1])
-    xs = cx + (np.arange(rows) - (rows - 1) / 2) * pitch
-    ys = cy + (np.arange(cols) - (cols - 1) / 2) * pitch
-    centres = np.array([(x, y) for x in xs for y in ys])
-    boxes = []
-    for x, y in centres:
-        b = trimesh.creation.box(extents=(marker_size, marker_size, 0.002))
-        b.apply_translation((x, y, z - 0.001))
-        boxes.append(b)
-    mesh = trimesh.util.concatenate(boxes)
-    return SceneObject(f"{TARGET_PREFIX}_z{z:.3f}", mesh, np.eye(4)), centres
-
-
-class SimulatedStudio:
-    """The simulated cameras as the vision training session sees them
-    (:class:`iras.interfaces.camera.TrainingStudio`).
-
-    Args:
-        overhead, gripper: the renderers (``cameras.json``'s cameras when None).
-    """
-
-    def __init__(
-        self, overhead: CameraRenderer | None = None, gripper: CameraRenderer | None = None
-    ):
-        self.overhead = overhead if overhead is not None else CameraRenderer("overhead")
-        self.gripper = gripper if gripper is not None else CameraRenderer("gripper")
-
-    def nominal_overhead_camera(self) -> PinholeCamera:
-        """The overhead camera at its nominal pose (``cameras.json``'s position, looking
-        straight down, without ``tilt_rpy``)."""
-        return self.overhead.camera(camera_spec("overhead").T_world_camera_nominal)
-
-    def calibration_targets(self) -> list[CalibrationTarget]:
-        """The planes of ``cameras.json`` ``calibration``, in the file's order."""
-        cfg = load_camera_file()["calibration"]
-        out = []
-        for plane in cfg["planes"]:
-            obj, xy = calibration_targets(
-                plane["z"],
-                plane["rows"],
-                plane["cols"],
-                plane["pitch"],
-                plane["center"],
-                cfg["marker_size"],
-            )
-            out.append(CalibrationTarget(float(plane["z"]), obj, xy))
-        return out
-
-    def gripper_camera_pose(self, x: float, y: float, height: float, yaw: float = 0.0) -> Mat4:
-        """:func:`gripper_camera_pose`."""
-        return gripper_camera_pose(x, y, height, yaw)

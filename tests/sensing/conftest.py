@@ -9,7 +9,8 @@ import pytest
 
 from iras.geometry import load_part, placement_transform, stable_pose_classes
 from iras.interfaces.camera import SceneObject
-from iras.sim.cameras import CameraRenderer, SimulatedStudio
+from iras.sim.cameras import CameraRenderer
+from iras.sim.studio import SimulatedStudio
 
 
 @pytest.fixture(scope="session")
