@@ -211,10 +211,6 @@ def resting_class(cell: KinematicCell, part: str, world: WorldState | None = Non
     return None if found is None else found[0].name
 
 
-def _com(part: PartModel, T: Mat4) -> np.ndarray:
-    return T[:3, :3] @ part.center_mass + T[:3, 3]
-
-
 def _symmetric_angle(part: PartModel, R_act: np.ndarray, R_exp: np.ndarray) -> float:
     """The rotation (rad) between two orientations of ``part``, over its symmetries."""
     from iras.geometry.stable_poses import part_symmetries
@@ -267,6 +263,8 @@ def _fixture(
     cell: KinematicCell, w: WorldState, obj: str, fixture: str, pairs
 ) -> tuple[list[str], dict[str, float] | None, str]:
     """(problems, error, what was measured) of ``obj`` fixtured in ``fixture`` with ``pairs``."""
+    from iras.sim.resting import com_world
+
     if obj not in cell.parts:
         return [f"no part {obj} in the cell ({', '.join(cell.parts)})"], None, ""
     try:
@@ -293,7 +291,7 @@ def _fixture(
         problems.append(f"no fixtured pose of {obj} for {list(pairs)}: {e}")
         return problems, None, ""
     T_act = np.asarray(w.T_world_part[obj])
-    d = _com(part, T_act) - _com(part, T_exp)
+    d = com_world(part, T_act) - com_world(part, T_exp)
     normals = []
     for _, b in pairs:
         try:
@@ -343,7 +341,7 @@ def _placed(
 ) -> tuple[list[str], dict[str, float] | None, str]:
     """(problems, error, what was measured) of ``obj`` resting in ``area`` in class ``cls``."""
     from iras.geometry.errors import UnknownName
-    from iras.sim.resting import lowest_z
+    from iras.sim.resting import com_world, lowest_z
 
     if obj not in cell.parts:
         return [f"no part {obj} in the cell ({', '.join(cell.parts)})"], None, ""
@@ -360,7 +358,7 @@ def _placed(
     if low < -PLACED_BELOW_TABLE_TOL:
         problems.append(f"{obj} reaches {-low * 1e3:.1f} mm below the table top (off the table)")
     free = not problems  # it rests on the table (or on a part): its class means something
-    c = _com(part, T)
+    c = com_world(part, T)
     error = None
     areas = _allowed(area, variables)
     if areas is not None:
