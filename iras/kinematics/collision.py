@@ -52,6 +52,7 @@ import pinocchio as pin
 
 from iras.errors import InvalidValue
 from iras.geometry.cell import CellModel, load_cell
+from iras.geometry.collision import mesh_bvh
 from iras.geometry.gripper import named_gripper_boxes
 from iras.geometry.transforms import rpy_to_matrix
 from iras.kinematics.errors import CollisionError
@@ -108,18 +109,6 @@ class _Obstacle:
     #: the obstacle is exactly its axis-aligned bounding box (a box aligned with the world
     #: axes): overlap can then often be decided without fcl (see ``_query``)
     aabb_exact: bool = False
-
-
-def mesh_bvh(mesh) -> fcl.BVHModel:
-    """An fcl BVH model of a trimesh ``mesh`` (in the mesh's own frame). The one builder of
-    mesh collision models for the arm's scene and the simulator's mesh checks."""
-    bvh = fcl.BVHModel()
-    verts = np.asarray(mesh.vertices, dtype=float)
-    faces = np.asarray(mesh.faces, dtype=np.int64)
-    bvh.beginModel(len(verts), len(faces))
-    bvh.addSubModel(verts, faces)
-    bvh.endModel()
-    return bvh
 
 
 def _urdf_shapes() -> list[_Shape]:

@@ -3,7 +3,7 @@
 The simulator's mesh-mesh checks (a held peg against its partner in ``move``, the episode
 checks, the final interpenetration check) use :data:`MESHES`. Part meshes are loaded once
 (:func:`iras.geometry.parts.load_part`), so their BVHs (kinematics'
-:func:`~iras.kinematics.collision.mesh_bvh`) are built once, not per call, per waypoint or per
+:func:`~iras.geometry.collision.mesh_bvh`) are built once, not per call, per waypoint or per
 episode.
 """
 
@@ -14,7 +14,7 @@ from typing import Any
 import fcl
 import numpy as np
 
-from iras.kinematics.collision import mesh_bvh
+from iras.geometry.collision import mesh_bvh
 from iras.types import FloatArray, Mat4
 
 
