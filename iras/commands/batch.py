@@ -52,14 +52,20 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     )
 
 
-def _init(scenario, sensor: str, plan_dict: dict) -> None:
+def _init(scenario, sensor: str, plan_dict: dict, data_folders: tuple = ()) -> None:
     """Set up a worker: ``scenario`` is the parent's :class:`~iras.harness.scenario.Scenario`
     (overrides applied); its rule files are loaded here too (a worker's Prolog starts
-    without them)."""
+    without them). ``data_folders``: the parent's user data folders (a forkserver keeps the
+    environment of its start, which may be another batch's)."""
     global _runner
+    from iras.datafolders import ENV, set_data_folders
     from iras.harness.episode import EpisodeRunner
     from iras.planning import Plan
 
+    if data_folders:
+        set_data_folders(list(data_folders))
+    else:
+        os.environ.pop(ENV, None)
     if scenario.rules:
         from iras.planning.planner import load_rules
 
@@ -162,6 +168,7 @@ def run_batch(
     Raises:
         InvalidValue: ``trials``, ``jobs`` or ``seed`` out of range (before any work).
     """
+    from iras.datafolders import user_folders
     from iras.harness.scenario import load_scenario
     from iras.logic.engine import get_engine
     from iras.planning import plan_goal
@@ -194,7 +201,9 @@ def run_batch(
                 _bar(len(rows), trials, t0)
     else:
         ctx = mp.get_context("forkserver" if sys.platform != "win32" else "spawn")
-        with ctx.Pool(jobs, initializer=_init, initargs=(sc, sensor, plan_dict)) as pool:
+        with ctx.Pool(
+            jobs, initializer=_init, initargs=(sc, sensor, plan_dict, user_folders())
+        ) as pool:
             for r in pool.imap_unordered(_one, jobs_list, chunksize=1):
                 rows.append(r)
                 if progress:

@@ -267,8 +267,9 @@ class Monitor:
     def leave(self, distance: float, acting_on: str | None = None) -> None:
         """Retreat ``distance`` back along the approach axis after letting go; when the cell
         refuses because of a part execution did not know (it is located through
-        ``on_obstacle``) or the line is not free, straight up instead, then along the
-        approach axis again once the part is known."""
+        ``on_obstacle``), or the line is not free or not continuous in joint space (a wrist
+        flip on the way), straight up instead, then along the approach axis again once the
+        part is known, then half as far each way."""
         try:
             self.retreat(distance, acting_on=acting_on)
             return
@@ -278,10 +279,18 @@ class Monitor:
             if other is None or other not in self.belief.parts or self.on_obstacle is None:
                 raise
             self.on_obstacle(other, str(e), self.where(e))
+        except KinematicsError:
+            pass  # no continuous collision-free line: the alternatives below
         last: Exception | None = None
-        for direction in (None, np.array([0.0, 0.0, 1.0])):
+        up = np.array([0.0, 0.0, 1.0])
+        for d, direction in (
+            (distance, up),
+            (distance, None),
+            (distance / 2, up),
+            (distance / 2, None),
+        ):
             try:
-                self.retreat(distance, direction=direction, acting_on=acting_on)
+                self.retreat(d, direction=direction, acting_on=acting_on)
                 return
             except (IrasError, KinematicsError) as e:
                 last = e

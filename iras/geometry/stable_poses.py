@@ -25,7 +25,12 @@ import trimesh
 from iras.geometry.errors import UnknownName
 from iras.geometry.parts import PartModel
 from iras.geometry.symmetry import symmetry_rotations
-from iras.geometry.tolerances import DIRECTION_TOL, PLACEMENT_YAW_STEP, POSE_CLASS_ANGLE_TOL
+from iras.geometry.tolerances import (
+    DIRECTION_TOL,
+    PLACEMENT_YAW_STEP,
+    POSE_CLASS_ANGLE_TOL,
+    SYMMETRY_TIE_TOL,
+)
 from iras.geometry.transforms import (
     check_finite,
     check_rotation,
@@ -180,13 +185,22 @@ def classify_orientation(
         a stable face (within :data:`POSE_CLASS_ANGLE_TOL`).
     """
     d = check_rotation(R_world_part, f"orientation R_world_part of {part.name}", tol=1e-4).T @ DOWN
-    best = None
-    for c in _classes(part):
-        for S in _symmetries(part):
-            cosang = float(np.dot(S @ d, c.normal))
-            if cosang > math.cos(POSE_CLASS_ANGLE_TOL) and (best is None or cosang > best[0]):
-                best = (cosang, c, S)
-    return None if best is None else (best[1], best[2])
+    found = [
+        (float(np.dot(S @ d, c.normal)), i, c, S)
+        for i, c in enumerate(_classes(part))
+        for S in _symmetries(part)
+    ]
+    found = [f for f in found if f[0] > math.cos(POSE_CLASS_ANGLE_TOL)]
+    if not found:
+        return None
+    # Symmetries that turn the part about the class's normal map d onto it equally well: the
+    # tie (decided by rounding otherwise, e.g. cos 1.0000000000000002 for an 8-gon's 45°
+    # turn) goes to the symmetry nearest the identity, so that a pose canonicalizes to the
+    # same yaw however its matrix was computed.
+    top = max(f[0] for f in found)
+    tied = [f for f in found if f[0] >= top - SYMMETRY_TIE_TOL]
+    _, _, c, S = min(tied, key=lambda f: (f[1], -float(np.trace(f[3]))))
+    return c, S
 
 
 def canonicalize(part: PartModel, T_world_part: Mat4) -> tuple[StablePoseClass, float, Mat4]:

@@ -39,6 +39,11 @@ SAME_POSE_POS_TOL = 1e-6
 #: rounded to this many decimals (0.1 µm, 1e-7 of a rotation entry) before they are digested,
 #: so the same pose computed in another process, or read back from a cache, has the same id.
 POSE_ID_DECIMALS = 7
+
+#: Two symmetries that map a part's down direction onto its class's normal with cosines this
+#: close are a tie (a turn about the normal: only rounding tells them apart); the tie goes to
+#: the one nearest the identity (:func:`iras.geometry.stable_poses.classify_orientation`).
+SYMMETRY_TIE_TOL = 1e-9
 SAME_POSE_ROT_TOL = 1e-6
 
 #: A pose is in a stable pose class when the world down direction, seen in the part frame,
