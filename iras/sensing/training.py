@@ -94,6 +94,15 @@ def face_variants(part, cls: StablePoseClass) -> list[tuple[str, np.ndarray]]:
     c = part.center_mass
     out = []
     for face in cls.faces:
+        if face not in part.faces or part.faces[face].kind != "plane":
+            # a class resting on a facet of the convex hull (an edge and a tip, say) shows
+            # no named face from above: no fiducial fixes its yaw
+            raise TrainingError(
+                f"{part.name}: pose class {cls.name} rests on {face!r}, which is not a planar "
+                f"named face of the part (it rests on an edge or tip, p = {cls.probability:.3f}); "
+                "vision cannot be trained for it: add the face (with a fiducial) to the part "
+                "file, or change the part so that it does not rest that way"
+            )
         n = part.faces[face].normal
         for S in part_symmetries(part):
             if np.dot(S @ n, cls.normal) > 1 - 1e-9:
