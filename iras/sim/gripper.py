@@ -212,8 +212,12 @@ def close_gripper(s: SimState) -> float:
         s.slip_pending = float(T_tcp[2, 3])
     else:
         s.slip_pending = None
-    # the fingers centre the part between them
+    # the fingers centre the part between them; a part resting on the table is not pushed
+    # into it by a closing axis that points downwards: it slides along the table instead
     shift = -(ymin + ymax) / 2.0 * T_tcp[:3, 1]
+    if shift[2] < 0.0 and w.resting_class.get(name) is not None:
+        shift = shift.copy()
+        shift[2] = 0.0
     T_part = w.T_world_part[name].copy()
     T_part[:3, 3] += shift
     w.T_world_part[name] = T_part
