@@ -70,6 +70,12 @@ facing the void, ``pocket_floor``) and a box head with a rectangular shaft (``re
 ``shaft``, walls ``shaft_xpos`` ..., grasp features ``shaft_x_pair`` and ``shaft_y_pair``
 besides the head's), both shape ``box_with_box_feature``; a :class:`PairSpec` with
 ``rect_shaft`` makes such a pair (clearance on each side).
+
+Why one module over 600 lines: every builder here writes the same file format through the same
+private pieces (face, mark and feature writers, the mark placement on symmetric faces, the
+pair's mate and scenario), and the builders are used together (a pair); split, each part
+would import most of the others. It holds no logic iras runs at execution time. The next split
+point, if it grows, is the n-gon mesh builder (:func:`ngon_peg_mesh`) into a module of its own.
 """
 
 from __future__ import annotations
