@@ -13,8 +13,10 @@ setup:
 demo: setup
 	@$(IRAS) run
 
+# The suite on every core (pytest-xdist): the tests are independent processes' work, each
+# worker starts its own Prolog engine; `.venv/bin/python -m pytest` runs it serially.
 test: setup
-	@$(PY) -m pytest
+	@$(PY) -m pytest -n auto
 
 bench: setup
 	@bash scripts/bench.sh

@@ -207,7 +207,7 @@ main() {
   # importable, and the dev extra's tools (pytest, ruff, lint-imports, mypy) in place.
   if [ -f "$STAMP" ] && [ "$(cat "$STAMP")" = "$want" ] \
       && [ -x "$VENV/bin/pytest" ] && [ -x "$VENV/bin/ruff" ] && [ -x "$VENV/bin/lint-imports" ] \
-      && [ -x "$VENV/bin/mypy" ] \
+      && [ -x "$VENV/bin/mypy" ] && "$VENV/bin/python" -c "import xdist" >/dev/null 2>&1 \
       && "$VENV/bin/python" -c "import iras, janus_swi" >/dev/null 2>&1; then
     step "Python environment up to date ($VENV)"
   else
