@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import contextlib
 import copy
+import functools
 import json
 import os
 from collections.abc import Iterator, Sequence
@@ -55,8 +56,9 @@ class DataFolderError(IrasError):
         super().__init__(f"data folder {folder!r} (from {source}): {problem}")
 
 
+@functools.cache
 def shipped_folder() -> Path:
-    """The data folder inside the installed package (``iras/data``)."""
+    """The data folder inside the installed package (``iras/data``; found once)."""
     return Path(str(resources.files("iras").joinpath("data")))
 
 
@@ -199,6 +201,12 @@ def _invalidate() -> None:
     _cell_cache.clear()
 
 
+def cell_stamp() -> tuple:
+    """A cheap signature of the cell in force: each cell file (shipped, then overlays) with
+    its modification time and size. Equal stamps: :func:`cell_data` gives the same."""
+    return tuple((str(p), *_stamp(p)) for p in cell_files())
+
+
 def cell_data() -> tuple[dict[str, Any], Path]:
     """The cell file's content with the user overlays applied, and the file to name in
     errors (the last overlay, or the shipped file).
@@ -282,6 +290,7 @@ __all__ = [
     "DataFolderError",
     "cell_data",
     "cell_files",
+    "cell_stamp",
     "content_files",
     "data_folders",
     "files",

@@ -17,7 +17,7 @@ from typing import Any
 
 import numpy as np
 
-from iras.datafolders import cell_data, shipped_folder
+from iras.datafolders import cell_data, cell_stamp, shipped_folder
 from iras.errors import InvalidValue
 from iras.geometry._io import Reader, read_json
 from iras.geometry.errors import ModelFileError, UnknownName
@@ -219,12 +219,23 @@ def load_cell(path: str | Path | None = None) -> CellModel:
     if path is not None:
         p = Path(path).resolve()
         return _load_cell(p, _file_stamp(p), None)
+    stamp = cell_stamp()
+    hit = _in_force.get(stamp)
+    if hit is not None:
+        return hit
     try:
         data, where = cell_data()
     except InvalidValue as exc:
         raise ModelFileError(Path(str(exc.value)), str(exc.why)) from None
     text = json.dumps(data, sort_keys=True)
-    return _load_cell(where, (), text)
+    cell = _load_cell(where, (), text)
+    _in_force.clear()
+    _in_force[stamp] = cell
+    return cell
+
+
+#: The cell in force, by :func:`~iras.datafolders.cell_stamp` (a lookup costs a stat per file).
+_in_force: dict[tuple, CellModel] = {}
 
 
 def _file_stamp(p: Path) -> tuple[int, int]:
