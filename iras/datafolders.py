@@ -267,23 +267,6 @@ def _read_json(p: Path) -> dict[str, Any]:
     return data
 
 
-def content_files() -> list[Path]:
-    """Every file of every data folder a plan or a model may depend on (part, fixture and
-    cell files and the mesh files beside them), in a stable order: what a cache keyed by
-    the data's content digests."""
-    out: list[Path] = []
-    for folder in data_folders():
-        for sub in ("parts", "fixtures"):
-            d = folder / sub
-            if d.is_dir():
-                out += sorted(
-                    f
-                    for f in d.rglob("*")
-                    if f.is_file() and f.suffix.lower() in (".json", ".stl", ".obj", ".ply")
-                )
-    return out + cell_files()
-
-
 __all__ = [
     "ENV",
     "KINDS",
@@ -291,7 +274,6 @@ __all__ = [
     "cell_data",
     "cell_files",
     "cell_stamp",
-    "content_files",
     "data_folders",
     "files",
     "find_file",

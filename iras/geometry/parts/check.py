@@ -6,6 +6,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from iras.datafolders import looking_beside
 from iras.errors import UnknownPart
 from iras.geometry.errors import ModelFileError
 from iras.geometry.parts.loader import load_part
@@ -20,17 +21,16 @@ def check_model(name_or_path: str | Path) -> None:
     (a ``round_peg`` into a ``round_hole``, a ``rect_peg`` into a ``rect_hole``).
     """
     part = load_part(name_or_path)
-    for mate in part.mates.values():
-        # The partner: a file beside this one first (a part file checked from its own
-        # folder), else the data folders'.
-        beside = Path(part.path).parent / f"{mate.other_part}.json"
-        try:
-            other = load_part(beside if beside.is_file() else mate.other_part)
-        except UnknownPart:
-            raise ModelFileError(
-                part.path, f"mate {mate.id!r}: unknown other_part {mate.other_part!r}"
-            ) from None
-        check_mate_kinds(part, mate, other)
+    # the partner: a file beside this one first (a part file checked from its own folder)
+    with looking_beside("parts", Path(part.path).parent):
+        for mate in part.mates.values():
+            try:
+                other = load_part(mate.other_part)
+            except UnknownPart:
+                raise ModelFileError(
+                    part.path, f"mate {mate.id!r}: unknown other_part {mate.other_part!r}"
+                ) from None
+            check_mate_kinds(part, mate, other)
 
 
 def check_mate_kinds(part: PartModel, mate: Mate, other: PartModel) -> None:
