@@ -47,7 +47,9 @@ pool a process starts). The cache is a fresh temporary ``IRAS_CACHE_DIR`` unless
 * ``min_success_rate``: the lowest success rate over the pairs not refused (a pair whose
   vision could not be trained counts 0);
 * ``train_s_per_part``: mean vision training time of a part trained in this run (s);
-* ``refused``: ``[{name, layer, reason}]`` (check error, or no plan and the planner's reason);
+* ``refused``: ``[{name, layer, reason}]`` (check error; no plan and the planner's reason;
+  layer ``geometry``: G* alone leaves more than 1 - 0.98 of the throws without a regrasp
+  chain to a grasp that serves the goal, the warning of ``iras cell --check``);
 * ``by_pair``: per pair ``name``, ``params`` (mm, degrees), ``goal`` (clamp or table),
   ``pose_classes`` (per part: class, probability, pickup grasps), ``warnings`` (of the check),
   ``regrasps`` (geometry only, G* without the arm's reach: per part and pose class the
@@ -161,6 +163,10 @@ FAMILY: list[PairSpec] = [
 QUICK = ("box_ref", "box_wide_block", "rect_ref", "oct_mesh_table", "tri")
 
 
+#: The success rate a pair must reach (the issue's goal).
+GOAL_RATE = 0.98
+
+
 def _log(line: str) -> None:
     print(line, file=sys.stderr, flush=True)
 
@@ -269,6 +275,17 @@ def run_pair(spec: PairSpec, root: Path, args, env: dict[str, str]) -> dict[str,
         "s": round(time.perf_counter() - t0, 2),
     }
     entry.update(regrasp_figures(spec, clamp))
+    if entry["p_no_regrasp_path"] > 1.0 - GOAL_RATE:
+        # the geometry alone (G*, as `iras cell --check` warns) leaves too many throws
+        # without a regrasp chain for the goal rate: the pair is refused, not run
+        stuck = [w for w in warnings if "no chain of regrasps" in w]
+        entry["refused"] = {
+            "name": spec.name,
+            "layer": "geometry",
+            "reason": "; ".join(stuck)
+            or f"p_no_regrasp_path = {entry['p_no_regrasp_path']} (G*, geometry only)",
+        }
+        return entry
     from iras.harness.vision import vision_for
 
     entry["train_s"], entry["vision_source"] = {}, {}
@@ -406,7 +423,7 @@ def main() -> None:
     trained = [s for e in by_pair for s in e.get("train_s", {}).values()]
     out = {
         "pairs": len(by_pair),
-        "pairs_ok": sum(1 for e in ran if e["success_rate"] >= 0.98),
+        "pairs_ok": sum(1 for e in ran if e["success_rate"] >= GOAL_RATE),
         "min_success_rate": min((e["success_rate"] for e in ran), default=None),
         "train_s_per_part": round(statistics.mean(trained), 2) if trained else None,
         "parts_trained": len(trained),

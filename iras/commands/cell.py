@@ -228,20 +228,24 @@ def _mate_report(part) -> tuple[list[dict[str, Any]], list[str]]:
             out.append({"id": mate.id, "other_part": mate.other_part, "grasps": None})
             continue
 
-        def count(fixture, pairs, mate=mate, mp=mp, in_db=in_db) -> int:
+        def ids(fixture, pairs, mate=mate, mp=mp, in_db=in_db) -> set[str]:
             pairs = [tuple(p) for p in pairs or ()]
             if in_db:  # the planner's predicate itself (cached)
-                return len(mate_grasps(part.name, mate.id, fixture, pairs or None))
+                return {g.id for g in mate_grasps(part.name, mate.id, fixture, pairs or None)}
             fp = None if fixture is None else fixture_pose_for(mate.other_part, fixture, pairs)
             if mp.kind != "rect":
-                return len(mate_ok_grasps(part, mp, fp))
+                return {g.id for g in mate_ok_grasps(part, mp, fp)}
             # a rect mate: a grasp free in any equivalent configuration counts, as in
             # mate_grasps
             other = load_part(mate.other_part)
             alts = [mp] + [resolve_mate(part, mate, other, a) for a in mp.symmetry_angles[1:]]
-            return len({g.id for alt in alts for g in mate_ok_grasps(part, alt, fp)})
+            return {g.id for alt in alts for g in mate_ok_grasps(part, alt, fp)}
 
-        n = count(None, None)
+        def count(fixture, pairs) -> int:
+            return len(ids(fixture, pairs))
+
+        free = ids(None, None)
+        n = len(free)
         entry = {
             "id": mate.id,
             "kind": mp.kind,
@@ -268,6 +272,17 @@ def _mate_report(part) -> tuple[list[dict[str, Any]], list[str]]:
                 )
                 + " (finer grasp_steps in the part file may give some)"
             )
+        if n:
+            stuck, p_stuck = _unreachable_classes(part, free)
+            entry["p_no_regrasp_path"] = round(p_stuck, 4)
+            if stuck:
+                warnings.append(
+                    f"mate {mate.id}: from pose class{'es' if len(stuck) > 1 else ''} "
+                    + ", ".join(f"{c} (p = {p:.3f})" for c, p in stuck)
+                    + f" no chain of regrasps reaches a grasp of {part.name} that permits the "
+                    f"mate (G*, before the arm's reach): {100 * p_stuck:.1f} % of throws "
+                    "cannot be assembled (they fail NoRegraspPath)"
+                )
         counts: dict[tuple, int | str] = {}
         for g in mine:
             key = (g["fixture"], tuple(map(tuple, g["contact_face_pairs"])))
@@ -287,6 +302,19 @@ def _mate_report(part) -> tuple[list[dict[str, Any]], list[str]]:
             entry["goals"].append({**g, "grasps": counts[key]})
         out.append(entry)
     return out, warnings
+
+
+def _unreachable_classes(part, goal_ids: set[str]) -> tuple[list[tuple[str, float]], float]:
+    """The pose classes of ``part`` from which no chain of regrasps in its G* (geometry
+    only: table and gripper, not the arm's reach) ends in a grasp of ``goal_ids``, with
+    their probabilities, and the probability of a throw landing in one of them."""
+    from iras.geometry import stable_pose_classes
+    from iras.geometry.gstar import load_gstar, regrasp_analysis
+
+    a = regrasp_analysis(load_gstar(part), lambda gid: gid in goal_ids, n_throws=1)
+    probability = {c.name: float(c.probability) for c in stable_pose_classes(part)}
+    stuck = [(c, probability.get(c, 0.0)) for c, k in a.by_class.items() if k is None]
+    return stuck, float(a.probability.get(None, 0.0))
 
 
 def _check_part(path) -> tuple[dict[str, Any], list[str]]:

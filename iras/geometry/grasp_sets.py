@@ -33,9 +33,11 @@ def fixture_boxes_world(fixture: FixtureInstance, opening: float):
 
 
 def fixture_ok_grasps(part: PartModel, pose: FixturePose) -> list[Grasp]:
-    """Grasps free of the table and the fixture both when the part is set down (jaws open,
-    pose PTm) and when it is fixtured (jaws closed on it, pose FTm): the robot places the part
-    and lets go after clamping, and picks it up again from the fixtured pose."""
+    """Grasps free of the table and the fixture when the part is set down (jaws open, pose
+    PTm), when the jaws have closed and the gripper lets go where it set the part down (the
+    clamp moves the part to FTm, not the gripper: gripper at the PTm grasp, jaws closed), and
+    when it is fixtured (jaws closed on it, pose FTm): the robot places the part and lets go
+    after clamping, and picks it up again from the fixtured pose."""
     fixture = load_cell().fixture(pose.fixture)
     open_boxes = fixture_boxes_world(fixture, pose.open_opening)
     closed_boxes = fixture_boxes_world(fixture, pose.width)
@@ -43,6 +45,7 @@ def fixture_ok_grasps(part: PartModel, pose: FixturePose) -> list[Grasp]:
         g
         for g in grasps(part)
         if grasp_is_free(g, pose.T_world_placed, boxes=open_boxes)
+        and grasp_is_free(g, pose.T_world_placed, boxes=closed_boxes)
         and grasp_is_free(g, pose.T_world_fixtured, boxes=closed_boxes)
     ]
 

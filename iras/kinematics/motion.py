@@ -44,6 +44,7 @@ from iras.kinematics.tolerances import (
     CARTESIAN_ROT_STEP,
     CARTESIAN_STEP,
     LIFT_Z,
+    LINE_REFINE_STEPS,
     PATH_JOINT_RESOLUTION,
 )
 from iras.types import FloatArray, JointBatch, Mat4, Vec3, Vec6
@@ -142,27 +143,69 @@ def cartesian_line(
             return Q
     # else pose by pose, from the solution nearest the previous configuration
     lo46, hi46 = robot.lower[[3, 5]] - 1e-9, robot.upper[[3, 5]] + 1e-9
+
+    def nearest(Q_i: FloatArray, valid_i: FloatArray, q: FloatArray) -> tuple[FloatArray, float]:
+        cand = np.array(Q_i)
+        w = cand[:, [3, 5]]
+        shifted = w + TWO_PI * np.rint((q[[3, 5]] - w) / TWO_PI)
+        cand[:, [3, 5]] = np.where((shifted >= lo46) & (shifted <= hi46), shifted, w)
+        d = np.abs(cand - q).max(axis=1)
+        d[~valid_i] = np.inf
+        k = int(np.argmin(d))
+        return cand[k], float(d[k])
+
     path = [q_start]
     q = q_start
     for i in range(1, n + 1):
         if not valid[i].any():
             why = "out of reach" if not reached[i].any() else "outside the joint limits"
             raise DiscontinuousPath(i / n, why)
-        cand = np.array(Qs[i])
-        w = cand[:, [3, 5]]
-        shifted = w + TWO_PI * np.rint((q[[3, 5]] - w) / TWO_PI)
-        cand[:, [3, 5]] = np.where((shifted >= lo46) & (shifted <= hi46), shifted, w)
-        d = np.abs(cand - q).max(axis=1)
-        d[~valid[i]] = np.inf
-        k = int(np.argmin(d))
-        if d[k] > max_joint_step:
-            j = int(np.argmax(np.abs(cand[k] - q)))
-            raise DiscontinuousPath(
-                i / n, f"{JOINT_NAMES[j]} would jump {d[k]:.3f} rad (singularity or limit)"
-            )
-        q = cand[k]
+        q_next, jump = nearest(Qs[i], valid[i], q)
+        if jump > max_joint_step:
+            # Near a singularity a joint turns fast but continuously: finer poses between
+            # these two tell that from a jump (a flip of the wrist, a limit), which no
+            # subdivision removes.
+            sub = _refine(poses[i - 1], poses[i], q, max_joint_step, nearest)
+            if sub is None:
+                j = int(np.argmax(np.abs(q_next - q)))
+                raise DiscontinuousPath(
+                    i / n, f"{JOINT_NAMES[j]} would jump {jump:.3f} rad (singularity or limit)"
+                )
+            path.extend(sub[:-1])
+            q_next = sub[-1]
+        q = q_next
         path.append(q)
     return np.array(path)
+
+
+def _refine(
+    T0_link6: Mat4,
+    T1_link6: Mat4,
+    q: FloatArray,
+    max_joint_step: float,
+    nearest: Callable[[FloatArray, FloatArray, FloatArray], tuple[FloatArray, float]],
+) -> list[FloatArray] | None:
+    """Configurations through :data:`LINE_REFINE_STEPS` link-6 poses evenly between two
+    neighbours of a Cartesian line (the last at ``T1_link6``), each within
+    ``max_joint_step`` of the one before, starting from ``q`` at ``T0_link6``; None when
+    a joint still jumps (or a pose is out of reach)."""
+    t = np.linspace(0.0, 1.0, LINE_REFINE_STEPS + 1)[1:]
+    R0 = T0_link6[:3, :3]
+    w = pin.log3(R0.T @ T1_link6[:3, :3])
+    mids = np.repeat(np.eye(4)[None], len(t), axis=0)
+    for k, tk in enumerate(t):
+        mids[k, :3, :3] = R0 @ pin.exp3(tk * w)
+    mids[:, :3, 3] = (1 - t)[:, None] * T0_link6[:3, 3] + t[:, None] * T1_link6[:3, 3]
+    sol = solve_batch(mids, q_ref=q)
+    out = []
+    for k in range(len(t)):
+        if not sol.valid[k].any():
+            return None
+        q, jump = nearest(sol.q[k], sol.valid[k], q)
+        if jump > max_joint_step:
+            return None
+        out.append(q)
+    return out
 
 
 def densify(Q: JointBatch, resolution: float) -> FloatArray:

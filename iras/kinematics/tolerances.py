@@ -42,6 +42,10 @@ CARTESIAN_ROT_STEP = 0.02
 #: at most this much in any joint (rad); a larger jump means the line crosses a singularity or
 #: a limit and the move is refused.
 CARTESIAN_MAX_JOINT_STEP = 0.15
+#: A step of a Cartesian line whose joints move more than that is followed through this many
+#: finer poses; it is a jump (refused) only if one of them still moves a joint that much
+#: (a joint turning fast near a singularity is followed; a wrist flip is not).
+LINE_REFINE_STEPS = 4
 
 #: Default approach distance (m): the approach pose is the grasp pose moved back along the
 #: gripper's approach axis (-z of the TCP frame) by this much (geometry's sweep length).

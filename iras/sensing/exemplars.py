@@ -18,7 +18,8 @@ centroids), and its corners start at the convex corner nearest the fiducial.
 :func:`estimate_pose`: the observed corners go through the camera model to the planes of
 their heights; each cyclic correspondence of observed and template corners gives a pose (the
 rotation about world Z that of the two template edges adjacent to the fiducial's corner,
-Sec. IX; the position the least-squares fit of the convex corners), and counts only when it
+Sec. IX, or where neither is level (a class tipped on an edge) the least-squares rotation of
+the convex corners; the position the least-squares fit of the convex corners), and counts only when it
 puts the template's fiducial on an observed dark mark: the fiducial fixes the
 correspondence, whether it sits at a corner (where the corner-bisector search of
 :mod:`iras.sensing.gripper` meets it) or not (``block6``'s top face, whose corners hold
@@ -47,6 +48,7 @@ from iras.sensing.gripper import GripperObservation
 from iras.sensing.tolerances import (
     ALIKE_D2,
     AMBIGUITY_TOL,
+    EDGE_LEVEL_TOL,
     FEATURE_SPREAD_FLOOR,
     MARK_MATCH_TOL,
     MATCH_D2,
@@ -394,6 +396,16 @@ def _wrap(a: float) -> float:
     return math.atan2(math.sin(a), math.cos(a))
 
 
+def _corner_rotation(model: np.ndarray, observed: np.ndarray, w: np.ndarray) -> float:
+    """The rotation about world Z (rad) that best turns the ``model`` corners (n, 2) onto
+    the ``observed`` ones (weighted least squares, both centred on their weighted means)."""
+    m = model - (w[:, None] * model).sum(axis=0) / w.sum()
+    o = observed - (w[:, None] * observed).sum(axis=0) / w.sum()
+    s = float((w * (m[:, 0] * o[:, 1] - m[:, 1] * o[:, 0])).sum())
+    c = float((w * (m[:, 0] * o[:, 0] + m[:, 1] * o[:, 1])).sum())
+    return math.atan2(s, c)
+
+
 def _circ_mean(angles: list[float], weights: list[float]) -> float:
     s = sum(w * math.sin(a) for a, w in zip(angles, weights, strict=True))
     c = sum(w * math.cos(a) for a, w in zip(angles, weights, strict=True))
@@ -458,6 +470,7 @@ def pose_fits(obs: GripperObservation, camera, exemplar: Exemplar) -> list[PoseE
         ang_model = np.arctan2(E[:, 1], E[:, 0])
         ang_obs = np.arctan2(D[:, 1], D[:, 0])
         w = t.convex.astype(float)
+        level = np.abs(np.roll(t.heights, -1) - t.heights) <= EDGE_LEVEL_TOL
         marks = (
             camera.backproject_to_plane(marks_uv, float(t.heights.max()))[:, :2]
             if len(marks_uv)
@@ -472,16 +485,22 @@ def pose_fits(obs: GripperObservation, camera, exemplar: Exemplar) -> list[PoseE
         for f in shifts:
             # Correspondence: template corner k <-> observed corner (f + k) mod n.
             order = [(f + k) % n for k in range(n)]
-            # The two edges adjacent to the template's first corner: edges n-1 and 0.
-            th = _circ_mean(
-                [ang_obs[order[n - 1]] - ang_model[n - 1], ang_obs[order[0]] - ang_model[0]],
-                [E_len[n - 1], E_len[0]],
-            )
-            th_all = _circ_mean([ang_obs[order[k]] - ang_model[k] for k in range(n)], list(E_len))
             # Corners on the planes of their template heights.
             h_img = np.empty(n)
             h_img[perm[order]] = t.heights
             Cw = camera.backproject_to_plane(poly.corners, h_img)[:, :2][perm][order]
+            # The two edges adjacent to the template's first corner, edges n-1 and 0, when
+            # level; a sloping edge's image (a part tipped on an edge) is not a line of one
+            # plane, so without a level one the corners' rotation fit gives theta.
+            turn = [ang_obs[order[k]] - ang_model[k] for k in range(n)]
+            use = [k for k in (n - 1, 0) if level[k]]
+            th = (
+                _circ_mean([turn[k] for k in use], [E_len[k] for k in use])
+                if use
+                else _corner_rotation(t.corners, Cw, w)
+            )
+            flat = [k for k in range(n) if level[k]]
+            th_all = _circ_mean([turn[k] for k in flat], [E_len[k] for k in flat]) if flat else th
             R = _rot(th)
             model = t.corners @ R.T
             xy = ((Cw - model) * w[:, None]).sum(axis=0) / w.sum()
@@ -532,13 +551,16 @@ def estimate_pose(obs: GripperObservation, camera, exemplar: Exemplar) -> PoseEs
 
 def select_pose(fits: list[PoseEstimate]) -> PoseEstimate | None:
     """Of ``fits`` (:func:`pose_fits`), those whose fiducial falls on an observed mark
-    (within :data:`MARK_MATCH_TOL`); of them the smallest corner residual, ties within
-    :data:`TIE_TOL` going to the earlier fit; None when no fit shows the fiducial."""
+    (within :data:`MARK_MATCH_TOL`); of them the smallest corner residual; of fits tied
+    within :data:`TIE_TOL` (face variants with one outline), the one whose holes explain the
+    other marks best (fewest missing and unexplained), then the earlier fit; None when no
+    fit shows the fiducial."""
     ok = [f for f in fits if f.fiducial_error <= MARK_MATCH_TOL]
     if not ok:
         return None
     best = min(f.rms for f in ok)
-    return next(f for f in ok if f.rms <= best + TIE_TOL)
+    tied = [f for f in ok if f.rms <= best + TIE_TOL]
+    return min(tied, key=lambda f: f.holes_missing + f.marks_unexplained)
 
 
 def inner_radius(exemplar: Exemplar) -> float:

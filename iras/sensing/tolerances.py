@@ -26,6 +26,13 @@ MIN_DARK_REGION_PX = 12
 #: Pose fit: the template's fiducial (and each of its holes) must fall this close to an
 #: observed dark mark for a corner correspondence to count (m).
 MARK_MATCH_TOL = 0.003
+#: Training takes for a view's fiducial the mark on the face looking most nearly up, if the
+#: up component of that face's normal is above this (cos 60 deg): the top face, or in a
+#: class resting on an edge and a tip a face tilted less than 60 deg (unitless).
+FIDUCIAL_MIN_UP = 0.5
+#: A template edge whose two corners' heights differ by no more than this is level: its
+#: image is a line of one plane, and the pose's rotation may be read from it (m).
+EDGE_LEVEL_TOL = 0.001
 
 #: Another object closer than this to a component's boundary makes it unmeasurable
 #: (reason "overlap": too close to other parts) (px; 1.3 mm at the gripper camera).

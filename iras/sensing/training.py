@@ -54,11 +54,14 @@ from iras.sensing.exemplars import (
 )
 from iras.sensing.gripper import analyse_gripper_image
 from iras.sensing.overhead import analyse_overhead_image
-from iras.sensing.tolerances import MARK_MATCH_TOL
+from iras.sensing.tolerances import FIDUCIAL_MIN_UP, MARK_MATCH_TOL
 
 #: Radius of the camera offsets from the part's centre of mass in training views (m):
 #: about what the overhead centroid leaves.
 TRAIN_OFFSET = 0.012
+#: Views of a face variant drawn at most this many times the views wanted (views cut off by
+#: the image border are drawn again).
+MAX_VIEW_TRIES = 3
 
 
 class TrainingError(IrasError):
@@ -90,18 +93,28 @@ def calibrate_overhead(studio: TrainingStudio, seed: int = 0) -> TwoPlaneCalibra
 
 def face_variants(part, cls: StablePoseClass) -> list[tuple[str, np.ndarray]]:
     """``(face, S_hat)`` per face of the class: ``placement_transform(cls, yaw, xy) @ S_hat``
-    is the part resting on that face, which canonicalizes to the same class and yaw."""
+    is the part resting on that face, which canonicalizes to the same class and yaw.
+
+    A class resting on a facet of the convex hull (an edge and a tip, say: ``hull1``) has
+    one variant per facet its symmetries make equivalent (named ``hull1``, ``hull1.2``, ...):
+    each may show other fiducials from above."""
     c = part.center_mass
     out = []
+    if cls.face not in part.faces:
+        seen: list[np.ndarray] = []
+        for S in part_symmetries(part):
+            n = S.T @ cls.normal  # the facet normal that S turns onto the class's
+            if any(float(np.dot(n, m)) > 1 - 1e-9 for m in seen):
+                continue
+            seen.append(n)
+            name = cls.face if len(seen) == 1 else f"{cls.face}.{len(seen)}"
+            out.append((name, make_transform(S, c - S @ c)))
+        return out
     for face in cls.faces:
         if face not in part.faces or part.faces[face].kind != "plane":
-            # a class resting on a facet of the convex hull (an edge and a tip, say) shows
-            # no named face from above: no fiducial fixes its yaw
             raise TrainingError(
                 f"{part.name}: pose class {cls.name} rests on {face!r}, which is not a planar "
-                f"named face of the part (it rests on an edge or tip, p = {cls.probability:.3f}); "
-                "vision cannot be trained for it: add the face (with a fiducial) to the part "
-                "file, or change the part so that it does not rest that way"
+                "named face of the part"
             )
         n = part.faces[face].normal
         for S in part_symmetries(part):
@@ -124,16 +137,22 @@ def part_rng(seed: int, part: str) -> np.random.Generator:
 
 
 def visible_fiducial_xy(part, T_world_part: np.ndarray) -> np.ndarray | None:
-    """World x, y of the centroid of the fiducial mark on the face looking up (None when no
-    fiducial faces up): the truth the training views are checked against."""
+    """World x, y of the centroid of the fiducial mark on the face that looks most nearly
+    up (the top face; in a class resting on a hull facet, a tilted face), None when no
+    fiducial's face is within :data:`FIDUCIAL_MIN_UP` of up: the truth the training views
+    are checked against."""
     R, t = T_world_part[:3, :3], T_world_part[:3, 3]
+    best, best_up = None, FIDUCIAL_MIN_UP
     for f in part.fiducials:
         face = part.faces.get(f.face)
         if face is None or face.kind != "plane":
             continue
-        if (R @ face.normal)[2] > 0.99:
-            return (R @ np.asarray(f.vertices, dtype=float).mean(axis=0) + t)[:2]
-    return None
+        up = float((R @ face.normal)[2])
+        if up > best_up + 1e-9:
+            best, best_up = f, up
+    if best is None:
+        return None
+    return (R @ np.asarray(best.vertices, dtype=float).mean(axis=0) + t)[:2]
 
 
 def train_exemplars(
@@ -224,7 +243,9 @@ def _train_class(
     feats, templates, faces_done = [], [], []
     for face, S_hat in face_variants(part, cls):
         acc = []
-        for k in range(views_per_face):
+        k = tries = 0
+        while k < views_per_face:
+            tries += 1
             yaw = float(rng.uniform(-math.pi, math.pi))
             xy = np.array([rng.uniform(0.6, 0.9), rng.uniform(-0.2, 0.2)])
             r, a = TRAIN_OFFSET * math.sqrt(rng.uniform()), rng.uniform(0, 2 * math.pi)
@@ -241,17 +262,29 @@ def _train_class(
                 )
             fid_true = visible_fiducial_xy(part, T)
             if fid_true is None:
-                raise TrainingError(f"{cls.name}/{face}: no fiducial mark faces up")
+                raise TrainingError(
+                    f"{cls.name}/{face}: no fiducial mark on a face looking up (within "
+                    f"{math.degrees(math.acos(FIDUCIAL_MIN_UP)):.0f} deg of up)"
+                )
             img = gr.render([obj], Tc, rng)
             obs = analyse_gripper_image(img.pixels)
-            if obs.polygon is None or not obs.marks_uv or obs.component.touches_border:
-                raise TrainingError(
-                    f"{cls.name}/{face}: view {k} shows no polygon or no mark, or is cut off"
-                )
+            if obs.polygon is not None and obs.component.touches_border:
+                # A part too long for this camera offset and yaw: the run-time look
+                # re-centres on a cut component, so such views are drawn again.
+                if tries > MAX_VIEW_TRIES * views_per_face:
+                    raise TrainingError(
+                        f"{cls.name}/{face}: {tries - k} of {tries} views are cut off by the "
+                        "gripper camera's image border: the part is too large for its view "
+                        f"from cameras.gripper_camera_height = {height:.3f} m"
+                    )
+                continue
+            if obs.polygon is None or not obs.marks_uv:
+                raise TrainingError(f"{cls.name}/{face}: view {k} shows no polygon or no mark")
             feats.append(obs.features)
             if k < template_views:
                 _, depth = gr.render_depth([obj], Tc)
                 acc.append(_template_sample(obs, img.camera, depth, xy, yaw, fid_true, cls.name))
+            k += 1
         n_mode = int(np.bincount([len(a[0]) for a in acc]).argmax())
         h_mode = int(np.bincount([len(a[4]) for a in acc]).argmax())
         good = [a for a in acc if len(a[0]) == n_mode and len(a[4]) == h_mode]

@@ -28,7 +28,12 @@ from iras.kinematics.motion import (
     retreat_path,
 )
 from iras.kinematics.reach import reachable
-from iras.kinematics.tolerances import LIFT_Z, PATH_JOINT_RESOLUTION
+from iras.kinematics.tolerances import (
+    CARTESIAN_MAX_JOINT_STEP,
+    LIFT_Z,
+    LINE_REFINE_STEPS,
+    PATH_JOINT_RESOLUTION,
+)
 
 DOWN = np.diag([1.0, -1.0, -1.0])
 
@@ -244,3 +249,31 @@ def test_cartesian_line_is_straight_and_stays_in_family(robot):
     T2[:3, 3] = [2.5, 0.0, 0.25]
     with pytest.raises(DiscontinuousPath):
         cartesian_line(robot, q0, T2)
+
+
+def test_cartesian_line_follows_fast_joints_through_finer_poses_but_not_a_wrist_flip(robot):
+    q0 = np.array([0.3, 1.2, -1.2, 0.2, 0.8, 0.1])
+    T0 = robot.fk(q0, "tcp")
+    T1 = T0.copy()
+    T1[1, 3] += 0.1
+    # one 10 cm step moves joint 4 by about 0.4 rad, more than a step may: the line is
+    # followed through LINE_REFINE_STEPS finer poses, each within the step
+    Q = cartesian_line(robot, q0, T1, step=1.0, rot_step=10.0)
+    assert len(Q) == LINE_REFINE_STEPS + 1
+    assert np.abs(np.diff(Q, axis=0)).max() <= CARTESIAN_MAX_JOINT_STEP
+    assert np.abs(Q[-1] - q0).max() > 2 * CARTESIAN_MAX_JOINT_STEP
+    P = robot.fk_batch(Q, "tcp")
+    np.testing.assert_allclose(
+        P[:, [0, 2], 3], np.broadcast_to(T0[[0, 2], 3], (len(Q), 2)), atol=1e-9
+    )
+    np.testing.assert_allclose(P[:, :3, :3], np.broadcast_to(T0[:3, :3], (len(Q), 3, 3)), atol=1e-9)
+    assert np.all(np.diff(P[:, 1, 3]) > 0)
+    np.testing.assert_allclose(P[-1], T1, atol=1e-9)
+    # joint 5 through zero in one family turns joints 4 and 6 by half a turn at once: no
+    # subdivision makes that continuous
+    q_flip = q0.copy()
+    q_flip[4] = 0.1
+    q_end = q_flip.copy()
+    q_end[4] = -0.1
+    with pytest.raises(DiscontinuousPath, match="would jump"):
+        cartesian_line(robot, q_flip, robot.fk(q_end, "tcp"))

@@ -79,3 +79,55 @@ def test_training_some_parts_keeps_the_others(studio, calibration, exemplars, tm
         else:
             assert np.array_equal(e.mean, ref.mean) and e.n_views == ref.n_views
     assert got.by_class("peg6_bottom").n_views == 2
+
+
+def test_a_class_resting_on_an_edge_and_a_tip_is_trained_and_located(tmp_path, studio, rng):
+    # A peg with a flat, wide head also rests tipped on a head edge and its shaft tip (pose
+    # classes on convex-hull facets, no named face down): the fiducial looking most nearly up
+    # is on a tilted face, and each facet the symmetries make equivalent is a face variant.
+    import json
+    import math
+
+    from iras.datafolders import using_data_folders
+    from iras.geometry import load_part, placement_transform, stable_pose_classes
+    from iras.geometry.partgen import block_part, box_peg_part
+    from iras.interfaces.camera import SceneObject
+    from iras.sensing import analyse_gripper_image, classify, estimate_pose
+    from iras.sensing.training import face_variants
+    from iras.sim.cameras import gripper_camera_pose
+
+    from .conftest import angle_error
+
+    (tmp_path / "parts").mkdir()
+    for spec in (
+        box_peg_part("flatpeg", (0.05, 0.04, 0.02), 0.012, 0.02, block="flatblock"),
+        block_part("flatblock", (0.08, 0.06, 0.036), 0.013, 0.025),
+    ):
+        (tmp_path / "parts" / f"{spec['name']}.json").write_text(json.dumps(spec))
+    with using_data_folders([tmp_path]):
+        part = load_part("flatpeg")
+        hull = [c for c in stable_pose_classes(part) if c.face not in part.faces]
+        assert hull and max(c.probability for c in hull) > 0.1
+        got, _ = train_exemplars(
+            studio, views_per_face=3, template_views=2, overhead_views=1, parts=("flatpeg",)
+        )
+        for cls in hull:
+            ex = got.by_class(cls.name)
+            assert [t.face for t in ex.templates] == [f for f, _ in face_variants(part, cls)]
+        cls = max(hull, key=lambda c: c.probability)
+        ex = got.by_class(cls.name)
+        for face, S_hat in face_variants(part, cls):
+            xy = np.array([0.74, -0.03])
+            T = placement_transform(cls, 0.9, xy) @ S_hat
+            img = studio.gripper.render(
+                [SceneObject("flatpeg", part.mesh, T, part)],
+                gripper_camera_pose(xy[0] + 0.004, xy[1] - 0.003, 0.45),
+                rng,
+            )
+            obs = analyse_gripper_image(img.pixels)
+            found, _, _ = classify(obs.features, got)
+            assert found is not None and found.pose_class == cls.name
+            pose = estimate_pose(obs, img.camera, found)
+            assert pose is not None and pose.face == face
+            assert np.linalg.norm(pose.xy - xy) < 0.002
+            assert angle_error(pose.theta, 0.9) < math.radians(1.0)
