@@ -47,6 +47,7 @@ from iras.geometry.cell import CellModel
 from iras.geometry.errors import UnknownName
 from iras.geometry.poses import pose_entry
 from iras.interfaces.cell import CellInterface
+from iras.interfaces.noise import NoiseSpec
 from iras.interfaces.sensor import PartDetection
 from iras.kinematics.collision import CollisionScene
 from iras.kinematics.model import Puma762
@@ -110,7 +111,13 @@ class Execution:
         planner: ExecutionPlanner,
         parts: Mapping[str, str],
         res: EpisodeResult,
+        noise: NoiseSpec | None = None,
+        uncertainty: bool = True,
     ):
+        #: the cell's declared accuracy (the bounds of what the sensors cannot see)
+        self.noise = noise if noise is not None else NoiseSpec()
+        #: evaluate each action's uncertainty_check before the action (``--uncertainty``)
+        self.uncertainty = bool(uncertainty)
         self.registry = registry
         self.cell = cell
         self.sensor = sensor

@@ -29,6 +29,11 @@ class PartDetection:
         source: which sensor produced it (``"vision"``, ``"truth"``).
         ms: the time the sensing took (ms).
         info: anything else the sensor wants to report (features, residuals).
+        bounds: ``((x_lo, y_lo, theta_lo), (x_hi, y_hi, theta_hi))``: the sensor's sound
+            bounds of the true pose (m, rad; ``theta_lo <= theta <= theta_hi``, not wrapped),
+            from its own residuals and its declared calibration
+            (:class:`iras.interfaces.noise.NoiseSpec`), never from the truth; None when the
+            sensor gives none (the uncertainty checks then say so and are skipped).
     """
 
     part: str
@@ -39,6 +44,7 @@ class PartDetection:
     source: str = ""
     ms: float = 0.0
     info: dict = field(default_factory=dict, compare=False)
+    bounds: tuple[tuple[float, float, float], tuple[float, float, float]] | None = None
 
 
 @runtime_checkable
