@@ -29,14 +29,16 @@ from iras.errors import IrasError
 from iras.execution.belief import reading_widths
 from iras.execution.monitor import ActionFailed, PickupFailed
 from iras.execution.planner import jaws_clear, pairs_of, release_reach
-from iras.execution.recovery import insert_with_search
+from iras.execution.recovery import insert_with_search, spiral_tries
 from iras.execution.tolerances import (
+    FINE_MOTION_MAX_RADIUS,
     MATE_STOP_SHORT,
     REGRASP_YAW_STEP,
     RETREAT_DISTANCE,
     SETDOWN_CLEARANCE,
+    SPIRAL_MAX_RADIUS,
 )
-from iras.geometry import grasp_by_id
+from iras.geometry import grasp_by_id, pickup_grasps
 from iras.geometry.errors import NoRegraspPath
 from iras.geometry.grasp_sets import fixture_pose_for
 from iras.geometry.mates import mated_pose
@@ -130,6 +132,16 @@ def run_pickup(ctx, a: PlannedAction) -> str | None:
             ctx.reset_part(part, gvar)
             return None
         q_approach, q_grasp = rr.q_approach[0], rr.q_target[0]
+    rec = ctx.uncertainty_check("pickup", a, part, grasp, b.T_world_part)
+    if rec is not None and rec.holds is False:
+        # Sec. VIII item 5: look again (a fresh gripper-camera look bounds the pose anew)
+        if ctx.decided.get(("look_again", a.id), 0) >= 1:
+            raise rec.too_large(["look_again"])
+        ctx.decided[("look_again", a.id)] = 1
+        ctx.note_strategy(rec, "look_again")
+        ctx.relocate(part, pvar, "uncertainty: look again")
+        ctx.reset_part(part, gvar)
+        return None
     believed = (np.array(b.T_world_part), b.alternatives, b.pose_class)
     rivals = [
         w for _, w in reading_widths(ctx.belief.models[part], b.alternatives, grasp, believed[0])
@@ -143,6 +155,9 @@ def run_pickup(ctx, a: PlannedAction) -> str | None:
             ctx.reinterpret(part, grasp, believed, float(e.values["width"]))
         return None
     ctx.left_slot(part)
+    ctx.prefer_grasps.pop(part, None)
+    if ctx.unc is not None:
+        ctx.unc.picked(part, ctx.belief.models[part], grasp, believed[0])
     return f"grasp {grasp_id}, jaw width ok"
 
 
@@ -182,6 +197,8 @@ def run_putdown(ctx, a: PlannedAction) -> str | None:
                 clearance_mm=round(SETDOWN_CLEARANCE * (2 + k) * 1000, 2),
             )
     ctx.net.bindings[pvar] = ctx.belief[part].pose_id
+    if ctx.unc is not None:
+        ctx.unc.put_down(part, grasp, T)
     ctx.occupy_slot(slot, part)
     if a.id in ctx.net.spliced:
         ctx.res.regrasps[part] = ctx.res.regrasps.get(part, 0) + 1
@@ -258,6 +275,11 @@ def run_fixture(ctx, a: PlannedAction) -> str:
         )
     if not rr.feasible[0]:
         raise IrasError(f"fixture of {part} with {grasp.id} not reachable: {rr.reason[0]}")
+    rec = ctx.uncertainty_check("fixture", a, part, grasp, fp)
+    if rec is not None and rec.holds is False:
+        # held, the part cannot be looked at again; no strategy of this cell narrows the
+        # clamp's placement: the episode ends before the fixture is tried
+        raise rec.too_large([])
     ctx.monitor.fixture(
         part,
         grasp,
@@ -271,6 +293,8 @@ def run_fixture(ctx, a: PlannedAction) -> str:
     # Pos is the placement pose of the plan; FPos is where the part is believed clamped
     ctx.net.bindings[str(a.args[3])] = str(ctx.net.plan.variables[str(a.args[3])][0])
     ctx.net.bindings[str(a.args[4])] = ctx.belief[part].pose_id
+    if ctx.unc is not None:
+        ctx.unc.fixtured(part, grasp, fp)
     return f"clamped in {fixture}"
 
 
@@ -283,6 +307,8 @@ def run_unfixture(ctx, a: PlannedAction) -> str:
         dec = ctx.planner.decide_unfixture(ctx, a)
     grasp = grasp_by_id(ctx.belief.models[part], dec.grasp)
     ctx.monitor.unfixture(part, grasp, fixture, dec.q_approach, dec.q_grasp, a.text)
+    if ctx.unc is not None:
+        ctx.unc.unfixtured(part, ctx.belief.models[part], grasp)
     return f"grasp {dec.grasp}, out of {fixture}"
 
 
@@ -333,6 +359,12 @@ def run_assemble(ctx, a: PlannedAction) -> str | None:
         ctx.recover("regrasp_held", part=held, grasp=grasp.id, why=rr.reason[0])
         ctx.log(f"     spliced {', '.join(ctx.net.actions[i].text for i in new)}")
         return None
+    search_radius = None  # the fine-motion search's extent when the reasoning sets it
+    rec = ctx.uncertainty_check("assemble", a, held, fixed, mate)
+    if rec is not None and rec.holds is False:
+        search_radius = _reduce_for_mate(ctx, a, rec, held, fixed, mate, grasp)
+        if search_radius is None:
+            return None  # a pair of grasps is spliced: the peg is put down and regrasped
     # the hole axis out of the hole, in the world
     axis_out = -(T_fixed[:3, :3] @ mate.insertion)
     T_mated = T_fixed @ mate.T_other_part
@@ -362,8 +394,11 @@ def run_assemble(ctx, a: PlannedAction) -> str | None:
         seen["jam_seen"] = seen.get("jam_seen", 0) + 1
         ctx.recover("mate_jammed", depth_mm=round(jam.depth * 1000, 2), force_n=round(jam.force, 1))
         try:
+            wide = {}
+            if search_radius is not None and search_radius > SPIRAL_MAX_RADIUS:
+                wide = dict(max_radius=search_radius, max_tries=spiral_tries(search_radius) + 5)
             search = insert_with_search(
-                m, held, fixed, T_tcp_stop, axis_out, jam, mate.peg.length - MATE_STOP_SHORT
+                m, held, fixed, T_tcp_stop, axis_out, jam, mate.peg.length - MATE_STOP_SHORT, **wide
             )
         except IrasError as e:
             raise ActionFailed(a.text, f"mating error not recovered: {e}") from None
@@ -381,8 +416,56 @@ def run_assemble(ctx, a: PlannedAction) -> str | None:
         )
     m.open_to(min(grasp.pregrasp_opening, ctx.cell_model.gripper.max_opening))
     ctx.belief.mated(held, fixed, T_mated)
+    if ctx.unc is not None:
+        ctx.unc.assembled(held, fixed, mate)
     m.leave(RETREAT_DISTANCE, acting_on=held)
     return note
+
+
+def _reduce_for_mate(ctx, a: PlannedAction, rec, held, fixed, mate, grasp) -> float | None:
+    """The strategy for a mate whose uncertainty check fails (Sec. VIII item 5): a pair of
+    distinct grasps (put the peg down and pick it up again with a grasp predicted to make
+    the check hold: the second grasp's jaws squeeze out the error the first left across
+    them), once per assemble; else the fine-motion search out to the bound of the peg's
+    lateral error. Returns None when the pair was spliced, else the search radius (m).
+
+    Raises:
+        UncertaintyTooLarge: the bound exceeds what the search reaches.
+    """
+    tried = []
+    if not ctx.decided.get(("grasp_pair", a.id)):
+        ctx.decided[("grasp_pair", a.id)] = True
+        model = ctx.belief.models[held]
+        found: dict[str, set[str]] = {}
+
+        def accept(T_place, cls) -> bool:
+            ok = set()
+            for g in pickup_grasps(model, cls):
+                if g.id == grasp.id:
+                    continue
+                pred = ctx.unc.predicted_mate_after_regrasp(
+                    held, fixed, mate, model, grasp, T_place, g
+                )
+                if pred is not None and pred.holds:
+                    ok.add(g.id)
+            found["ok"] = ok
+            return bool(ok)
+
+        try:
+            with ctx.timing("execution_planning"):
+                new = ctx.planner.set_down_for(ctx, a, held, accept=accept)
+        except IrasError:
+            tried.append("grasp_pair (no placement and second grasp make it hold)")
+        else:
+            ctx.prefer_grasps[held] = found["ok"]
+            ctx.note_strategy(rec, "grasp_pair")
+            ctx.log(f"     spliced {', '.join(ctx.net.actions[i].text for i in new)}")
+            return None
+    radius = ctx.unc.lateral_bound(rec, float(mate.clearance))
+    if radius <= FINE_MOTION_MAX_RADIUS:
+        ctx.note_strategy(rec, f"fine_motion (search out to {radius * 1000:.2f} mm)")
+        return radius
+    raise rec.too_large([*tried, f"fine_motion (reaches {FINE_MOTION_MAX_RADIUS * 1000:.1f} mm)"])
 
 
 #: the executors of the six actions of Fig. 5, by action name

@@ -273,9 +273,14 @@ class ExecutionPlanner:
                 or (net.variables.get(goal.target_var) or (goal.target_var,))[0]
             )
             net.constrain_arc(grasp_var, goal.target_var, {(g, target) for g in goal.grasps})
+        # a reduction strategy's grasps first (Sec. VIII item 5's second grasp of a pair),
+        # then those that make the consumer's uncertainty check hold
+        prefer = ctx.prefer_grasps.get(part) or set()
+        candidates = [g for g in at_pose if g in goal.grasps]
+        risky = ctx.grasps_failing_next_check(goal.action, part, candidates)
         both = sorted(
-            (g for g in at_pose if g in goal.grasps),
-            key=lambda x: _joint_cost(at_pose[x][0], q_ref),
+            candidates,
+            key=lambda x: (x not in prefer, x in risky, _joint_cost(at_pose[x][0], q_ref)),
         )
         for g in both:
             if usable(g):
@@ -322,11 +327,12 @@ class ExecutionPlanner:
         first = chain.steps[0][0]
         return PickupDecision(first, at_pose[first][0], at_pose[first][1], goal, chain, new_ids)
 
-    def set_down_for(self, ctx, consumer: PlannedAction, part: str) -> list[str]:
+    def set_down_for(self, ctx, consumer: PlannedAction, part: str, accept=None) -> list[str]:
         """Splice a putdown of the held ``part`` and a new pickup before ``consumer`` (the
         grasp it is held with does not serve ``consumer`` in the scene as it is now): a free
         slot of the regrasp area, a stable placement in which the held grasp is a table grasp,
-        the first yaw at which the arm sets it down. Returns the new action ids.
+        the first yaw at which the arm sets it down (and, with ``accept(T_world_part,
+        pose_class) -> bool``, that it accepts). Returns the new action ids.
 
         Raises:
             ExecutionPlanningError: no free slot, or no placement the held grasp reaches.
@@ -348,7 +354,7 @@ class ExecutionPlanner:
                     rr = release_reach(
                         self.robot, ctx.scene, grasp, T, approach, SETDOWN_CLEARANCE, ctx.q()
                     )
-                    if rr.feasible[0]:
+                    if rr.feasible[0] and (accept is None or accept(T, cls)):
                         pid = register_pose(T, part=part, kind="placed")
                         return ctx.net.splice_set_down(
                             consumer.id, part, self.regrasp_area, slot, cls.name, pid

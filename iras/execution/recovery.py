@@ -48,6 +48,11 @@ def spiral_offsets(
         phi += step / math.hypot(r, b)
 
 
+def spiral_tries(max_radius: float, pitch: float = SPIRAL_PITCH, step: float = SPIRAL_STEP) -> int:
+    """The number of points of :func:`spiral_offsets` out to ``max_radius`` (m)."""
+    return sum(1 for _ in spiral_offsets(pitch, step, max_radius))
+
+
 @dataclass
 class MateSearch:
     """What the fine-motion search did: the offsets tried (m, world), the jams met, and the
@@ -76,6 +81,7 @@ def insert_with_search(
     first_jam: MatingJammed,
     depth_at_goal: float,
     max_tries: int = 40,
+    max_radius: float = SPIRAL_MAX_RADIUS,
 ) -> MateSearch:
     """After ``first_jam``, search lateral offsets until the peg goes in (see the module
     docstring). The arm ends at the mated pose (shifted by the offset found).
@@ -84,6 +90,9 @@ def insert_with_search(
         T_tcp_mated: the TCP pose the insertion ends at.
         depth_at_goal: how deep the peg's tip is in the hole there (m); every retry starts
             with the tip SPIRAL_BACKOFF above the hole's entry.
+        max_tries: retries at most.
+        max_radius: the spiral's extent (m): the uncertainty reasoning sets it from the
+            bound of the peg's lateral error (:func:`spiral_tries` gives the tries it takes).
 
     Raises:
         IrasError: the search ran out (the caller reports it as a failed mate).
@@ -96,7 +105,7 @@ def insert_with_search(
     jam = first_jam
     offset = np.zeros(3)
     guided = True
-    spiral = spiral_offsets()
+    spiral = spiral_offsets(max_radius=max_radius)
     next(spiral)  # the centre was the first try
     for _ in range(max_tries):
         wr = monitor.read_wrench_world()

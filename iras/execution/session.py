@@ -43,8 +43,11 @@ from iras.execution.tolerances import (
     MAX_SENSING_LOOKS,
     REVEAL_RADIUS,
 )
+from iras.execution.uncertainty import CheckRecord, UncertaintyTracker
+from iras.geometry import grasp_by_id
 from iras.geometry.cell import CellModel
 from iras.geometry.errors import UnknownName
+from iras.geometry.mates import mated_pose
 from iras.geometry.poses import pose_entry
 from iras.interfaces.cell import CellInterface
 from iras.interfaces.noise import NoiseSpec
@@ -78,6 +81,8 @@ class EpisodeResult:
     arcs: list[str] = field(default_factory=list)
     thrown: dict[str, Any] = field(default_factory=dict)
     sim_time_s: float = 0.0
+    #: the uncertainty checks evaluated (``CheckRecord.as_dict``), in order
+    uncertainty_checks: list[dict[str, Any]] = field(default_factory=list)
 
     def to_json(self) -> dict[str, Any]:
         d = asdict(self)
@@ -135,6 +140,10 @@ class Execution:
         #: slot -> the part lying in it (put there by this execution)
         self.slot_occupant: dict[str, str] = {}
         self.monitor.on_obstacle = self.on_refused
+        #: the boxes of the uncertainty variables (None with ``uncertainty`` off)
+        self.unc = UncertaintyTracker(self.noise, cell_model) if self.uncertainty else None
+        #: part -> grasp ids a reduction strategy prefers for its next pickup
+        self.prefer_grasps: dict[str, set[str]] = {}
 
     # -- context for executors and evaluators --------------------------------------------------
     def q(self):
@@ -205,6 +214,51 @@ class Execution:
         return [s for s in a.slot_names if s not in self.slot_occupant]
 
     # -- bookkeeping -------------------------------------------------------------------------
+    def uncertainty_check(self, kind: str, action: PlannedAction, *args) -> CheckRecord | None:
+        """Evaluate ``action``'s ``uncertainty_check`` (Fig. 5) of ``kind`` (``pickup``:
+        part, grasp, T_world_part; ``fixture``: part, grasp, fixture pose; ``assemble``:
+        held, base, mate) when the reasoning is on; the record is logged and kept (the
+        caller adds the strategy of a failed one). None when the reasoning is off."""
+        if self.unc is None:
+            return None
+        fn = {
+            "pickup": self.unc.check_pickup,
+            "fixture": self.unc.check_fixture,
+            "assemble": self.unc.check_assemble,
+        }[kind]
+        with self.timing("uncertainty"):
+            rec = fn(action.text, *args)
+        self.res.uncertainty_checks.append(rec.as_dict())
+        self.log(f"     {rec.line()}")
+        return rec
+
+    def grasps_failing_next_check(self, consumer, part: str, grasp_ids) -> set[str]:
+        """Of ``grasp_ids`` (pickups of ``part`` from where it lies), those with which the
+        uncertainty check of ``consumer`` (an assemble of ``part``) is predicted to fail;
+        empty when the reasoning is off, the consumer is no such assemble or a box is
+        unknown."""
+        if self.unc is None or consumer is None or consumer.name != "assemble":
+            return set()
+        if str(consumer.args[0]) != part:
+            return set()
+        base, mate = str(consumer.args[1]), mated_pose(str(consumer.args[2]))
+        model = self.belief.models[part]
+        T = self.belief[part].T_world_part
+        out = set()
+        with self.timing("uncertainty"):
+            for g in grasp_ids:
+                grasp = grasp_by_id(model, g)
+                pred = self.unc.predicted_mate_after_pickup(part, base, mate, model, grasp, T)
+                if pred is not None and not pred.holds:
+                    out.add(g)
+        return out
+
+    def note_strategy(self, rec: CheckRecord, strategy: str) -> None:
+        """Record the reduction strategy chosen for a failed check (trace and JSON)."""
+        rec.strategy = strategy
+        self.res.uncertainty_checks[-1] = rec.as_dict()
+        self.log(f"     uncertainty {rec.kind}: strategy {strategy}")
+
     def log(self, text: str) -> None:
         self.res.trace.append(text)
 
@@ -344,6 +398,8 @@ class Execution:
             self.recover("sensed_again", part=part, looks=len(tried), reason=failure.reason)
         self._forget_alike_at(part, det.x, det.y)
         b = self.belief.sensed(det)
+        if self.unc is not None:
+            self.unc.located(det, b.T_world_part, self.belief.models[part].center_mass)
         self.log(
             f"     sensed {part}: {det.pose_class} at ({det.x:.4f}, {det.y:.4f}) m, "
             f"theta {math.degrees(det.theta):.1f} deg [{det.source}] -> {b.pose_id}"

@@ -48,6 +48,10 @@ SPIRAL_BACKOFF = 0.004
 SPIRAL_PITCH = 0.0008
 SPIRAL_STEP = 0.0006
 SPIRAL_MAX_RADIUS = 0.004
+#: The farthest (m) the uncertainty reasoning lets the fine-motion search reach off the hole's
+#: axis (its strategy for a mate whose check fails): beyond it the episode ends before the
+#: mate with the bound and this limit as its reason.
+FINE_MOTION_MAX_RADIUS = 0.008
 #: The first trial offset follows the lateral force reading by this gain (m/N).
 FORCE_GUIDE_GAIN = 0.00005
 
