@@ -215,12 +215,29 @@ class Execution:
 
     # -- bookkeeping -------------------------------------------------------------------------
     def uncertainty_check(self, kind: str, action: PlannedAction, *args) -> CheckRecord | None:
-        """Evaluate ``action``'s ``uncertainty_check`` (Fig. 5) of ``kind`` (``pickup``:
-        part, grasp, T_world_part; ``fixture``: part, grasp, fixture pose; ``assemble``:
-        held, base, mate) when the reasoning is on; the record is logged and kept (the
-        caller adds the strategy of a failed one). None when the reasoning is off."""
+        """Evaluate ``action``'s ``uncertainty_check(Kind, Args)`` term (Fig. 5) when the
+        reasoning is on: the executor passes what ``kind`` needs (``pickup``: part, grasp,
+        T_world_part; ``fixture``: part, grasp, fixture pose; ``assemble``: held, base,
+        mate), and the template's declared kind must be it (a user's executor may call this
+        for its own action with one of the three). The record is logged and kept (the
+        caller adds the strategy of a failed one). None when the reasoning is off or the
+        template declares ``uncertainty_check(none, _)``."""
         if self.unc is None:
             return None
+        term = action.uncertainty_check
+        declared = str(term[1]) if isinstance(term, tuple) and len(term) > 1 else str(term)
+        if declared == "none":
+            return None  # the action's template (a user's rule file) declares no check
+        if declared != kind:
+            rec = CheckRecord(
+                action.text,
+                kind,
+                skipped=f"the template declares uncertainty_check({declared}, ...), "
+                f"which the {action.name} executor does not evaluate",
+            )
+            self.res.uncertainty_checks.append(rec.as_dict())
+            self.log(f"     {rec.line()}")
+            return rec
         fn = {
             "pickup": self.unc.check_pickup,
             "fixture": self.unc.check_fixture,

@@ -130,11 +130,12 @@ class CheckRecord:
         return None if self.result is None else self.result.holds
 
     def as_dict(self) -> dict[str, Any]:
-        out: dict[str, Any] = {"action": self.action, "kind": self.kind}
+        out: dict[str, Any] = {}
         if self.result is None:
             out["skipped"] = self.skipped
         else:
             out.update(self.result.as_dict())
+        out.update(action=self.action, kind=self.kind)
         if self.strategy:
             out["strategy"] = self.strategy
         return out
