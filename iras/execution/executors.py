@@ -11,7 +11,10 @@ rule file ``my_rules.pl`` adds its executor in a Python module of the same stem 
   ``ctx`` is the running :class:`~iras.execution.session.Execution` and ``action`` the
   :class:`~iras.planning.plan.PlannedAction`; it returns a short note (the action is done) or
   ``None`` (not done yet: the loop asks the scheduler again, e.g. after a replan), and raises
-  an :class:`~iras.errors.IrasError` when the action fails;
+  an :class:`~iras.errors.IrasError` when the action fails; an executor may carry an
+  ``uncertainty_effect`` attribute, ``fn(ctx, action)`` that updates ``ctx.unc``'s boxes
+  (:mod:`iras.execution.uncertainty`) or ``"none"`` (the action moves nothing); without one,
+  the boxes of the parts the action names are forgotten after it;
 * ``CONSTRAINTS = {"reachable_rack/2": fn, ...}``: constraint kind -> evaluator (see
   :mod:`iras.execution.constraints`);
 * ``JUDGES = {"inspected/1": fn, ...}``: goal fluent -> judge of the simulator's truth (used by

@@ -32,6 +32,7 @@ import numpy as np
 
 from iras.errors import IrasError, SensingFailure
 from iras.execution.belief import Belief, reading_for_width
+from iras.execution.builtin import BUILTIN_EXECUTORS
 from iras.execution.constraints import kind_of
 from iras.execution.executors import Registry
 from iras.execution.monitor import Monitor, Replan
@@ -571,8 +572,26 @@ class Execution:
             if note is None:
                 continue  # not executed yet (replanned)
             self.net.mark_done(a.id)
+            self._uncertainty_after(executor, a)
             self.record(a, (time.perf_counter() - t0) * 1e3, str(note))
         self.res.success = True
+
+    def _uncertainty_after(self, executor, a: PlannedAction) -> None:
+        """After a user's action: its executor's ``uncertainty_effect`` updates the boxes
+        (``fn(ctx, action)``; the string ``"none"``: the action moves nothing); without one,
+        the boxes of the parts its arguments name are forgotten (their checks are then
+        skipped until they are located again), never kept as if nothing had moved them."""
+        if self.unc is None or executor is BUILTIN_EXECUTORS.get(a.name):
+            return
+        effect = getattr(executor, "uncertainty_effect", None)
+        if effect == "none":
+            return
+        if callable(effect):
+            effect(self, a)
+            return
+        for arg in a.args:
+            if isinstance(arg, str) and arg in self.belief.parts:
+                self.unc.forget(arg)
 
 
 __all__ = ["EpisodeResult", "Execution"]
