@@ -63,11 +63,13 @@ class Engine:
             return
         if not path.is_file():
             raise RuleFileError(path, None, "no such rule file")
-        self.load_rules(path)
+        self._load(path, "user", "load_source_file")
         self._loaded.add(path)
 
     def load_rules(self, path: str | Path, module: str = "user") -> list[tuple[str, str, int, str]]:
-        """Load a user's rule file into ``module``; return its warnings.
+        """Load a user's rule file into ``module``, after checking it runs nothing
+        (``rule_safety.pl``: declarations only, safe clause bodies; a refused file is not
+        loaded at all) and within a time limit; return its warnings.
 
         Raises:
             RuleFileError: on the first error, naming file and line.
@@ -75,7 +77,10 @@ class Engine:
         path = Path(path).resolve()
         if not path.is_file():
             raise RuleFileError(path, None, "no such rule file")
-        problems = self.query_once("bridge:load_rule_file(F, M, Ps)", F=str(path), M=module)["Ps"]
+        return self._load(path, module, "load_rule_file")
+
+    def _load(self, path: Path, module: str, how: str) -> list[tuple[str, str, int, str]]:
+        problems = self.query_once(f"bridge:{how}(F, M, Ps)", F=str(path), M=module)["Ps"]
         flat = [(str(k), str(f), int(line), str(msg)) for k, f, line, msg in problems]
         errors = [p for p in flat if p[0] == "error"]
         if errors:

@@ -20,6 +20,23 @@ class PlanningFailed(IrasError):
         super().__init__(f"no plan for {goal}: {reason}")
 
 
+class PlanningTimeout(IrasError):
+    """The planner did not finish within its time limit (a rule body that loops, say).
+
+    Args:
+        goal: the goal, as text.
+        seconds: the limit (s).
+        rules: the user rule files loaded (the usual suspects).
+    """
+
+    exit_code = 2
+
+    def __init__(self, goal: str, seconds: float, rules: tuple[str, ...]):
+        self.goal, self.seconds, self.rules = goal, seconds, rules
+        where = f"; rule files: {', '.join(rules)} (a rule body may loop)" if rules else ""
+        super().__init__(f"planning {goal} did not finish within {seconds:g} s{where}")
+
+
 class BadGoal(IrasError):
     """A goal that is neither a known goal name nor a well-formed goal term."""
 

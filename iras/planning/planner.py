@@ -9,6 +9,8 @@ rule files, runs ``planner:plan_result/3`` through the embedded engine and retur
 from __future__ import annotations
 
 import dataclasses
+import math
+import os
 import re
 import time
 from collections.abc import Sequence
@@ -18,7 +20,7 @@ from typing import Any
 
 from iras.errors import IrasError, PrologError, RuleFileError
 from iras.planning import cache as plan_cache
-from iras.planning.errors import BadGoal, PlanningFailed
+from iras.planning.errors import BadGoal, PlanningFailed, PlanningTimeout
 from iras.planning.plan import Plan
 
 #: Goal aliases accepted besides the names of ``iras/logic/prolog/goals.pl``.
@@ -85,6 +87,31 @@ def resolve_goal(goal: str) -> str:
         raise BadGoal(repr(goal), "a goal is a goal name or the text of a goal term")
     goal = goal.strip()
     return ALIASES.get(goal, goal)
+
+
+#: The planner's search may take this long (s) before it is stopped
+#: (:class:`~iras.planning.errors.PlanningTimeout`); ``IRAS_PLAN_SECONDS`` overrides.
+PLANNING_TIME_LIMIT = 120.0
+
+
+def planning_time_limit() -> float:
+    """:data:`PLANNING_TIME_LIMIT`, or ``IRAS_PLAN_SECONDS`` when it is a positive number.
+
+    Raises:
+        InvalidValue: ``IRAS_PLAN_SECONDS`` set to something else.
+    """
+    raw = os.environ.get("IRAS_PLAN_SECONDS")
+    if raw is None or raw == "":
+        return PLANNING_TIME_LIMIT
+    try:
+        v = float(raw)
+    except ValueError:
+        v = math.nan
+    if not (math.isfinite(v) and v > 0):
+        from iras.errors import InvalidValue
+
+        raise InvalidValue("IRAS_PLAN_SECONDS", raw, "must be a positive number of seconds")
+    return v
 
 
 def load_rules(paths: Sequence[str | Path]) -> tuple[str, ...]:
@@ -249,9 +276,15 @@ def plan_goal(
     eng = engine()
     prolog_opts = "[" + ", ".join(f"{k}({v})" for k, v in sorted(opts.items())) + "]"
     t1 = time.perf_counter()
+    limit = planning_time_limit()
     try:
-        d = eng.query_once(f"plan_export:goal_plan_dict(G, {prolog_opts}, D)", G=text)["D"]
+        d = eng.query_once(
+            f"bridge:within_seconds({limit}, plan_export:goal_plan_dict(G, {prolog_opts}, D))",
+            G=text,
+        )["D"]
     except PrologError as exc:
+        if "iras_time_limit" in (exc.term or ""):
+            raise PlanningTimeout(text, limit, tuple(rule_paths)) from None
         if "syntax_error" in (exc.term or "") or "syntax" in str(exc).lower():
             raise BadGoal(
                 text,

@@ -3,6 +3,8 @@
             iras_true/2,               % +Name, +Args
             python_text/2,             % +Value, -Text
             load_rule_file/3,          % +File, +Module, -Problems
+            load_source_file/3,        % +File, +Module, -Problems
+            within_seconds/2,          % +Seconds, :Goal
             run_test_file/2            % +PltFile, -Report
           ]).
 
@@ -28,6 +30,8 @@ reporting each failed test by name (run_test_file/2).
 :- use_module(library(error), [must_be/2]).
 :- use_module(library(lists), [member/2]).
 :- use_module(library(plunit), [run_tests/2, load_test_files/1]).
+:- use_module(library(time), [call_with_time_limit/2]).
+:- use_module(rule_safety, [check_rule_file/3]).
 
 %!  iras_call(+Name:atom, +Args:list, -Result) is det.
 %
@@ -88,7 +92,11 @@ python_text(Value, Text) :-
 
 %!  load_rule_file(+File:atom, +Module:atom, -Problems:list) is det.
 %
-%   Load File into Module and unify Problems with the list of
+%   Check File (rule_safety:check_rule_file/3: declarations only, no
+%   expansion hooks, clause bodies that call only the file's own predicates,
+%   iras's and safe built-ins); when that refuses it, Problems are its
+%   problems and nothing of the file was run. Else load File into Module
+%   (within rule_load_seconds/1) and unify Problems with the list of
 %   `[Kind, File, Line, Message]` lists, one for each error or warning
 %   SWI-Prolog reported while loading it (syntax errors, singleton warnings
 %   of clauses that cannot work, exceptions from directives). Kind is
@@ -109,12 +117,58 @@ load_rule_file(File, Module, Problems) :-
     ),
     retractall(problem(_, _, _, _)),
     retractall(halt_refused),
+    check_rule_file(File, Module, Refused),
+    (   Refused \== []
+    ->  Problems = Refused                   % nothing of the file was run
+    ;   rule_load_seconds(Limit),
+        collect_load(File, call_with_time_limit(Limit, load_files(Module:File, [if(true)])),
+                     Problems)
+    ).
+
+:- meta_predicate within_seconds(+, 0).
+
+%!  within_seconds(+Seconds:number, :Goal) is semidet.
+%
+%   Call Goal once, stopped after Seconds with the error
+%   `error(iras_time_limit(Seconds), _)` (the planner's callers map it to
+%   PlanningTimeout: a rule body that loops ends in a message, not a hang).
+%
+%   ```
+%   ?- within_seconds(1, true).
+%   true.
+%   ```
+within_seconds(Seconds, Goal) :-
+    must_be(number, Seconds),
+    catch(call_with_time_limit(Seconds, Goal), time_limit_exceeded,
+          throw(error(iras_time_limit(Seconds), _))).
+
+%!  load_source_file(+File:atom, +Module:atom, -Problems:list) is det.
+%
+%   Load one of iras's own Prolog files into Module, collecting Problems as
+%   load_rule_file/3 does, without its checks (iras's sources are trusted).
+%
+%   @error existence_error(source_sink, File) if File does not exist.
+load_source_file(File, Module, Problems) :-
+    must_be(atom, File),
+    must_be(atom, Module),
+    (   exists_file(File)
+    ->  true
+    ;   existence_error(source_sink, File)
+    ),
+    retractall(problem(_, _, _, _)),
+    retractall(halt_refused),
+    collect_load(File, load_files(Module:File, [if(true)]), Problems).
+
+collect_load(File, Load, Problems) :-
     setup_call_cleanup(
         assertz(collecting(File)),
-        catch(load_files(Module:File, [if(true)]), E,
-              record_exception(File, E)),
+        catch(Load, E, record_exception(File, E)),
         retractall(collecting(File))),
     findall([K, F, L, M], retract(problem(K, F, L, M)), Problems).
+
+%   Loading a rule file (its declarations and clauses only: check_rule_file/3)
+%   may take this long (s).
+rule_load_seconds(20).
 
 %   A rule file that halts Prolog (`:- halt.`) would end the whole iras
 %   process, silently and with exit 0: while a file loads, halting is
@@ -131,6 +185,10 @@ refuse_halt_while_loading :-
     ;   true
     ).
 
+record_exception(File, time_limit_exceeded) :- !,
+    rule_load_seconds(Limit),
+    format(string(Msg), "loading the rule file took more than ~w s", [Limit]),
+    assertz(problem(error, File, 0, Msg)).
 record_exception(File, E) :-
     message_to_codes(E, Msg),
     error_location(E, File, F, L),

@@ -590,7 +590,10 @@ relaxed(G, Init, D) :-
     D1 is D - 1,
     copy_term(G, G1),
     catch(actions:apply_rule(G1, template(_, _, Pre, _, _, _), _), E,
-          (record_dead_end(rule_error(G, E)), fail)),
+          (   E == time_limit_exceeded
+          ->  throw(E)                   % the caller's limit (bridge:within_seconds/2)
+          ;   record_dead_end(rule_error(G, E)), fail
+          )),
     forall(( member(goal(_, _, Cs, _, _), Pre), member(C, Cs) ),
            relaxed(C, Init, D1)),
     !.
