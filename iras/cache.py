@@ -22,13 +22,14 @@ import io
 import json
 import os
 import sys
-import tempfile
 import zipfile
 from collections.abc import Callable, Iterable, Mapping
 from pathlib import Path
 from typing import Any
 
 import numpy as np
+
+from iras.files import WriteFailed, write_atomic
 
 #: The stored form of every entry; bump when it changes (older entries are then misses).
 FORMAT = "iras-cache/1"
@@ -195,17 +196,10 @@ def _arrays_digest(arrays: Mapping[str, np.ndarray]) -> str:
 
 
 def _write(path: Path, data: bytes) -> Path | None:
-    tmp = None
+    """:func:`iras.files.write_atomic`; None when the cache cannot be written (skipped)."""
     try:
-        path.parent.mkdir(parents=True, exist_ok=True)
-        fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.stem[:8]}-", suffix=".tmp")
-        with os.fdopen(fd, "wb") as fh:
-            fh.write(data)
-        os.replace(tmp, path)
-        return path
-    except OSError:
-        if tmp is not None:
-            Path(tmp).unlink(missing_ok=True)
+        return write_atomic(path, data)
+    except WriteFailed:
         return None
 
 

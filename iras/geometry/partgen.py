@@ -91,6 +91,7 @@ from typing import Any
 import numpy as np
 import trimesh
 
+from iras.files import write_atomic
 from iras.geometry.meshgen import box_with_box_feature, box_with_round_feature
 
 #: Part file format written.
@@ -870,9 +871,9 @@ def write_part(folder: str | Path, part: dict[str, Any], mesh: bytes | None = No
     if part["shape"]["kind"] == "mesh_file":
         if mesh is None:
             raise ValueError(f"part {part['name']}: a mesh_file shape needs the mesh's bytes")
-        (folder / part["shape"]["path"]).write_bytes(mesh)
+        write_atomic(folder / part["shape"]["path"], mesh)
     path = folder / f"{part['name']}.json"
-    path.write_text(json.dumps(part, indent=1) + "\n", encoding="utf-8")
+    write_atomic(path, json.dumps(part, indent=1) + "\n")
     return path
 
 
@@ -1106,17 +1107,10 @@ def write_pair(folder: str | Path, spec: PairSpec, clamp: bool | None = None) ->
     }
     use_clamp = fits_clamp(spec.block_size) if clamp is None else clamp
     sc = folder / "scenarios" / f"{spec.name}.json"
-    sc.parent.mkdir(parents=True, exist_ok=True)
-    sc.write_text(
-        json.dumps(
-            scenario_file(
-                spec.name, spec.peg, spec.block, use_clamp, rect=spec.rect_shaft is not None
-            ),
-            indent=1,
-        )
-        + "\n",
-        encoding="utf-8",
+    text = scenario_file(
+        spec.name, spec.peg, spec.block, use_clamp, rect=spec.rect_shaft is not None
     )
+    write_atomic(sc, json.dumps(text, indent=1) + "\n")
     out["scenario"] = sc
     return out
 

@@ -18,6 +18,7 @@ from pathlib import Path
 import numpy as np
 
 from iras.errors import IrasError
+from iras.files import write_atomic
 from iras.sensing.image import label_components, otsu_threshold
 
 
@@ -117,7 +118,7 @@ class TwoPlaneCalibration:
 
     def save(self, path: str | Path) -> None:
         """Write as JSON."""
-        Path(path).write_text(json.dumps(self.to_dict(), indent=1) + "\n", encoding="utf-8")
+        write_atomic(path, json.dumps(self.to_dict(), indent=1) + "\n")
 
     @classmethod
     def load(cls, path: str | Path) -> TwoPlaneCalibration:

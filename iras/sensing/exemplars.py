@@ -44,6 +44,7 @@ from pathlib import Path
 
 import numpy as np
 
+from iras.files import write_atomic
 from iras.sensing.gripper import GripperObservation
 from iras.sensing.tolerances import (
     ALIKE_D2,
@@ -220,10 +221,7 @@ class ExemplarSet:
 
     def save(self, path: str | Path = EXEMPLAR_FILE) -> Path:
         """Write as JSON; returns the path."""
-        p = Path(path)
-        p.parent.mkdir(parents=True, exist_ok=True)
-        p.write_text(json.dumps(self.to_dict(), indent=1) + "\n", encoding="utf-8")
-        return p
+        return write_atomic(path, json.dumps(self.to_dict(), indent=1) + "\n")
 
     @classmethod
     def load(cls, path: str | Path = EXEMPLAR_FILE) -> ExemplarSet:

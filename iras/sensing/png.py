@@ -9,6 +9,8 @@ from pathlib import Path
 
 import numpy as np
 
+from iras.files import write_atomic
+
 
 def _chunk(kind: bytes, data: bytes) -> bytes:
     return (
@@ -42,6 +44,4 @@ def encode_png(image: np.ndarray) -> bytes:
 
 def write_png(path: str | Path, image: np.ndarray) -> Path:
     """Write ``image`` as a PNG file; returns the path."""
-    p = Path(path)
-    p.write_bytes(encode_png(image))
-    return p
+    return write_atomic(path, encode_png(image))
