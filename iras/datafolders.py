@@ -22,7 +22,6 @@ from __future__ import annotations
 import contextlib
 import copy
 import functools
-import json
 import os
 from collections.abc import Iterator, Sequence
 from importlib import resources
@@ -254,17 +253,14 @@ def _stamp(p: Path) -> tuple[int, int]:
 
 
 def _read_json(p: Path) -> dict[str, Any]:
-    try:
-        data = json.loads(p.read_text(encoding="utf-8"))
-    except OSError as exc:
-        raise InvalidValue("cell file", str(p), f"cannot be read: {exc.strerror or exc}") from None
-    except json.JSONDecodeError as exc:
-        raise InvalidValue(
-            "cell file", str(p), f"invalid JSON at line {exc.lineno} column {exc.colno}: {exc.msg}"
-        ) from None
-    if not isinstance(data, dict):
-        raise InvalidValue("cell file", str(p), "must hold a JSON object")
-    return data
+    """A cell file of a data folder as a JSON object (:func:`iras.jsonfile.read_json_file`).
+
+    Raises:
+        JsonFileError: unreadable, not UTF-8, invalid, nested too deep, or not an object.
+    """
+    from iras.jsonfile import read_json_file
+
+    return read_json_file(p, dict)
 
 
 __all__ = [

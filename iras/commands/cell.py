@@ -117,11 +117,11 @@ def _part_lines(p: dict[str, Any]) -> list[str]:
 def _file_kind(path) -> str:
     """``"fixture"`` or ``"cell"`` when the file says so in its ``format``, else ``"part"``
     (whose loader reports any problem with the file, unreadable JSON included)."""
-    import json
+    from iras.jsonfile import JsonFileError, read_json_file
 
     try:
-        fmt = json.loads(path.read_text(encoding="utf-8")).get("format", "")
-    except (OSError, ValueError, AttributeError):
+        fmt = read_json_file(path, dict).get("format", "")
+    except JsonFileError:
         return "part"
     if isinstance(fmt, str) and fmt.startswith("iras-fixture/"):
         return "fixture"

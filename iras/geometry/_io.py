@@ -8,7 +8,6 @@ JSON path of the offending value (``faces[3].normal``).
 from __future__ import annotations
 
 import builtins
-import json
 import math
 from pathlib import Path
 from typing import Any, NoReturn
@@ -16,6 +15,7 @@ from typing import Any, NoReturn
 import numpy as np
 
 from iras.geometry.errors import ModelFileError
+from iras.jsonfile import JsonFileError, parse_json, read_json_file
 
 
 def read_json(path: Path) -> dict[str, Any]:
@@ -26,18 +26,21 @@ def read_json(path: Path) -> dict[str, Any]:
             value that is not an object.
     """
     try:
-        text = path.read_text(encoding="utf-8")
-    except OSError as exc:
-        raise ModelFileError(path, f"cannot read: {exc.strerror or exc}") from None
+        return read_json_file(path, dict)
+    except JsonFileError as exc:
+        raise ModelFileError(path, exc.why) from None
+
+
+def parse_json_text(path: Path, text: str) -> dict[str, Any]:
+    """``text`` (of the file ``path``, e.g. merged data folders' cell files) as a JSON object.
+
+    Raises:
+        ModelFileError: invalid JSON, nested too deep, or not an object.
+    """
     try:
-        data = json.loads(text)
-    except json.JSONDecodeError as exc:
-        raise ModelFileError(
-            path, f"invalid JSON at line {exc.lineno} column {exc.colno}: {exc.msg}"
-        ) from None
-    if not isinstance(data, dict):
-        raise ModelFileError(path, "top level must be a JSON object")
-    return data
+        return parse_json(text, path, dict)
+    except JsonFileError as exc:
+        raise ModelFileError(path, exc.why) from None
 
 
 class Reader:

@@ -19,7 +19,7 @@ import numpy as np
 
 from iras.datafolders import cell_data, cell_stamp, shipped_folder
 from iras.errors import InvalidValue
-from iras.geometry._io import Reader, read_json
+from iras.geometry._io import Reader, parse_json_text, read_json
 from iras.geometry.errors import ModelFileError, UnknownName
 from iras.geometry.fixtures import FixtureModel, load_fixture
 from iras.geometry.gripper import GripperModel
@@ -250,7 +250,7 @@ def _file_stamp(p: Path) -> tuple[int, int]:
 def _load_cell(path: Path, _stamp: tuple, text: str | None) -> CellModel:
     """The cell of file ``path`` (``text`` None) or of the JSON ``text`` (errors name
     ``path``); ``_stamp`` keys the cache to the file's version."""
-    r = Reader(path, read_json(path) if text is None else json.loads(text))
+    r = Reader(path, read_json(path) if text is None else parse_json_text(path, text))
     if r.str("format") != FORMAT:
         r.fail(f"format is {r.raw('format')!r}, expected {FORMAT!r}")
     t = r.sub("table")

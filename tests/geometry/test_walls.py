@@ -1,8 +1,8 @@
 """Item 4 of the review (the architecture's wall): geometry is the floor of iras. It imports
-no other iras package but ``iras.errors``, ``iras.types`` and the two base modules that find
-data and keep caches (``iras.datafolders``, ``iras.cache``, which import nothing of iras but
-``iras.errors``), neither in its source (any
-import statement, also inside functions) nor when it runs."""
+no other iras package but ``iras.errors``, ``iras.types`` and the base modules that find data,
+keep caches and read and write files (``iras.datafolders``, ``iras.cache``, ``iras.jsonfile``,
+``iras.files``, which import nothing of iras but ``iras.errors`` and each other), neither in
+its source (any import statement, also inside functions) nor when it runs."""
 
 from __future__ import annotations
 
@@ -12,7 +12,15 @@ import sys
 from pathlib import Path
 
 GEOMETRY = Path(__file__).resolve().parents[2] / "iras" / "geometry"
-ALLOWED = {"iras", "iras.errors", "iras.types", "iras.datafolders", "iras.cache"}
+ALLOWED = {
+    "iras",
+    "iras.errors",
+    "iras.types",
+    "iras.datafolders",
+    "iras.cache",
+    "iras.files",
+    "iras.jsonfile",
+}
 
 
 def _iras_imports(path: Path) -> list[str]:

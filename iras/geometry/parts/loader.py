@@ -6,7 +6,6 @@ part's content digests."""
 from __future__ import annotations
 
 import contextlib
-import json
 import os
 from collections import OrderedDict
 from pathlib import Path
@@ -27,6 +26,7 @@ from iras.geometry.parts.features import (
 )
 from iras.geometry.parts.model import PartModel
 from iras.geometry.parts.shapes import _mesh_file_path, _read_shape, _stamp
+from iras.jsonfile import JsonFileError, read_json_file
 
 #: Where the shipped part files live (user data folders come first: :mod:`iras.datafolders`).
 PART_DIR = shipped_folder() / "parts"
@@ -143,8 +143,8 @@ def part_source_files(name_or_path: str | Path | PartModel) -> list[Path]:
     path = path.resolve()
     out = [path]
     try:
-        shape = json.loads(path.read_text(encoding="utf-8")).get("shape")
-    except (OSError, ValueError, AttributeError):
+        shape = read_json_file(path, dict).get("shape")
+    except JsonFileError:
         return out
     if isinstance(shape, dict) and shape.get("kind") == "mesh_file":
         name = shape.get("path")
