@@ -186,6 +186,18 @@ def render_settings(**overrides: Any) -> RenderSettings:
     return RenderSettings(**raw)
 
 
+def settings_for_noise(noise: Any) -> RenderSettings | None:
+    """The rendering settings of a :class:`~iras.interfaces.noise.NoiseSpec`: ``cameras.json``'s
+    with ``noise_sigma`` = ``pixel_sigma`` and ``blur_sigma`` = ``blur_px`` where those are
+    set; None (the renderers' defaults) when neither is."""
+    over = {}
+    if noise is not None and noise.pixel_sigma is not None:
+        over["noise_sigma"] = float(noise.pixel_sigma)
+    if noise is not None and noise.blur_px is not None:
+        over["blur_sigma"] = float(noise.blur_px)
+    return render_settings(**over) if over else None
+
+
 def camera_spec(name: str) -> CameraSpec:
     """The intrinsics (and, for the overhead camera, the pose) of camera ``name``."""
     data = load_camera_file()

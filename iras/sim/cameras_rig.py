@@ -18,7 +18,20 @@ import numpy as np
 from iras.errors import InvalidValue
 from iras.geometry.cell import load_cell
 from iras.interfaces.errors import CameraUnavailable
-from iras.sim.cameras import CameraImage, CameraRenderer, gripper_camera_pose
+from iras.interfaces.noise import NoiseSpec
+from iras.sim.cameras import (
+    CameraImage,
+    CameraRenderer,
+    gripper_camera_pose,
+    settings_for_noise,
+)
+from iras.sim.imaging import with_nominal_camera
+from iras.sim.noise import (
+    T_camera_true_camera,
+    calibration_rng,
+    draw_episode_errors,
+    overhead_true_pose,
+)
 from iras.sim.scene import SceneObject
 
 
@@ -30,6 +43,14 @@ class CameraRig:
         seed: seed of the image noise and of the gripper camera's yaw.
         overhead, gripper: the renderers (``cameras.json`` defaults when None).
         camera_height: gripper camera height above the table (m; cell.json's when None).
+        noise: the declared accuracy (:class:`~iras.interfaces.noise.NoiseSpec`): the camera
+            errors are drawn as the cell draws them (:func:`iras.sim.noise.draw_episode_errors`
+            from ``seed``'s calibration stream), the images rendered from the true poses and
+            handed back with the nominal camera models; ``pixel_sigma`` and ``blur_px`` set
+            the renderers made here.
+
+    Attributes:
+        drawn: the camera errors drawn (``camera``, ``overhead``), the truth for tests.
     """
 
     def __init__(
@@ -39,12 +60,16 @@ class CameraRig:
         overhead: CameraRenderer | None = None,
         gripper: CameraRenderer | None = None,
         camera_height: float | None = None,
+        noise: NoiseSpec | None = None,
     ):
         self.objects = list(objects)
         self.rng = np.random.default_rng(seed)
+        self.noise = noise if noise is not None else NoiseSpec()
+        self.drawn = draw_episode_errors(self.noise, calibration_rng(seed), [])
+        st = settings_for_noise(self.noise)
         self.renderers = {
-            "overhead": overhead or CameraRenderer("overhead"),
-            "gripper": gripper or CameraRenderer("gripper"),
+            "overhead": overhead or CameraRenderer("overhead", st),
+            "gripper": gripper or CameraRenderer("gripper", st),
         }
         if camera_height is None:
             camera_height = float(load_cell().cameras.get("gripper_camera_height", 0.45))
@@ -65,4 +90,15 @@ class CameraRig:
             yaw = float(self.rng.choice([0.0, math.pi / 2, -math.pi / 2, math.pi]))
             T = gripper_camera_pose(x, y, self.camera_height, yaw)
         self.images_taken += 1
-        return self.renderers[camera].render(self.objects, T, self.rng)
+        r = self.renderers[camera]
+        if camera == "gripper" and any(self.drawn["camera"].values()):
+            assert T is not None
+            img = r.render(self.objects, T @ T_camera_true_camera(self.drawn["camera"]), self.rng)
+            return with_nominal_camera(img, T)
+        if camera == "overhead" and any(self.drawn["overhead"].values()):
+            T_fixed = r.T_world_camera
+            img = r.render(
+                self.objects, overhead_true_pose(T_fixed, self.drawn["overhead"]), self.rng
+            )
+            return with_nominal_camera(img, T_fixed)
+        return r.render(self.objects, T, self.rng)

@@ -31,11 +31,13 @@ from iras.errors import InvalidValue
 from iras.geometry.cell import CellModel, load_cell
 from iras.geometry.parts import PartModel
 from iras.interfaces.cell import CellInterface
+from iras.interfaces.noise import NoiseSpec
 from iras.kinematics.model import Puma762, load_puma762
 from iras.kinematics.motion import densify
 from iras.sim import arm, checks, fixtures, gripper, imaging, mating, throw
 from iras.sim.events import Event
 from iras.sim.faults import FaultRates
+from iras.sim.noise import calibration_rng, draw_episode_errors, true_cell
 from iras.sim.scene import CameraSource, SceneObject
 from iras.sim.state import SimState, load_instances
 from iras.sim.world import WorldState
@@ -49,14 +51,21 @@ class KinematicCell(CellInterface):
         cell: the cell layout (:func:`iras.geometry.load_cell` when None).
         parts: names of the parts in the cell (or a mapping instance -> model); they are
             thrown (from ``seed``) at the start.
-        seed: seed of every random draw (throws, faults, sensor noise, renderers).
+        seed: seed of every random draw (throws, faults, sensor noise, renderers, the
+            declared errors).
         faults: fault probabilities (none when None).
+        noise: the bounds of the cell's errors (:class:`~iras.interfaces.noise.NoiseSpec`;
+            none when None): the cell draws its camera, clamp and grasp errors inside them
+            (:mod:`iras.sim.noise`, ``docs/noise.md``).
 
     Attributes:
-        cell: the cell layout.
+        cell: the cell layout as it really stands (the fixtures at their true poses: what the
+            simulator's physics and the goal judge use).
+        cell_nominal: the cell database as given (what the execution layer knows).
         robot: the arm (built from ``cell``).
         parts: the part instances, name -> model.
         faults: the fault probabilities.
+        noise: the declared bounds.
     """
 
     def __init__(
@@ -65,14 +74,27 @@ class KinematicCell(CellInterface):
         parts: Sequence[str] | Mapping[str, str] = ("block", "peg"),
         seed: int = 0,
         faults: FaultRates | None = None,
+        noise: NoiseSpec | None = None,
     ):
-        self.cell = cell if cell is not None else load_cell()
+        self.cell_nominal = cell if cell is not None else load_cell()
+        self.noise = noise if noise is not None else NoiseSpec()
+        if not isinstance(self.noise, NoiseSpec):
+            raise InvalidValue("noise", noise, "must be a NoiseSpec")
         self.faults = faults if faults is not None else FaultRates()
         if not isinstance(self.faults, FaultRates):
             raise InvalidValue("faults", faults, "must be a FaultRates")
-        self.robot: Puma762 = load_puma762(self.cell)
-        self.parts: dict[str, PartModel] = load_instances(parts, self.cell)
-        self._sim = SimState(self.cell, self.robot, self.parts, seed, self.faults)
+        self.robot: Puma762 = load_puma762(self.cell_nominal)
+        self.parts: dict[str, PartModel] = load_instances(parts, self.cell_nominal)
+        # the declared errors: drawn from a stream of their own (the defaults draw nothing)
+        drawn = draw_episode_errors(
+            self.noise, calibration_rng(seed), list(self.cell_nominal.fixtures)
+        )
+        self.cell = true_cell(self.cell_nominal, drawn["fixtures"])
+        self._sim = SimState(
+            self.cell, self.robot, self.parts, seed, self.faults, self.noise, drawn
+        )
+        if not self.noise.is_default:
+            self._sim.log("noise", spec=self.noise.spec(), **{k: drawn[k] for k in drawn})
         self.throw()
 
     # -- state ---------------------------------------------------------------------------
@@ -80,6 +102,17 @@ class KinematicCell(CellInterface):
     def world(self) -> WorldState:
         """The truth (a copy). Only simulator-side code reads it."""
         return self._sim.w.copy()
+
+    @property
+    def noise_drawn(self) -> dict[str, Any]:
+        """The errors the cell drew inside :attr:`noise` (the truth; for tests and reports):
+        ``camera`` (``x_m``, ``y_m`` along the image axes, ``theta_rad`` about the optical
+        axis), ``overhead`` (``x_m``, ``y_m``, world), ``fixtures`` (name -> ``x_m``, ``y_m``,
+        ``theta_rad``, world), ``grasps`` (one ``{"part", "shift_m", "turn_rad"}`` per grasp
+        taken, after clipping)."""
+        import copy
+
+        return copy.deepcopy(self._sim.drawn)
 
     @property
     def events(self) -> list[Event]:

@@ -19,6 +19,7 @@ from iras.sim.contact import peg_hole_state
 from iras.sim.fixtures import between_jaws
 from iras.sim.mating import mating_of
 from iras.sim.meshes import MESHES
+from iras.sim.noise import T_tcp_grasp_error, clip_grasp_shift, grasp_error
 from iras.sim.table import arm_hits_part, free_spot, let_fall
 from iras.sim.tolerances import GRIPPER_TIME, JAW_CLOSED, JAW_WIDTH_NOISE, MATE_HOLD_DEPTH
 from iras.types import Mat4
@@ -220,14 +221,54 @@ def close_gripper(s: SimState) -> float:
         shift[2] = 0.0
     T_part = w.T_world_part[name].copy()
     T_part[:3, 3] += shift
+    extra = {}
+    if s.noise.grasp_shift_m > 0.0 or s.noise.grasp_turn_rad > 0.0:
+        T_part, extra = grasp_noise(s, name, T_tcp, T_part)
     w.T_world_part[name] = T_part
     w.held = name
     w.T_tcp_held = invert(T_tcp) @ T_part
     w.gripper_opening = width
     w.resting_class[name] = None
-    s.log("grasp", part=name, width=width, centring=float(np.linalg.norm(shift)))
+    s.log("grasp", part=name, width=width, centring=float(np.linalg.norm(shift)), **extra)
     s.sync_scene()
     return measure(s, width)
+
+
+def grasp_noise(s: SimState, name: str, T_tcp: Mat4, T_part: Mat4) -> tuple[Mat4, dict[str, float]]:
+    """The part's pose after the grasp's own error (the cell's ``NoiseSpec``): after the
+    centring it turns about the TCP y (closing) axis by a uniform angle in ``±grasp_turn_rad``
+    and slides along the TCP z (approach) axis by a uniform amount in ``±grasp_shift_m``
+    (:func:`iras.sim.noise.T_tcp_grasp_error`), the shift clipped so that the part goes
+    neither into the palm nor below the support it rested on
+    (:func:`iras.sim.noise.clip_grasp_shift`; the clipped shift stays within ±grasp_shift_m,
+    and the grasp is taken without the turn when no such shift makes the turn possible). The drawn and applied values are appended to ``s.drawn["grasps"]``.
+
+    Returns:
+        the new world pose and the event data (``shift_m``, ``turn_rad`` applied).
+    """
+    g = s.cell.gripper
+    palm_z = float(g.palm_z_min + g.palm_size[2] - g.T_flange_tcp[2, 3])
+    V_part = np.asarray(s.parts[name].mesh.vertices, dtype=float)
+    T_tcp_part = invert(T_tcp) @ T_part
+    low_before = float((V_part @ T_part[:3, :3].T + T_part[:3, 3])[:, 2].min())
+    supported = s.w.resting_class.get(name) is not None or s.w.fixture_of(name) is not None
+    drawn_shift, drawn_turn = grasp_error(s.noise, s.rng_grasp)
+    for turn in (drawn_turn, 0.0):
+        T_turned = T_tcp_grasp_error(0.0, turn) @ T_tcp_part
+        V_tcp = V_part @ T_turned[:3, :3].T + T_turned[:3, 3]
+        low = float((V_tcp @ T_tcp[:3, :3].T + T_tcp[:3, 3])[:, 2].min())
+        room = low - low_before if supported else np.inf
+        dz = clip_grasp_shift(V_tcp, T_tcp[:3, 2], palm_z, room, drawn_shift, s.noise.grasp_shift_m)
+        if dz is not None:
+            break
+    else:
+        turn, dz = 0.0, 0.0
+    T_new = T_tcp @ T_tcp_grasp_error(dz, turn) @ T_tcp_part
+    rec = {"shift_m": float(dz), "turn_rad": float(turn)}
+    s.drawn["grasps"].append(
+        {"part": name, **rec, "drawn_shift_m": drawn_shift, "drawn_turn_rad": drawn_turn}
+    )
+    return T_new, {"grasp_" + k: v for k, v in rec.items()}
 
 
 def extent_between_pads(s: SimState, name: str, T_world_tcp: Mat4) -> tuple[float, float] | None:
@@ -246,4 +287,11 @@ def extent_between_pads(s: SimState, name: str, T_world_tcp: Mat4) -> tuple[floa
     return fp.extent_in_box(tris, np.array([x0, -half, z0]), np.array([x1, half, z1]), 1)
 
 
-__all__ = ["close_gripper", "extent_between_pads", "measure", "open_gripper", "release"]
+__all__ = [
+    "close_gripper",
+    "extent_between_pads",
+    "grasp_noise",
+    "measure",
+    "open_gripper",
+    "release",
+]

@@ -8,6 +8,7 @@ The renderers themselves (:mod:`iras.sim.cameras`) meet the cell through the cam
 
 from __future__ import annotations
 
+import dataclasses
 import functools
 import math
 from collections.abc import Sequence
@@ -23,6 +24,7 @@ from iras.kinematics.errors import KinematicsError
 from iras.kinematics.ik import solve_batch
 from iras.kinematics.motion import joint_path
 from iras.sim.arm import move
+from iras.sim.noise import T_camera_true_camera, overhead_true_pose
 from iras.sim.scene import CameraSource, SceneObject
 from iras.sim.tolerances import IMAGE_TIME
 from iras.types import FloatArray, Mat4
@@ -88,7 +90,42 @@ def take_image(s: SimState, camera: str, at_xy: Sequence[float] | None = None) -
         T_cam = view_from_above(s, xy)
     s.t += IMAGE_TIME
     s.log("image", camera=camera, at_xy=None if at_xy is None else [float(v) for v in at_xy])
-    return s.cameras[camera].render(scene_objects(s), T_cam, s.rng_render)
+    source = s.cameras[camera]
+    T_true = true_camera_pose(s, camera, source, T_cam)
+    if T_true is None:
+        return source.render(scene_objects(s), T_cam, s.rng_render)
+    img = source.render(scene_objects(s), T_true, s.rng_render)
+    return with_nominal_camera(img, T_cam if T_cam is not None else source.T_world_camera)
+
+
+def true_camera_pose(s: SimState, camera: str, source: Any, T_cam: Mat4 | None) -> Mat4 | None:
+    """Where ``camera`` really is when its nominal pose is ``T_cam`` (the source's fixed pose
+    when None): the gripper camera off its mount by the episode's drawn error (in its own
+    frame), the overhead camera moved by its drawn world offset; None when the camera is
+    where it is said to be (no error drawn, or a source without a fixed pose)."""
+    if camera == "gripper" and T_cam is not None:
+        e = s.drawn["camera"]
+        if not any(e.values()):
+            return None
+        return np.asarray(T_cam, dtype=float) @ T_camera_true_camera(e)
+    if camera == "overhead" and T_cam is None:
+        e = s.drawn["overhead"]
+        T_fixed = getattr(source, "T_world_camera", None)
+        if not any(e.values()) or T_fixed is None:
+            return None
+        return overhead_true_pose(T_fixed, e)
+    return None
+
+
+def with_nominal_camera(img: Any, T_world_camera: Mat4) -> Any:
+    """``img`` with the camera model it is handed back with at ``T_world_camera`` (the
+    nominal pose: what the vision module knows) instead of the pose it was rendered from.
+    An image that is not a dataclass with a ``camera`` model is returned as it is."""
+    cam = getattr(img, "camera", None)
+    if not (dataclasses.is_dataclass(img) and dataclasses.is_dataclass(cam)):
+        return img
+    nominal = dataclasses.replace(cam, T_world_camera=np.array(T_world_camera, dtype=float))
+    return dataclasses.replace(img, camera=nominal)
 
 
 def view_from_above(s: SimState, xy: FloatArray) -> Mat4:
@@ -142,4 +179,12 @@ def view_from_above(s: SimState, xy: FloatArray) -> Mat4:
     raise last
 
 
-__all__ = ["R_LOOK_DOWN", "attach_camera", "scene_objects", "take_image", "view_from_above"]
+__all__ = [
+    "R_LOOK_DOWN",
+    "attach_camera",
+    "scene_objects",
+    "take_image",
+    "true_camera_pose",
+    "view_from_above",
+    "with_nominal_camera",
+]

@@ -22,10 +22,12 @@ from iras.geometry.cell import CellModel
 from iras.geometry.parts import PartModel, load_part
 from iras.geometry.transforms import invert
 from iras.interfaces.errors import PathRefused
+from iras.interfaces.noise import NoiseSpec
 from iras.kinematics.collision import CollisionScene
 from iras.kinematics.model import Q_READY, Puma762
 from iras.sim.events import Event
 from iras.sim.faults import FaultRates
+from iras.sim.noise import calibration_rng, draw_episode_errors
 from iras.sim.world import WorldState
 from iras.types import FloatArray, Mat4, Vec6
 
@@ -42,8 +44,14 @@ class SimState:
         cell: the cell layout.
         robot: the arm of that cell (:func:`iras.kinematics.model.load_puma762`).
         parts: the part instances, instance name -> model (:func:`load_instances`).
-        seed: seed of every random draw (throws, faults, sensor noise, renderers).
+        seed: seed of every random draw (throws, faults, sensor noise, renderers, the
+            declared errors).
         faults: fault probabilities.
+        noise: the bounds of the cell's errors (:class:`~iras.interfaces.noise.NoiseSpec`;
+            the default when None). ``cell`` is the layout as it really stands (the caller
+            moves the fixtures: :func:`iras.sim.noise.true_cell` of ``drawn``).
+        drawn: the episode's errors (:func:`iras.sim.noise.draw_episode_errors`), drawn here
+            when None.
 
     Attributes:
         w: the truth (the cell's ``world`` is a copy of it).
@@ -56,6 +64,10 @@ class SimState:
         contact: the peg-hole state after the last mating motion and whether it jammed.
         fixture_open: each fixture's jaw opening (m).
         scene: the collision scene of the arm's moves (kept in step by :meth:`sync_scene`).
+        noise: the declared bounds; drawn: the episode's errors inside them (the truth the
+            tests read; grasps append theirs to ``drawn["grasps"]``).
+        rng_grasp: the generator of the grasps' errors (a stream of its own, like the
+            episode's errors': the other streams draw what they drew without them).
     """
 
     def __init__(
@@ -65,17 +77,29 @@ class SimState:
         parts: dict[str, PartModel],
         seed: int,
         faults: FaultRates,
+        noise: NoiseSpec | None = None,
+        drawn: dict[str, Any] | None = None,
     ):
         self.cell = cell
         self.robot = robot
         self.parts = parts
         self.faults = faults
         seed_seq = np.random.SeedSequence(int(seed))
-        s_throw, s_fault, s_noise, s_render = seed_seq.spawn(4)
+        # spawn(6)'s first four children are spawn(4)'s: the old streams are unchanged
+        # (child 4 is the declared errors' stream: iras.sim.noise.calibration_rng)
+        s_throw, s_fault, s_noise, s_render, _, s_grasp = seed_seq.spawn(6)
         self.rng_throw = np.random.default_rng(s_throw)
         self.rng_fault = np.random.default_rng(s_fault)
         self.rng_noise = np.random.default_rng(s_noise)
         self.rng_render = np.random.default_rng(s_render)
+        self.rng_grasp = np.random.default_rng(s_grasp)
+        self.noise = noise if noise is not None else NoiseSpec()
+        self.drawn: dict[str, Any] = (
+            drawn
+            if drawn is not None
+            else draw_episode_errors(self.noise, calibration_rng(seed), list(cell.fixtures))
+        )
+        self.drawn.setdefault("grasps", [])
         self.max_opening = float(cell.gripper.max_opening)
         self.t = 0.0
         self.events: list[Event] = []

@@ -92,3 +92,8 @@ SEAT_AXIAL_FORCE = 15.0
 #: Standard deviation of the force/torque reading (N, N·m).
 FT_FORCE_NOISE = 0.05
 FT_TORQUE_NOISE = 0.005
+
+#: The truth sensor's Gaussian noise is clipped at this many standard deviations (the same
+#: draw, clipped: the random stream is unchanged), and its bounds are this many sigma wide on
+#: either side (docs/noise.md).
+TRUTH_NOISE_CLIP = 3.0

@@ -4,7 +4,10 @@
 ``locate(part)`` reads the part's true pose from the cell's world state, canonicalizes it into
 a stable pose class and a placement ``(x, y, theta)`` as
 :func:`iras.geometry.placement_transform` takes it, and adds Gaussian noise to ``x``, ``y``
-(``noise_xy_m``, m, per axis) and ``theta`` (``noise_theta_rad``). It is the only sensor that
+(``noise_xy_m``, m, per axis) and ``theta`` (``noise_theta_rad``), each draw clipped at
+:data:`~iras.sim.tolerances.TRUTH_NOISE_CLIP` standard deviations, and reports the bounds
+``±TRUTH_NOISE_CLIP`` sigma about what it reports (``PartDetection.bounds``: they hold the
+truth, which it read, by construction). It is the only sensor that
 may read ``cell.world``: it stands in for vision when vision is not wanted (fast batches, and
 runs whose figures must not depend on vision's accuracy).
 
@@ -28,6 +31,7 @@ from iras.geometry import load_part
 from iras.geometry.stable_poses import canonicalize, classify_orientation
 from iras.geometry.transforms import rotz
 from iras.interfaces.sensor import PartDetection
+from iras.sim.tolerances import TRUTH_NOISE_CLIP
 
 
 def placement_of(
@@ -53,7 +57,9 @@ def placement_of(
 
 
 class TruthSensor:
-    """Locate parts from the simulator's world state, with Gaussian noise.
+    """Locate parts from the simulator's world state, with Gaussian noise clipped at
+    :data:`~iras.sim.tolerances.TRUTH_NOISE_CLIP` sigma, and its bounds (see the module
+    docstring).
 
     Args:
         cell: the simulated cell (:class:`iras.sim.cell.KinematicCell`); its ``world`` is read.
@@ -92,12 +98,24 @@ class TruthSensor:
         if part in _clamped(world):
             raise SensingFailure(part, "not_found", "the part is clamped in a fixture")
         cls, x, y, theta = placement_of(part, poses[part], self.cell.parts.get(part))
+        k = TRUTH_NOISE_CLIP
         if self.noise_xy_m:
-            x += float(self.rng.normal(0.0, self.noise_xy_m))
-            y += float(self.rng.normal(0.0, self.noise_xy_m))
+            x += float(
+                np.clip(
+                    self.rng.normal(0.0, self.noise_xy_m), -k * self.noise_xy_m, k * self.noise_xy_m
+                )
+            )
+            y += float(
+                np.clip(
+                    self.rng.normal(0.0, self.noise_xy_m), -k * self.noise_xy_m, k * self.noise_xy_m
+                )
+            )
         if self.noise_theta_rad:
-            theta += float(self.rng.normal(0.0, self.noise_theta_rad))
+            s_th = self.noise_theta_rad
+            theta += float(np.clip(self.rng.normal(0.0, s_th), -k * s_th, k * s_th))
             theta = math.atan2(math.sin(theta), math.cos(theta))
+        hx, hth = k * self.noise_xy_m, k * self.noise_theta_rad
+        bounds = ((x - hx, y - hx, theta - hth), (x + hx, y + hx, theta + hth))
         ms = (time.perf_counter() - t0) * 1e3
         return PartDetection(
             part,
@@ -108,6 +126,7 @@ class TruthSensor:
             source=self.source,
             ms=ms,
             info={"noise_xy_m": self.noise_xy_m, "noise_theta_rad": self.noise_theta_rad},
+            bounds=bounds,
         )
 
 
