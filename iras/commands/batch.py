@@ -19,7 +19,12 @@ from typing import Any
 import numpy as np
 
 from iras.commands._output import emit_json, say
-from iras.commands.run import add_scenario_arguments, scenario_from_args
+from iras.commands.run import (
+    add_noise_arguments,
+    add_scenario_arguments,
+    noise_from_args,
+    scenario_from_args,
+)
 from iras.errors import InvalidValue
 
 HELP = (
@@ -50,13 +55,22 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help="truth (default: the simulator's truth with the scenario's "
         "noise, fast) or vision (the 2-D vision module)",
     )
+    add_noise_arguments(parser)
 
 
-def _init(scenario, sensor: str, plan_dict: dict, data_folders: tuple = ()) -> None:
+def _init(
+    scenario,
+    sensor: str,
+    plan_dict: dict,
+    data_folders: tuple = (),
+    noise=None,
+    uncertainty: bool = True,
+) -> None:
     """Set up a worker: ``scenario`` is the parent's :class:`~iras.harness.scenario.Scenario`
     (overrides applied); its rule files are loaded here too (a worker's Prolog starts
     without them). ``data_folders``: the parent's user data folders (a forkserver keeps the
-    environment of its start, which may be another batch's)."""
+    environment of its start, which may be another batch's). ``noise`` (a NoiseSpec; the
+    scenario's when None) and ``uncertainty`` go to the :class:`EpisodeRunner`."""
     global _runner
     from iras.datafolders import ENV, set_data_folders
     from iras.harness.episode import EpisodeRunner
@@ -70,7 +84,13 @@ def _init(scenario, sensor: str, plan_dict: dict, data_folders: tuple = ()) -> N
         from iras.planning.planner import load_rules
 
         load_rules(scenario.rules)
-    _runner = EpisodeRunner(scenario, sensor=sensor, plan=Plan.from_dict(plan_dict))
+    _runner = EpisodeRunner(
+        scenario,
+        sensor=sensor,
+        plan=Plan.from_dict(plan_dict),
+        noise=noise,
+        uncertainty=uncertainty,
+    )
 
 
 def _one(job: tuple[int, str]) -> dict[str, Any]:
@@ -159,8 +179,13 @@ def run_batch(
     progress: bool = True,
     goal: str | None = None,
     rules: Sequence[str] = (),
+    noise=None,
+    uncertainty: bool = True,
 ) -> dict[str, Any]:
     """Run the episodes and return the summary (see :func:`summarize`) with ``rows``.
+
+    ``noise`` is the cell's declared accuracy (a NoiseSpec; the scenario's when None),
+    ``uncertainty`` whether execution checks the actions' uncertainty; both reach every worker.
 
     ``scenario`` is a :class:`~iras.harness.scenario.Scenario` or a scenario name or file;
     ``goal`` and ``rules`` override it (:meth:`~iras.harness.scenario.Scenario.with_overrides`).
@@ -179,6 +204,8 @@ def run_batch(
     get_engine()  # SetupError (no usable SWI-Prolog) too, with its message and exit 2
     sc = load_scenario(scenario) if isinstance(scenario, str) else scenario
     sc = sc.with_overrides(goal=goal, rules=rules)
+    if noise is None:
+        noise = sc.noise
     t_plan = time.perf_counter()
     plan, info = plan_goal(sc.goal, rules=sc.rules)
     plan_ms = (time.perf_counter() - t_plan) * 1e3
@@ -194,7 +221,7 @@ def run_batch(
     rows: list[dict[str, Any]] = []
     t0 = time.perf_counter()
     if jobs <= 1:
-        _init(sc, sensor, plan_dict)
+        _init(sc, sensor, plan_dict, (), noise, uncertainty)
         for j in jobs_list:
             rows.append(_one(j))
             if progress:
@@ -202,7 +229,9 @@ def run_batch(
     else:
         ctx = mp.get_context("forkserver" if sys.platform != "win32" else "spawn")
         with ctx.Pool(
-            jobs, initializer=_init, initargs=(sc, sensor, plan_dict, user_folders())
+            jobs,
+            initializer=_init,
+            initargs=(sc, sensor, plan_dict, user_folders(), noise, uncertainty),
         ) as pool:
             for r in pool.imap_unordered(_one, jobs_list, chunksize=1):
                 rows.append(r)
@@ -220,6 +249,8 @@ def run_batch(
         goal=sc.goal,
         rules=list(sc.rules),
         sensor=sensor,
+        noise=noise.spec(),
+        uncertainty=bool(uncertainty),
         wall_s=round(wall, 2),
         episodes_per_s=round(trials / wall, 3) if wall > 0 else None,
         task_plan={
@@ -237,7 +268,18 @@ def run(args: argparse.Namespace) -> int:
     check_counts(args.trials, args.jobs, args.seed)
     jobs = min(args.jobs, os.cpu_count() or 1, args.trials) if args.jobs > 1 else 1
     sc = scenario_from_args(args)
-    out = run_batch(args.trials, args.seed, jobs, args.faults, sc, args.sensor, progress=True)
+    noise = noise_from_args(args, sc)
+    out = run_batch(
+        args.trials,
+        args.seed,
+        jobs,
+        args.faults,
+        sc,
+        args.sensor,
+        progress=True,
+        noise=noise,
+        uncertainty=args.uncertainty == "on",
+    )
     if args.json:
         rows = out.pop("rows")
         out["failed"] = [r for r in rows if not r["success"]][:20]
@@ -247,7 +289,8 @@ def run(args: argparse.Namespace) -> int:
         say(
             f"{out['trials']} episodes of {out['scenario']} (seeds {args.seed}.."
             f"{args.seed + args.trials - 1}), {jobs} worker(s), sensor {out['sensor']}, "
-            f"faults {out['faults']}"
+            f"faults {out['faults']}, noise {out['noise'] or 'none'}, uncertainty checks "
+            f"{'on' if out['uncertainty'] else 'off'}"
         )
         if args.goal is not None or out["rules"]:
             rules = ", ".join(out["rules"]) if out["rules"] else "none"

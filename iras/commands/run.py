@@ -28,6 +28,54 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "runs episodes end to end); truth: the simulator's truth with the "
         "scenario's noise",
     )
+    add_noise_arguments(parser)
+
+
+def add_noise_arguments(parser: argparse.ArgumentParser) -> None:
+    """``--noise SPEC`` and ``--uncertainty on|off`` (shared by ``iras run`` and ``iras batch``)."""
+    from iras.interfaces.noise import KEYS
+
+    parser.add_argument(
+        "--noise",
+        default=None,
+        metavar="SPEC",
+        help="the cell's declared accuracy, key=value pairs separated by commas, overriding "
+        "the scenario's noise keys it names: camera_xy_mm, camera_theta_deg (gripper camera "
+        "hand-eye error), overhead_xy_mm, pixel_sigma (grey levels), blur_px (pixels), "
+        "clamp_xy_mm, clamp_theta_deg (clamp placement), grasp_shift_mm, grasp_turn_deg; "
+        f"e.g. camera_xy_mm=2,clamp_xy_mm=1 (keys: {', '.join(KEYS)}; docs/noise.md)",
+    )
+    parser.add_argument(
+        "--uncertainty",
+        choices=("on", "off"),
+        default="on",
+        help="check each action's success conditions over the uncertainty bounds before "
+        "the action (default on)",
+    )
+
+
+def noise_from_args(args: argparse.Namespace, scenario):
+    """The :class:`~iras.interfaces.noise.NoiseSpec` of a run: the scenario's ``noise`` with
+    the keys ``--noise`` names replaced by its values.
+
+    Raises:
+        InvalidValue: ``--noise`` is not a SPEC (unknown key, not key=value, negative, NaN).
+    """
+    return merge_noise(scenario.noise, getattr(args, "noise", None))
+
+
+def merge_noise(base, spec: str | None):
+    """``base`` (a NoiseSpec) with the keys SPEC names set to SPEC's values (a key given as 0
+    sets it to 0; ``pixel_sigma=...``, ``blur_px=...`` replace the cameras' setting)."""
+    import dataclasses
+
+    from iras.interfaces.noise import KEYS, parse_noise
+
+    if spec is None or not spec.strip():
+        return base
+    parsed = parse_noise(spec, where="--noise")
+    named = [p.split("=", 1)[0].strip() for p in spec.split(",") if p.strip()]
+    return dataclasses.replace(base, **{KEYS[k][0]: getattr(parsed, KEYS[k][0]) for k in named})
 
 
 def add_scenario_arguments(parser: argparse.ArgumentParser) -> None:
@@ -132,10 +180,15 @@ def run(args: argparse.Namespace) -> int:
     faults = parse_faults(args.faults)
     sensor = args.sensor or default_sensor()
     sc = scenario_from_args(args)
-    runner = EpisodeRunner(sc, sensor=sensor)
+    noise = noise_from_args(args, sc)
+    uncertainty = args.uncertainty == "on"
+    runner = EpisodeRunner(sc, sensor=sensor, noise=noise, uncertainty=uncertainty)
     res = runner.run(args.seed, faults)
     if args.json:
         out = {"ok": res.success, **episode_json(res)}
+        out["noise"] = noise.spec()
+        out["noise_drawn"] = runner.last_cell.noise_drawn if runner.last_cell else None
+        out["uncertainty"] = uncertainty
         out.setdefault("goal", sc.goal)
         out.setdefault("rules", list(sc.rules))
         if "goal_checks" not in out and getattr(res, "goal_checks", None):
@@ -151,6 +204,11 @@ def run(args: argparse.Namespace) -> int:
             f"{' (default)' if args.sensor is None else ''}, faults {faults.as_spec()}; "
             f"task plan: {len(runner.plan.actions)} actions ({runner.plan_info.cache} cache)"
         )
+        if not noise.is_default or not uncertainty:
+            say(
+                f"noise {noise.spec() or 'none'}; uncertainty checks "
+                f"{'on' if uncertainty else 'off'}"
+            )
         if args.goal is not None or sc.rules:
             rules = ", ".join(sc.rules) if sc.rules else "none"
             say(f"goal {sc.goal}; rules {rules}")

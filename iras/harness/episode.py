@@ -33,6 +33,7 @@ from iras.execution.planner import ExecutionPlanner
 from iras.execution.session import EpisodeResult, Execution
 from iras.geometry import load_cell
 from iras.harness.scenario import Scenario, load_scenario
+from iras.interfaces.noise import NoiseSpec
 from iras.kinematics.errors import KinematicsError
 from iras.kinematics.model import load_puma762
 from iras.planning.plan import Plan
@@ -56,6 +57,11 @@ class EpisodeRunner:
         scenario: a :class:`Scenario` or its name (or file).
         sensor: ``"truth"`` (the simulator's truth with the scenario's noise) or ``"vision"``.
         plan: a plan computed elsewhere (a batch's parent process), reused as it is.
+        noise: the cell's declared accuracy (:class:`~iras.interfaces.noise.NoiseSpec`); None:
+            the scenario's (its ``noise`` object; none when it has none). The cell draws its
+            errors inside it, the sensor reports bounds with it, the execution reasons with it.
+        uncertainty: let the execution check each action's uncertainty before it
+            (``--uncertainty on|off``).
 
     Raises:
         InvalidValue: unknown sensor or scenario.
@@ -69,11 +75,17 @@ class EpisodeRunner:
         scenario: Scenario | str = "peg_in_block_clamp",
         sensor: str = "truth",
         plan: Plan | None = None,
+        noise: NoiseSpec | None = None,
+        uncertainty: bool = True,
     ):
         from iras.errors import InvalidValue
         from iras.planning import PlanInfo, plan_goal
 
         self.scenario = load_scenario(scenario) if isinstance(scenario, str) else scenario
+        self.noise = noise if noise is not None else self.scenario.noise
+        if not isinstance(self.noise, NoiseSpec):
+            raise InvalidValue("noise", noise, "must be a NoiseSpec")
+        self.uncertainty = bool(uncertainty)
         if sensor not in SENSORS:
             raise InvalidValue("sensor", sensor, f"use {' or '.join(SENSORS)}")
         self.sensor_kind = sensor
@@ -102,6 +114,7 @@ class EpisodeRunner:
         for p, m in self.parts.items():
             self.planner.regrasp_planner(p, m).gstar  # noqa: B018 (load G* once per process)
         self._vision = None
+        self.last_cell = None
         if self.sensor_kind == "vision":
             self.vision_data()  # trains what the parts need before the first episode
 
@@ -129,10 +142,11 @@ class EpisodeRunner:
     def make_sensor(self, cell, seed: int):
         """The sensor of an episode; the cell's cameras are attached whichever it is (a
         user's executor may take images)."""
-        from iras.sim.cameras import gripper_camera, overhead_camera
+        from iras.sim.cameras import gripper_camera, overhead_camera, settings_for_noise
 
-        cell.attach_camera("overhead", overhead_camera())
-        cell.attach_camera("gripper", gripper_camera())
+        st = settings_for_noise(self.noise)
+        cell.attach_camera("overhead", overhead_camera(st))
+        cell.attach_camera("gripper", gripper_camera(st))
         if self.sensor_kind == "truth":
             from iras.sim.truth_sensor import TruthSensor
 
@@ -148,6 +162,7 @@ class EpisodeRunner:
             calibration=vd.calibration,
             fixtures_xy=fixture_points(self.cell_model),
             models=self.parts,
+            noise=self.noise,
         )
 
     def vision_data(self):
@@ -175,6 +190,8 @@ class EpisodeRunner:
             self.planner,
             self.parts,
             res,
+            noise=self.noise,
+            uncertainty=self.uncertainty,
         )
 
     def run(self, seed: int = 0, faults: FaultRates | None = None) -> EpisodeResult:
@@ -184,7 +201,10 @@ class EpisodeRunner:
         t_start = time.perf_counter()
         res = EpisodeResult(seed=seed, scenario=self.scenario.name, sensor=self.sensor_kind)
         res.faults = {"rates": faults.as_spec(), "injected": {}}
-        cell = KinematicCell(self.cell_model, parts=self.parts, seed=seed, faults=faults)
+        cell = KinematicCell(
+            self.cell_model, parts=self.parts, seed=seed, faults=faults, noise=self.noise
+        )
+        self.last_cell = cell  # the truth of the last episode (noise_drawn, for reports)
         res.thrown = {e.kind: e.data for e in cell.events if e.kind == "throw"}.get(
             "throw", {}
         ).get("parts", {})

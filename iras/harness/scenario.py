@@ -9,7 +9,11 @@ A scenario file lives in ``iras/data/scenarios/<name>.json`` (or anywhere, given
      "parts": {"peg_a": "peg2", "block2": "block2"},   # instance -> model (or a list of names)
      "rules": ["my_rules.pl"],                # relative to the scenario file's folder
      "regrasp_area": "regrasp_area",
-     "sensor_noise": {"xy_m": 0.0005, "theta_rad": 0.005}}
+     "sensor_noise": {"xy_m": 0.0005, "theta_rad": 0.005},
+     "noise": {"camera_xy_mm": 1, "clamp_xy_mm": 0.5}}   # the cell's declared accuracy
+
+``noise`` holds the keys of :data:`iras.interfaces.noise.KEYS` in their units (``docs/noise.md``);
+``iras run --noise SPEC`` overrides the keys it names.
 
 Files of format ``iras-scenario/1`` (``parts`` a list, ``held`` and ``base`` naming the final
 mate) still load; ``held`` and ``base`` are not needed any more: the goal says what must hold.
@@ -34,6 +38,7 @@ from typing import Any
 
 from iras.datafolders import find_file, names, origin, shipped_folder
 from iras.errors import InvalidValue, RuleFileError
+from iras.interfaces.noise import NoiseSpec, parse_noise
 
 #: The shipped scenarios (user data folders come first: :mod:`iras.datafolders`).
 SCENARIO_DIR = shipped_folder() / "scenarios"
@@ -44,6 +49,7 @@ DEFAULT = "peg_in_block_clamp"
 
 _KEYS_V2 = frozenset(
     {"format", "name", "description", "goal", "parts", "rules", "regrasp_area", "sensor_noise"}
+    | {"noise"}
 )
 _KEYS_V1 = frozenset(
     {"format", "name", "description", "goal", "parts", "held", "base", "regrasp_area"}
@@ -112,6 +118,8 @@ class Scenario:
         regrasp_area: the cell area of the regrasp slots.
         noise_xy_m: standard deviation of the truth sensor's x and y (m, per axis).
         noise_theta_rad: standard deviation of its yaw (rad).
+        noise: the cell's declared accuracy (:class:`~iras.interfaces.noise.NoiseSpec`, the
+            file's ``noise`` object; the default when it has none).
         description: a sentence for people.
         path: the scenario file (absolute), or None for one made in code.
     """
@@ -123,6 +131,7 @@ class Scenario:
     regrasp_area: str = "regrasp_area"
     noise_xy_m: float = 0.0
     noise_theta_rad: float = 0.0
+    noise: NoiseSpec = field(default_factory=NoiseSpec)
     description: str = ""
     path: str | None = field(default=None, compare=False)
 
@@ -168,6 +177,8 @@ class Scenario:
             "regrasp_area": self.regrasp_area,
             "sensor_noise": {"xy_m": self.noise_xy_m, "theta_rad": self.noise_theta_rad},
         }
+        if not self.noise.is_default:
+            d["noise"] = self.noise.as_dict()
         return d
 
 
@@ -321,6 +332,7 @@ def _load(path: Path) -> Scenario:
         if not (math.isfinite(v) and v >= 0):
             raise bad(f"sensor_noise.{k}", v, "must be a finite number >= 0")
         values[k] = v
+    cell_noise = parse_noise(d.get("noise"), where=f"noise in {where}")
     return Scenario(
         name=name.strip(),
         goal=goal,
@@ -329,6 +341,7 @@ def _load(path: Path) -> Scenario:
         regrasp_area=area,
         noise_xy_m=values["xy_m"],
         noise_theta_rad=values["theta_rad"],
+        noise=cell_noise,
         description=description,
         path=str(path),
     )
