@@ -39,7 +39,9 @@ import numpy as np
 
 from iras.errors import InvalidValue, IrasError, SensingFailure, UnknownPart
 from iras.geometry.cell import CellModel, load_cell
+from iras.interfaces.noise import NoiseSpec
 from iras.interfaces.sensor import PartDetection
+from iras.sensing.bounds import vision_bounds
 from iras.sensing.calibration import TwoPlaneCalibration
 from iras.sensing.exemplars import (
     CALIBRATION_FILE,
@@ -122,6 +124,9 @@ class VisionSensor:
             its own instance. Components are classified against the classes of these models
             only (``peg`` and ``peg2`` look the same: with both, a peg2 could be taken for a
             peg).
+        noise: the cell's declared accuracy (:class:`~iras.interfaces.noise.NoiseSpec`; none
+            when None): its gripper-camera calibration bounds enter the detections' ``bounds``
+            (:mod:`iras.sensing.bounds`).
 
     Attributes:
         instances: instance -> model.
@@ -148,8 +153,12 @@ class VisionSensor:
         fixtures_xy: list[tuple[float, float]] | None = None,
         max_looks: int | None = None,
         models: Mapping[str, str] | None = None,
+        noise: NoiseSpec | None = None,
     ):
         self.cell = cell
+        self.noise = noise if noise is not None else NoiseSpec()
+        if not isinstance(self.noise, NoiseSpec):
+            raise InvalidValue("noise", noise, "must be a NoiseSpec")
         try:
             self.exemplars = exemplars or ExemplarSet.load(EXEMPLAR_FILE)
             self.calibration = calibration or TwoPlaneCalibration.load(CALIBRATION_FILE)
@@ -546,6 +555,17 @@ class VisionSensor:
     ) -> PartDetection:
         pose = r.pose
         gripper_ms = sum(lk.ms for lk in trace.looks)
+        look = next(lk for lk in trace.looks if any(x is r for x in lk.results))
+        bounds = vision_bounds(
+            float(pose.xy[0]),
+            float(pose.xy[1]),
+            float(pose.theta),
+            pose.corners_world,
+            float(pose.rms),
+            look.image.camera.T_world_camera,
+            self.noise.camera_xy_m,
+            self.noise.camera_theta_rad,
+        )
         return PartDetection(
             part,
             r.pose_class,
@@ -582,4 +602,5 @@ class VisionSensor:
                 ],
                 "wall_ms": (time.perf_counter() - t_start) * 1e3,
             },
+            bounds=bounds,
         )

@@ -124,3 +124,11 @@ ALIKE_D2 = 25.0
 #: ``locate(..., avoid_xy=...)``: an object whose outline passes within this of an avoid
 #: point is the other instance known to lie there (m).
 AVOID_MARGIN = 0.003
+
+#: The vision bounds (:mod:`iras.sensing.bounds`): the multiple of the pose fit's corner
+#: residual, and the floors of the position (m, per axis) and angle (rad) half-widths that
+#: cover the edges' common bias. Measured in docs/noise.md (coverage >= 99.9 % of located
+#: parts at the default noise and at pixel_sigma=6, blur_px=1.5).
+BOUND_K_FIT = 4.0
+BOUND_XY_FLOOR = 0.0004
+BOUND_THETA_FLOOR = 0.003
