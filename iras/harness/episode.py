@@ -114,7 +114,7 @@ class EpisodeRunner:
         for p, m in self.parts.items():
             self.planner.regrasp_planner(p, m).gstar  # noqa: B018 (load G* once per process)
         self._vision = None
-        self.last_cell = None
+        self.last_cell: Any = None  # the KinematicCell of the last episode
         if self.sensor_kind == "vision":
             self.vision_data()  # trains what the parts need before the first episode
 

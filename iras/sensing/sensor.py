@@ -554,6 +554,7 @@ class VisionSensor:
         t_start: float,
     ) -> PartDetection:
         pose = r.pose
+        assert pose is not None and r.pose_class is not None  # a clean component has both
         gripper_ms = sum(lk.ms for lk in trace.looks)
         look = next(lk for lk in trace.looks if any(x is r for x in lk.results))
         bounds = vision_bounds(

@@ -97,6 +97,7 @@ class CameraRig:
             return with_nominal_camera(img, T)
         if camera == "overhead" and any(self.drawn["overhead"].values()):
             T_fixed = r.T_world_camera
+            assert T_fixed is not None  # the overhead camera has its fixed pose
             img = r.render(
                 self.objects, overhead_true_pose(T_fixed, self.drawn["overhead"]), self.rng
             )

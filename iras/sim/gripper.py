@@ -221,7 +221,7 @@ def close_gripper(s: SimState) -> float:
         shift[2] = 0.0
     T_part = w.T_world_part[name].copy()
     T_part[:3, 3] += shift
-    extra = {}
+    extra: dict[str, float] = {}
     if s.noise.grasp_shift_m > 0.0 or s.noise.grasp_turn_rad > 0.0:
         T_part, extra = grasp_noise(s, name, T_tcp, T_part)
     w.T_world_part[name] = T_part

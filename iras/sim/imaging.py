@@ -12,7 +12,7 @@ import dataclasses
 import functools
 import math
 from collections.abc import Sequence
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, cast
 
 import numpy as np
 import trimesh
@@ -95,7 +95,8 @@ def take_image(s: SimState, camera: str, at_xy: Sequence[float] | None = None) -
     if T_true is None:
         return source.render(scene_objects(s), T_cam, s.rng_render)
     img = source.render(scene_objects(s), T_true, s.rng_render)
-    return with_nominal_camera(img, T_cam if T_cam is not None else source.T_world_camera)
+    T_nominal = T_cam if T_cam is not None else getattr(source, "T_world_camera", None)
+    return with_nominal_camera(img, T_nominal)
 
 
 def true_camera_pose(s: SimState, camera: str, source: Any, T_cam: Mat4 | None) -> Mat4 | None:
@@ -121,11 +122,13 @@ def with_nominal_camera(img: Any, T_world_camera: Mat4) -> Any:
     """``img`` with the camera model it is handed back with at ``T_world_camera`` (the
     nominal pose: what the vision module knows) instead of the pose it was rendered from.
     An image that is not a dataclass with a ``camera`` model is returned as it is."""
-    cam = getattr(img, "camera", None)
+    cam: Any = getattr(img, "camera", None)
     if not (dataclasses.is_dataclass(img) and dataclasses.is_dataclass(cam)):
         return img
-    nominal = dataclasses.replace(cam, T_world_camera=np.array(T_world_camera, dtype=float))
-    return dataclasses.replace(img, camera=nominal)
+    nominal = dataclasses.replace(
+        cast(Any, cam), T_world_camera=np.array(T_world_camera, dtype=float)
+    )
+    return dataclasses.replace(cast(Any, img), camera=nominal)
 
 
 def view_from_above(s: SimState, xy: FloatArray) -> Mat4:
