@@ -33,6 +33,7 @@ from iras.execution.recovery import insert_with_search, spiral_tries
 from iras.execution.tolerances import (
     FINE_MOTION_MAX_RADIUS,
     MATE_STOP_SHORT,
+    OPEN_WIDER_MARGIN,
     REGRASP_YAW_STEP,
     RETREAT_DISTANCE,
     SETDOWN_CLEARANCE,
@@ -132,22 +133,29 @@ def run_pickup(ctx, a: PlannedAction) -> str | None:
             ctx.reset_part(part, gvar)
             return None
         q_approach, q_grasp = rr.q_approach[0], rr.q_target[0]
+    opening = None  # the jaws' opening on the approach when the reasoning widens it
     rec = ctx.uncertainty_check("pickup", a, part, grasp, b.T_world_part)
     if rec is not None and rec.holds is False:
-        # Sec. VIII item 5: look again (a fresh gripper-camera look bounds the pose anew)
-        if ctx.decided.get(("look_again", a.id), 0) >= 1:
-            raise rec.too_large(["look_again"])
-        ctx.decided[("look_again", a.id)] = 1
-        ctx.note_strategy(rec, "look_again")
-        ctx.relocate(part, pvar, "uncertainty: look again")
-        ctx.reset_part(part, gvar)
-        return None
+        opening = _wider_opening(ctx, rec, part, grasp, b.T_world_part, q_approach)
+        if opening is None:
+            # Sec. VIII item 5: look again (a fresh look bounds the pose anew)
+            if ctx.decided.get(("look_again", a.id), 0) >= 1:
+                raise rec.too_large(["open_wider", "look_again"])
+            ctx.decided[("look_again", a.id)] = 1
+            ctx.note_strategy(rec, "look_again")
+            ctx.relocate(part, pvar, "uncertainty: look again")
+            ctx.reset_part(part, gvar)
+            return None
+        q_approach, q_grasp = opening[1], opening[2]
+        opening = opening[0]
     believed = (np.array(b.T_world_part), b.alternatives, b.pose_class)
     rivals = [
         w for _, w in reading_widths(ctx.belief.models[part], b.alternatives, grasp, believed[0])
     ]
     try:
-        ctx.monitor.pickup(part, grasp, q_approach, q_grasp, a.text, rival_widths=rivals)
+        ctx.monitor.pickup(
+            part, grasp, q_approach, q_grasp, a.text, rival_widths=rivals, opening=opening
+        )
     except PickupFailed as e:
         ctx.recover("pickup_failed", part=part, reason=e.reason)
         ctx.reset_part(part, gvar, lost=True)
@@ -159,6 +167,42 @@ def run_pickup(ctx, a: PlannedAction) -> str | None:
     if ctx.unc is not None:
         ctx.unc.picked(part, ctx.belief.models[part], grasp, believed[0])
     return f"grasp {grasp_id}, jaw width ok"
+
+
+def _wider_opening(ctx, rec, part, grasp, T_world_part, q_ref):
+    """Eq. 11's tolerance is half the spare opening of the jaws: open them wider, so that
+    the bound of the grasp point's offset along the closing axis fits with
+    ``OPEN_WIDER_MARGIN`` to spare, when the gripper opens that far, the wider pads clear
+    the other parts and the arm still reaches the grasp along a free line. Returns
+    ``(opening, q_approach, q_grasp)``, or None when it cannot (the strategy is noted)."""
+    from iras.uncertainty import check, pickup_condition
+
+    need = grasp.width + 2.0 * (
+        max(abs(float(rec.result.inf.min())), abs(float(rec.result.sup.max()))) + OPEN_WIDER_MARGIN
+    )
+    if need > ctx.cell_model.gripper.max_opening:
+        return None
+    cond = pickup_condition(T_world_part, grasp.T_part_tcp, grasp.width, need)
+    unc = ctx.unc.parts.get(part)
+    if unc is None or not check(cond, unc.box | ctx.unc.grip).holds:
+        return None
+    if not jaws_clear(ctx.belief, part, grasp, T_world_part, ctx.cell_model.gripper, need):
+        return None
+    with ctx.timing("execution_planning"):
+        rr = reachable(
+            ctx.robot,
+            ctx.scene,
+            [grasp],
+            T_world_part,
+            approach=table_approach(ctx),
+            q_ref=q_ref,
+            check_line=True,
+            opening=need,
+        )
+    if not rr.feasible[0]:
+        return None
+    ctx.note_strategy(rec, f"open_wider (to {need * 1000:.1f} mm)")
+    return need, rr.q_approach[0], rr.q_target[0]
 
 
 def run_putdown(ctx, a: PlannedAction) -> str | None:

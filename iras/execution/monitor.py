@@ -346,19 +346,30 @@ class Monitor:
         return np.vstack(pts)
 
     # -- actions ----------------------------------------------------------------------------
-    def pickup(self, part: str, grasp, q_approach, q_grasp, action: str, rival_widths=()) -> float:
+    def pickup(
+        self,
+        part: str,
+        grasp,
+        q_approach,
+        q_grasp,
+        action: str,
+        rival_widths=(),
+        opening: float | None = None,
+    ) -> float:
         """Pick ``part`` up with ``grasp`` (geometry's Grasp); returns the measured width.
 
         ``rival_widths``: the widths the jaws would measure if the part lay as another
         reading of its detection has it (a probing grasp): a width nearer one of them than
-        the grasp's by :data:`JAW_WIDTH_RESOLUTION` fails the pickup too.
+        the grasp's by :data:`JAW_WIDTH_RESOLUTION` fails the pickup too. ``opening``: the
+        jaws' opening on the approach (m; the grasp's pre-grasp opening when None).
 
         Raises:
             PickupFailed: the jaws closed on nothing or on something of another width (or
                 of a rival reading's width), or the part slipped out while lifting. The
                 gripper is opened again and the arm retreats; the part's pose is then unknown.
         """
-        self.open_to(min(grasp.pregrasp_opening, self.gripper.max_opening))
+        wide = grasp.pregrasp_opening if opening is None else opening
+        self.open_to(min(wide, self.gripper.max_opening))
         self.transfer(q_approach, acting_on=part)
         self.approach(q_approach, q_grasp, acting_on=part)
         width = self.close()

@@ -369,6 +369,11 @@ class ExecNetwork:
         (``slot_free`` added: putdown consumes it, pickup frees it again, as the cell's
         knowledge base says of its areas)."""
         a = instantiate("pickup", (part, grasp, from_pos))
+        # the pickup template's check (actions.pl: uncertainty_check(pickup, [Object, Grasp,
+        # Pos])), which the schemas of the validator do not carry
+        a = replace(
+            a, uncertainty_check=("uncertainty_check", "pickup", ("[]", part, grasp, from_pos))
+        )
         if from_pos in self.slot_of:
             area, slot = self.slot_of[from_pos]
             a = replace(a, add=(*a.add, ("slot_free", area, slot)))

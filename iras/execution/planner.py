@@ -432,14 +432,17 @@ def _joint_cost(q, q_ref) -> float:
     return float(np.abs(np.asarray(q) - np.asarray(q_ref)).max())
 
 
-def jaws_clear(belief: Belief, part: str, grasp, T_world_part, gripper) -> bool:
+def jaws_clear(
+    belief: Belief, part: str, grasp, T_world_part, gripper, opening: float | None = None
+) -> bool:
     """True when no other known part reaches into the space between the open jaw pads
-    (TCP frame box: the pads' x and z extent, the pre-grasp opening across), with a margin."""
+    (TCP frame box: the pads' x and z extent, the pre-grasp opening, or ``opening`` (m),
+    across), with a margin."""
     T_world_tcp = np.asarray(T_world_part) @ grasp.T_part_tcp
     T_tcp_world = np.linalg.inv(T_world_tcp)
     x0, x1 = gripper.pad_x
     z0, z1 = gripper.pad_z
-    half = grasp.pregrasp_opening / 2.0 + PUTDOWN_GAP / 4
+    half = (grasp.pregrasp_opening if opening is None else opening) / 2.0 + PUTDOWN_GAP / 4
     lo = np.array([x0 - PUTDOWN_GAP / 4, -half, z0 - PUTDOWN_GAP / 4])
     hi = np.array([x1 + PUTDOWN_GAP / 4, half, z1 + PUTDOWN_GAP / 4])
     for other in belief.parts.values():

@@ -52,6 +52,9 @@ SPIRAL_MAX_RADIUS = 0.004
 #: axis (its strategy for a mate whose check fails): beyond it the episode ends before the
 #: mate with the bound and this limit as its reason.
 FINE_MOTION_MAX_RADIUS = 0.008
+#: When the uncertainty reasoning opens the jaws wider for a pickup, the bound of the grasp
+#: point's offset along the closing axis fits with this much to spare on each side (m).
+OPEN_WIDER_MARGIN = 0.001
 #: The first trial offset follows the lateral force reading by this gain (m/N).
 FORCE_GUIDE_GAIN = 0.00005
 

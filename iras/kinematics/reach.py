@@ -343,6 +343,7 @@ def reachable(
     ignore: Collection[str] = (),
     held_ignore: Collection[str] = (),
     check_line: bool = False,
+    opening: float | None = None,
 ) -> ReachResult:
     """``reachable(Grasp, Pos, ApproachPt)`` for every grasp of a set.
 
@@ -359,6 +360,9 @@ def reachable(
         ignore: obstacles not checked (e.g. ``"part/<name>"`` when the part is held).
         held_ignore: obstacles the held part may touch at the target (for set-down poses).
         check_line: also check the straight line from approach to target.
+        opening: the jaws' opening on the approach (m) for every grasp, instead of each
+            grasp's pre-grasp opening (the uncertainty reasoning opens wider); at most the
+            gripper's maximum.
 
     Returns:
         A :class:`ReachResult` with one row per grasp.
@@ -366,9 +370,10 @@ def reachable(
     gs = GraspSet.of(grasps)
     T_tgt = np.asarray(T_world_part, dtype=float) @ gs.T_part_tcp
     T_app = approach_poses(T_tgt, approach)
-    opening = np.minimum(gs.pregrasp_opening, scene.max_opening)
+    wide = gs.pregrasp_opening if opening is None else np.full(len(gs.ids), float(opening))
+    widths = np.minimum(wide, scene.max_opening)
     return _constrain(
-        robot, scene, gs.ids, T_tgt, T_app, opening, q_ref, ignore, held_ignore, check_line
+        robot, scene, gs.ids, T_tgt, T_app, widths, q_ref, ignore, held_ignore, check_line
     )
 
 
