@@ -22,6 +22,7 @@ import io
 import json
 import os
 import sys
+import tempfile
 import zipfile
 from collections.abc import Callable, Iterable, Mapping
 from pathlib import Path
@@ -48,12 +49,35 @@ report: Callable[[str], None] = _to_stderr
 
 def cache_root() -> Path:
     """The cache root (not created here): ``$IRAS_CACHE_DIR``, ``$XDG_CACHE_HOME/iras`` or
-    ``~/.cache/iras``."""
+    ``~/.cache/iras``; when none of them names a usable place (``HOME`` empty or not an
+    absolute path, say) a folder of the temporary directory, ``iras-cache-<uid>``, with one
+    warning per process."""
     root = os.environ.get("IRAS_CACHE_DIR")
     if root:
         return Path(root)
     xdg = os.environ.get("XDG_CACHE_HOME")
-    return (Path(xdg) if xdg else Path.home() / ".cache") / "iras"
+    if xdg and Path(xdg).is_absolute():
+        return Path(xdg) / "iras"
+    home = os.environ.get("HOME", "")
+    if home and Path(home).is_absolute() and Path(home).is_dir():
+        return Path(home) / ".cache" / "iras"
+    return _temporary_root(home)
+
+
+_warned_home = False
+
+
+def _temporary_root(home: str) -> Path:
+    global _warned_home
+    uid = os.getuid() if hasattr(os, "getuid") else 0
+    path = Path(tempfile.gettempdir()) / f"iras-cache-{uid}"
+    if not _warned_home:
+        _warned_home = True
+        report(
+            f"iras: HOME is {home!r}, not a folder iras can keep its cache in; "
+            f"using {path} (set IRAS_CACHE_DIR or XDG_CACHE_HOME to choose)"
+        )
+    return path
 
 
 def kind_dir(kind: str, folder: str | Path | None = None) -> Path:

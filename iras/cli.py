@@ -9,6 +9,7 @@ one JSON object on stdout (``{"ok": false, "error": ..., "type": ...}``).
 from __future__ import annotations
 
 import argparse
+import contextlib
 import importlib
 import os
 import sys
@@ -17,6 +18,7 @@ from collections.abc import Sequence
 from pathlib import Path
 
 from iras import __version__
+from iras.commands._output import GuardedStream, OutputError
 from iras.errors import IrasError
 
 
@@ -89,11 +91,40 @@ def main(argv: Sequence[str] | None = None) -> int:
     if not getattr(args, "command", None):
         parser.print_help(sys.stderr)
         return 2
+    out, err = sys.stdout, sys.stderr
+    sys.stdout, sys.stderr = GuardedStream(out, "stdout"), GuardedStream(err, "stderr")
+    try:
+        return _run_guarded(args)
+    except OutputError as exc:
+        return _output_failed(exc, out, err)
+    finally:
+        sys.stdout, sys.stderr = out, err
+
+
+def _output_failed(exc: OutputError, out, err) -> int:
+    """The command's output could not be written: say so on stderr when stderr is not the
+    failing stream, keep the interpreter's last flush quiet, exit 74."""
+    if exc.stream == "stdout":
+        with contextlib.suppress(OSError, ValueError):
+            err.write(f"iras: error: {exc}\n")
+            err.flush()
+    for stream in (out, err) if exc.stream == "stderr" else (out,):
+        with contextlib.suppress(OSError, ValueError, AttributeError):
+            os.dup2(os.open(os.devnull, os.O_WRONLY), stream.fileno())
+    return exc.exit_code
+
+
+def _run_guarded(args) -> int:
+    """The command, with every error made one message (see :func:`main`)."""
     try:
         from iras.datafolders import using_data_folders
 
         with using_data_folders(getattr(args, "data", None)):
-            return int(args._run(args) or 0)
+            code = int(args._run(args) or 0)
+        sys.stdout.flush()
+        return code
+    except OutputError:
+        raise
     except IrasError as exc:
         _report(exc, getattr(args, "json", False))
         return exc.exit_code
@@ -108,6 +139,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     except Exception as exc:  # the last line of defence: never a raw traceback
         if os.environ.get("IRAS_DEBUG"):
             raise
+        if isinstance(exc, OSError) and getattr(sys.stdout, "failed", False):
+            raise OutputError("stdout", exc.strerror or str(exc)) from None
         log = _write_crash_log()
         where = _innermost_frame(exc)
         print(
@@ -155,7 +188,9 @@ def _innermost_frame(exc: BaseException) -> str:
 
 def _write_crash_log() -> Path:
     """Write the current exception's traceback to the per-user log folder; return its path."""
-    log_dir = Path(os.environ.get("IRAS_LOG_DIR", Path.home() / ".cache" / "iras" / "logs"))
+    from iras.cache import cache_root
+
+    log_dir = Path(os.environ.get("IRAS_LOG_DIR") or cache_root() / "logs")
     path = log_dir / "last-internal-error.txt"
     try:
         log_dir.mkdir(parents=True, exist_ok=True)

@@ -9,6 +9,50 @@ import math
 import sys
 from typing import Any
 
+from iras.errors import IrasError
+
+
+class OutputError(IrasError):
+    """Writing iras's own output failed (a full disk, a closed pipe, a device error).
+
+    Args:
+        stream: ``"stdout"`` or ``"stderr"``.
+        why: the operating system's reason.
+    """
+
+    exit_code = 74  # EX_IOERR
+
+    def __init__(self, stream: str, why: str):
+        self.stream, self.why = stream, why
+        super().__init__(f"cannot write to {stream}: {why}")
+
+
+class GuardedStream:
+    """A text stream whose failing writes raise :class:`OutputError` (the CLI installs one
+    over stdout and stderr for the length of a command: the error handler then knows it is
+    the output that failed, and never writes its report to the failing stream)."""
+
+    def __init__(self, stream: Any, name: str):
+        self._stream, self._name = stream, name
+        self.failed = False
+
+    def write(self, text: str) -> int:
+        try:
+            return self._stream.write(text)
+        except OSError as exc:
+            self.failed = True
+            raise OutputError(self._name, exc.strerror or str(exc)) from None
+
+    def flush(self) -> None:
+        try:
+            self._stream.flush()
+        except OSError as exc:
+            self.failed = True
+            raise OutputError(self._name, exc.strerror or str(exc)) from None
+
+    def __getattr__(self, name: str) -> Any:
+        return getattr(self._stream, name)
+
 
 def _clean(value: Any) -> Any:
     # JSON has no NaN/Infinity: report them as null rather than emit invalid JSON.
