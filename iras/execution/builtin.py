@@ -467,15 +467,21 @@ def run_assemble(ctx, a: PlannedAction) -> str | None:
 
 
 def _reduce_for_mate(ctx, a: PlannedAction, rec, held, fixed, mate, grasp) -> float | None:
-    """The strategy for a mate whose uncertainty check fails (Sec. VIII item 5): a pair of
-    distinct grasps (put the peg down and pick it up again with a grasp predicted to make
-    the check hold: the second grasp's jaws squeeze out the error the first left across
-    them), once per assemble; else the fine-motion search out to the bound of the peg's
-    lateral error. Returns None when the pair was spliced, else the search radius (m).
+    """The strategy for a mate whose uncertainty check fails (Sec. VIII item 5). The paper's
+    is the fine-motion search, and it is taken when the bound of the peg's lateral error is
+    within the search's usual reach (``SPIRAL_MAX_RADIUS``). Beyond that, a pair of distinct
+    grasps first (put the peg down and pick it up again with a grasp predicted to make the
+    check hold: the second grasp's jaws squeeze out the error the first left across them),
+    once per assemble; else the search out to the bound, up to ``FINE_MOTION_MAX_RADIUS``.
+    Returns None when the pair was spliced, else the search radius (m).
 
     Raises:
         UncertaintyTooLarge: the bound exceeds what the search reaches.
     """
+    radius = ctx.unc.lateral_bound(rec, float(mate.clearance))
+    if radius <= SPIRAL_MAX_RADIUS:
+        ctx.note_strategy(rec, f"fine_motion (search out to {radius * 1000:.2f} mm)")
+        return radius
     tried = []
     if not ctx.decided.get(("grasp_pair", a.id)):
         ctx.decided[("grasp_pair", a.id)] = True
@@ -505,7 +511,6 @@ def _reduce_for_mate(ctx, a: PlannedAction, rec, held, fixed, mate, grasp) -> fl
             ctx.note_strategy(rec, "grasp_pair")
             ctx.log(f"     spliced {', '.join(ctx.net.actions[i].text for i in new)}")
             return None
-    radius = ctx.unc.lateral_bound(rec, float(mate.clearance))
     if radius <= FINE_MOTION_MAX_RADIUS:
         ctx.note_strategy(rec, f"fine_motion (search out to {radius * 1000:.2f} mm)")
         return radius

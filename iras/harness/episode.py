@@ -230,6 +230,7 @@ class EpisodeRunner:
             execution_planning=round(ex.timings["execution_planning"], 3),
             sensing=round(ex.timings["sensing"], 3),
             motion_checks=round(ex.monitor.stats.motion_checks_ms, 3),
+            uncertainty=round(ex.timings.get("uncertainty", 0.0), 3),
         )
         t_checks = time.perf_counter()
         self.judge(ex, cell)
