@@ -43,6 +43,7 @@ class _Parser(argparse.ArgumentParser):
 
 #: Sub-command modules under ``iras.commands``, in the order ``--help`` lists them.
 COMMANDS: tuple[str, ...] = ("doctor", "plan", "console", "cell", "run", "batch", "vision")
+COMMANDS += ("demo", "learn")  # issue 13: learning goals from a demonstration
 
 
 #: ``--data DIR`` of every command (see :mod:`iras.datafolders`); sub-sub-commands add it

@@ -18,7 +18,14 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         nargs="?",
         default="paper",
         help="goal name (see --list; 'paper' is Sec. VII's peg-in-block goal) "
-        "or the text of a goal term or list of goal terms",
+        "or the text of a goal term or list of goal terms, or a file holding one",
+    )
+    parser.add_argument(
+        "--goal",
+        dest="goal_option",
+        default=None,
+        metavar="NAME|TERM|FILE",
+        help="the goal, as GOAL (a file holding a goal term, e.g. from `iras learn --out`)",
     )
     parser.add_argument(
         "--rules",
@@ -98,9 +105,10 @@ def run(args: argparse.Namespace) -> int:
         for k, v in (("max_actions", args.max_actions), ("max_nodes", args.max_nodes))
         if v is not None
     }
-    plan, info = plan_goal(
-        args.goal, rules=args.rules, use_cache=not args.no_cache, options=options
-    )
+    from iras.learning.goal_term import goal_argument
+
+    goal = goal_argument(args.goal_option if args.goal_option is not None else args.goal)
+    plan, info = plan_goal(goal, rules=args.rules, use_cache=not args.no_cache, options=options)
     problems = [str(p) for p in validate(plan)] if args.validate else None
     if args.json:
         out = _summary(plan, info)

@@ -40,9 +40,9 @@ def add_scenario_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--goal",
         default=None,
-        metavar="NAME|TERM",
-        help="plan this goal (a goal name or goal term text) instead of the scenario's, "
-        "with the scenario's parts",
+        metavar="NAME|TERM|FILE",
+        help="plan this goal (a goal name, goal term text, or a file holding a goal term, "
+        "e.g. from `iras learn --out`) instead of the scenario's, with the scenario's parts",
     )
     parser.add_argument(
         "--rules",
@@ -57,8 +57,10 @@ def scenario_from_args(args: argparse.Namespace):
     """The :class:`~iras.harness.scenario.Scenario` of ``--scenario`` with ``--goal`` and
     ``--rules`` applied."""
     from iras.harness.scenario import load_scenario
+    from iras.learning.goal_term import goal_argument
 
-    return load_scenario(args.scenario).with_overrides(goal=args.goal, rules=args.rules or ())
+    goal = goal_argument(args.goal)  # a goal file (`iras learn --out`) gives its goal term
+    return load_scenario(args.scenario).with_overrides(goal=goal, rules=args.rules or ())
 
 
 def list_scenarios_command(args: argparse.Namespace) -> int:
