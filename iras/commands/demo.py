@@ -62,7 +62,13 @@ def run(args: argparse.Namespace) -> int:
             "--out", args.out, f"cannot be written ({exc.strerror or exc})"
         ) from None
     if getattr(args, "json", False):
-        emit_json({"ok": True, "out": str(out), **{k: v for k, v in info.items() if k != "noise"}})
+        emit_json(
+            {
+                "ok": True,
+                "out": str(out),
+                **{k: v for k, v in info.items() if k not in ("noise", "truth")},
+            }
+        )
     else:
         say(
             f"demonstration of {info['scenario']} (seed {args.seed}) written to {out}: "

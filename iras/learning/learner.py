@@ -24,7 +24,7 @@ scenario, never the simulator. Steps (``docs/learning.md``):
    learner reports the one whose contact face pairs, then mate ids, sort first;
 6. every mate gives an ``assembled`` fluent (``assembled/8`` when its base was in a fixture at
    that moment, ``assembled/6`` with ``placed_object`` when it rested on an area), named
-   ``<held>_in_<base>``; a base moved after its mates gives ``placed/4`` (or ``fixtured/5``)
+   ``<held>_in_<base>``, ordered by base and mate id (not by the order demonstrated); a base moved after its mates gives ``placed/4`` (or ``fixtured/5``)
    for where it ends.
 """
 
@@ -102,6 +102,9 @@ class MateFact:
     vector_deg: float = 0.0
     base_state: PartState | None = None
     confidence: dict[str, float] = field(default_factory=dict)
+    #: world frame at the release (m): the peg feature's base point and axis as estimated
+    #: (unsnapped), the hole's entry point and axis on the base part as tracked
+    world: dict[str, list[float]] = field(default_factory=dict)
 
 
 @dataclass
@@ -515,6 +518,13 @@ class _Learner:
                 f"{held} went into {other} along a path {math.degrees(vang):.0f} deg off the "
                 f"insertion of {mate_id} (at most {math.degrees(APPROACH_ANGLE):.0f}): the mate vector is undetermined",
             )
+        T_ow = self.T[other]
+        world = {
+            "peg_point": (T[:3, :3] @ alt.peg.point + T[:3, 3]).tolist(),
+            "peg_axis": (T[:3, :3] @ alt.peg.axis).tolist(),
+            "hole_point": (T_ow[:3, :3] @ alt.hole.point + T_ow[:3, 3]).tolist(),
+            "hole_axis": (T_ow[:3, :3] @ alt.hole.axis).tolist(),
+        }
         self.parent[held] = other
         self.state[held] = PartState("mated", base=other, mate=mate_id)
         self.T[held] = T  # tracked on as estimated (it never moves but with its base)
@@ -531,6 +541,7 @@ class _Learner:
                 vector=tuple(float(x) for x in alt.insertion),
                 vector_deg=math.degrees(vang),
                 base_state=replace(self.state[other]),
+                world=world,
                 confidence={
                     "mate_transform": float(
                         np.clip(1 - score / 2, 0, 1) * np.clip((second - score) / 2, 0, 1)
@@ -632,7 +643,8 @@ def _fluents(ln: _Learner, t_end: float) -> tuple[list[Any], list[dict[str, Any]
     fluents: list[Any] = []
     elements: list[dict[str, Any]] = []
     faces_memo: dict[str, tuple] = {}
-    for f in ln.mates:
+    # by base and mate id, not by the order demonstrated: one assembly, one goal text
+    for f in sorted(ln.mates, key=lambda f: (f.base, f.mate, f.held)):
         st = f.base_state
         if f.mate not in faces_memo:
             faces_memo[f.mate] = mate_faces(f.mate)
@@ -724,6 +736,7 @@ def learn(demo: Demonstration) -> LearnedGoal:
             "error_mm": round(f.error_mm, 4),
             "error_deg": round(f.error_deg, 4),
             "approach_off_deg": round(f.vector_deg, 3),
+            "world": {k: [round(x, 7) for x in v] for k, v in f.world.items()},
         }
         for f in ln.mates
     ]

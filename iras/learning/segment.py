@@ -6,10 +6,12 @@
   closes when the closure rises above ``lo + 0.55 (hi - lo)`` and opens when it falls below
   ``lo + 0.45 (hi - lo)`` (hysteresis); closures shorter than :data:`MIN_HOLD_S` are ignored.
 - **Motion**: the wrist's speed, from positions interpolated over the tracker's gaps, as the
-  central difference over :data:`SPEED_WINDOW_S` (which averages the 8-12 Hz tremor out); the
+  central difference over :data:`SPEED_WINDOW_S` (which averages the 8-12 Hz tremor and the
+  tracker noise out); the
   hand is still below :data:`STILL_SPEED`.
-- **A hold** is one closure: its *grasp window* is the still stretch right after the fingers
-  closed (before the lift), its *release window* the still stretch right before they open;
+- **A hold** is one closure: its *grasp window* is the still stretch around the moment the
+  fingers closed (the wrist stays still while they close, then lifts), its *release window*
+  the still stretch around the moment they open, each less half a speed window at its ends;
   the learner averages the wrist over each. Reach runs from the previous release (or the start)
   to the grasp, transport from the lift to the release window.
 """
@@ -26,7 +28,7 @@ from iras.learning.errors import LearnError
 #: The hand is still while its speed is below this (m/s).
 STILL_SPEED = 0.02
 #: Central-difference span of the speed (s).
-SPEED_WINDOW_S = 0.1
+SPEED_WINDOW_S = 0.2
 #: A closure shorter than this is a twitch, not a grasp (s).
 MIN_HOLD_S = 0.3
 #: Samples this close to a flexion crossing are left out of the windows (s).
@@ -105,6 +107,17 @@ def speed_of(t: np.ndarray, pos: np.ndarray) -> np.ndarray:
     return np.linalg.norm(pos[hi] - pos[lo], axis=1) / dt
 
 
+def _still_stretch(v: np.ndarray, i: int, lo_limit: int, hi_limit: int) -> tuple[int, int]:
+    """The first and last index of the stretch of still samples (speed below STILL_SPEED)
+    around sample ``i``, within ``lo_limit .. hi_limit``."""
+    lo = hi = i
+    while lo > lo_limit and v[lo - 1] < STILL_SPEED:
+        lo -= 1
+    while hi < hi_limit and v[hi + 1] < STILL_SPEED:
+        hi += 1
+    return lo, hi
+
+
 def _two_means(x: np.ndarray) -> tuple[float, float]:
     lo, hi = np.percentile(x, 5), np.percentile(x, 95)
     for _ in range(50):
@@ -158,16 +171,14 @@ def segment(demo: Demonstration) -> Segmentation:
     segs: list[Segment] = []
     prev_end = float(t[0])
     for a, b in spans:
-        g0 = int(np.searchsorted(t, t[a] + EDGE_S))
-        g1 = g0
-        while g1 < b and v[g1] < STILL_SPEED:
-            g1 += 1
+        # the still stretch around the closing (the wrist does not move while the fingers
+        # close), and the one around the opening, less half a speed window at each end
+        g0, g1 = _still_stretch(v, a, lo_limit=0, hi_limit=b)
+        r0, r1 = _still_stretch(v, b, lo_limit=g1, hi_limit=len(t) - 1)
+        g0 = int(np.searchsorted(t, t[g0] + SPEED_WINDOW_S / 2))
         g1 = int(np.searchsorted(t, t[g1] - SPEED_WINDOW_S / 2))
-        r1 = int(np.searchsorted(t, t[b] - 2 * EDGE_S))
-        r0 = r1
-        while r0 > g1 and v[r0] < STILL_SPEED:
-            r0 -= 1
         r0 = int(np.searchsorted(t, t[r0] + SPEED_WINDOW_S / 2))
+        r1 = int(np.searchsorted(t, t[r1] - SPEED_WINDOW_S / 2))
         grasp = np.arange(g0, max(g0, g1))
         release = np.arange(min(r0, r1), r1)
         grasp, release = grasp[valid[grasp]], release[valid[release]]

@@ -347,6 +347,7 @@ class _Demonstrator:
     def __init__(self, world: _World, human: _Human, rng, hand: _Hand, noise: NoiseLevels):
         self.w, self.h, self.rng, self.hand, self.noise = world, human, rng, hand, noise
         self.cell = load_cell()
+        self.truth: list[dict[str, Any]] = []
 
     def speed(self, lo=0.18, hi=0.45) -> float:
         return float(self.rng.uniform(lo, hi))
@@ -502,6 +503,17 @@ class _Demonstrator:
             avoid = {m.peg.face, *m.peg.faces}
             self.transfer(task.part, T, avoid, ins_world, self.rng.uniform(0.03, 0.045))
             self.w.children[task.base].append((task.part, invert(T_base) @ T))
+            self.truth.append(
+                {
+                    "held": task.part,
+                    "base": task.base,
+                    "mate": task.mate,
+                    "peg_point": (T[:3, :3] @ m.peg.point + T[:3, 3]).tolist(),
+                    "peg_axis": (T[:3, :3] @ m.peg.axis).tolist(),
+                    "hole_point": (T_base[:3, :3] @ m.hole.point + T_base[:3, 3]).tolist(),
+                    "hole_axis": (T_base[:3, :3] @ m.hole.axis).tolist(),
+                }
+            )
         else:  # pragma: no cover - tasks_from_goal makes only these
             raise InvalidValue("task", task.kind, "unknown")
 
@@ -525,7 +537,9 @@ def make_demonstration(
 ) -> tuple[Demonstration, dict[str, Any]]:
     """A synthetic demonstration of ``scenario`` (a name, file or
     :class:`~iras.harness.scenario.Scenario`) with ``seed``; returns ``(demo, info)`` where
-    ``info`` counts what the hand did (regrasps, put-downs, hesitations, samples dropped).
+    ``info`` counts what the hand did (regrasps, put-downs, hesitations, samples dropped) and
+    holds the truth of each mate as demonstrated (``truth``: world points and axes of the peg
+    and the hole at the release; never written into the file).
 
     Raises:
         InvalidValue: a bad seed, or a goal fluent a hand cannot demonstrate.
@@ -606,7 +620,7 @@ def make_demonstration(
             flex=flex,
             source=info,
         ),
-        info,
+        {**info, "truth": dem.truth},
     )
 
 
