@@ -41,8 +41,8 @@ from scipy.spatial.transform import Rotation
 from iras.geometry import canonicalize, fixture_pose_for, load_cell, load_part, placement_transform
 from iras.geometry.errors import FixturePoseError, UnknownName
 from iras.geometry.fixture_pose.contact import clipped_triangle_areas, fixture_face_rectangle
-from iras.geometry.mates import mate_alternatives
-from iras.geometry.parts.queries import surface_distance, winding_inside
+from iras.geometry.mates import mate_alternatives as _mate_alternatives
+from iras.geometry.parts.queries import winding_inside
 from iras.geometry.stable_poses import part_symmetries, pose_class
 from iras.geometry.tolerances import MIN_FIXTURE_CONTACT_AREA
 from iras.geometry.transforms import invert, make_transform
@@ -137,6 +137,42 @@ class LearnedGoal:
         }
 
 
+_ALTERNATIVES: dict[tuple, tuple] = {}
+
+
+def mate_alternatives(mate_id: str) -> tuple:
+    """:func:`iras.geometry.mates.mate_alternatives`, remembered per mate and data folders."""
+    from iras.datafolders import data_folders
+
+    key = (mate_id, tuple(str(f) for f in data_folders()))
+    if key not in _ALTERNATIVES:
+        _ALTERNATIVES[key] = tuple(_mate_alternatives(mate_id))
+    return _ALTERNATIVES[key]
+
+
+_SURFACES: dict[int, Any] = {}
+
+
+def surface_distance(mesh, points: np.ndarray) -> np.ndarray:
+    """Distance (m) of each point to the surface of ``mesh`` (python-fcl, one BVH per mesh:
+    :func:`iras.geometry.parts.queries.surface_distance` builds it per call)."""
+    import fcl
+
+    from iras.geometry.collision import mesh_bvh
+
+    key = id(mesh)
+    hit = _SURFACES.get(key)
+    if hit is None or hit[0] is not mesh:
+        hit = _SURFACES[key] = (mesh, fcl.CollisionObject(mesh_bvh(mesh), fcl.Transform()))
+    surface = hit[1]
+    out = []
+    for p in np.atleast_2d(points):
+        probe = fcl.CollisionObject(fcl.Sphere(1e-12), fcl.Transform(np.asarray(p, float)))
+        d = fcl.distance(surface, probe, fcl.DistanceRequest(), fcl.DistanceResult())
+        out.append(max(0.0, d))
+    return np.asarray(out)
+
+
 # -- poses -----------------------------------------------------------------------------------
 def mean_pose(rows: np.ndarray) -> np.ndarray:
     """The mean of tracker rows ``x y z qw qx qy qz`` (quaternions sign-aligned)."""
@@ -147,10 +183,6 @@ def mean_pose(rows: np.ndarray) -> np.ndarray:
     qm /= np.linalg.norm(qm)
     R = Rotation.from_quat([qm[1], qm[2], qm[3], qm[0]]).as_matrix()
     return make_transform(R, p)
-
-
-def _wrist(row: np.ndarray) -> np.ndarray:
-    return mean_pose(row[None, :])
 
 
 def _angle(R: np.ndarray) -> float:
@@ -310,18 +342,19 @@ class _Learner:
             T_wrist_part = invert(W_g) @ self.T[held]
             W_r = mean_pose(demo.wrist[h.release])
             T_rel = W_r @ T_wrist_part
-            path = [
-                _wrist(demo.wrist[i]) @ T_wrist_part
-                for i in h.transport
-                if np.all(np.isfinite(demo.wrist[i]))
-            ]
+            rows = demo.wrist[h.transport]
+            rows = rows[np.all(np.isfinite(rows), axis=1)]
+            R_w = Rotation.from_quat(rows[:, [4, 5, 6, 3]]).as_matrix()
+            path = (R_w @ T_wrist_part[:3, :3], R_w @ T_wrist_part[:3, 3] + rows[:, :3])
             if any(f.base == held for f in self.mates):
                 self.moved_after_mate.add(held)
             self.handled[held] = t_open
             self.release(held, T_rel, path, t_open)
 
     # -- release -------------------------------------------------------------------------------
-    def release(self, held: str, T: np.ndarray, path: list[np.ndarray], t: float) -> None:
+    def release(
+        self, held: str, T: np.ndarray, path: tuple[np.ndarray, np.ndarray], t: float
+    ) -> None:
         model = self.models[held]
         group = set(self.group(held))
         verts = model.mesh.vertices @ T[:3, :3].T + T[:3, 3]
@@ -333,9 +366,11 @@ class _Learner:
             mo = self.models[other]
             local = verts @ invert(T_o)[:3, :3].T + invert(T_o)[:3, 3]
             lo, hi = mo.mesh.bounds
-            if np.any(np.all((local > lo - 0.01) & (local < hi + 0.01), axis=1)):
-                inside = winding_inside(np.asarray(mo.mesh.triangles), local)
-                d = 0.0 if inside.any() else float(np.min(surface_distance(mo.mesh, local)))
+            box = np.all((local > lo - NEAR_PART) & (local < hi + NEAR_PART), axis=1)
+            if box.any():
+                cand = local[box]
+                inside = winding_inside(np.asarray(mo.mesh.triangles), cand)
+                d = 0.0 if inside.any() else float(np.min(surface_distance(mo.mesh, cand)))
                 if d < NEAR_PART:
                     near.append(other)
         if near:
@@ -453,7 +488,14 @@ class _Learner:
         self.fixture_conf = getattr(self, "fixture_conf", {})
         self.fixture_conf[held] = float(np.clip(1.0 - max(res[:2]), 0.0, 1.0))
 
-    def mate(self, held: str, T: np.ndarray, path: list[np.ndarray], near: list[str], t: float):
+    def mate(
+        self,
+        held: str,
+        T: np.ndarray,
+        path: tuple[np.ndarray, np.ndarray],
+        near: list[str],
+        t: float,
+    ):
         model = self.models[held]
         best: tuple | None = None
         second = math.inf
@@ -490,7 +532,9 @@ class _Learner:
             )
         ref = alt.peg.point
         T_o_inv = invert(self.T[other])
-        pts = np.array([(T_o_inv @ P)[:3, :3] @ ref + (T_o_inv @ P)[:3, 3] for P in path])
+        R_p, p_p = path  # the held part along the transport (world)
+        pts_world = R_p @ ref + p_p
+        pts = pts_world @ T_o_inv[:3, :3].T + T_o_inv[:3, 3]
         final = T_rel[:3, :3] @ ref + T_rel[:3, 3]
         if len(pts):
             dist = np.linalg.norm(pts - final, axis=1)
