@@ -21,7 +21,9 @@ learned (``learn``), as ``iras learn`` does.
 - ``learn_ms_p50`` (and ``learn_ms_p99``): validate + learn per demonstration;
 - ``learned_goal_assembled_rate``: for the first ``--episodes`` demonstrations (default all),
   the learned goal planned (``plan_goal``, cached) and executed by the episode runner on a new
-  throw (seed + 500000) with the scenario's parts, judged by the simulator;
+  throw (seed + 500000) with the scenario's parts, judged by the simulator; a failed episode is
+  run again with the scenario's own goal on the same throw
+  (``failed_episodes_also_failing_with_scenario_goal``: execution's failures, not the goal's);
 - per scenario counts, the first failures, ``wall_s``.
 
 Usage: ``.venv/bin/python benchmarks/bench_learning.py [--demos 500] [--episodes N]
@@ -91,7 +93,8 @@ def main(argv=None) -> int:
     }
     failures: list[str] = []
     runners: dict[tuple[str, str], EpisodeRunner] = {}
-    assembled = ran = 0
+    assembled = ran = failed_also = 0
+    base_runners: dict[str, EpisodeRunner] = {}
     tmp = Path(tempfile.mkdtemp(prefix="bench_learning_"))
     for k in range(args.demos):
         name = names[k % len(names)]
@@ -133,8 +136,19 @@ def main(argv=None) -> int:
             per[name]["episodes"] += 1
             assembled += bool(res.success)
             per[name]["assembled"] += bool(res.success)
-            if not res.success and len(failures) < 20:
-                failures.append(f"{name} seed {seed} episode {seed + 500000}: {res.reason}")
+            if not res.success:
+                # the same throw with the scenario's own goal: a failure of execution, not of
+                # the learned goal, when that fails too
+                base = base_runners.get(name)
+                if base is None:
+                    base = base_runners[name] = EpisodeRunner(scen[name], sensor=args.sensor)
+                also = not base.run(seed + 500000).success
+                failed_also += also
+                if len(failures) < 20:
+                    failures.append(
+                        f"{name} seed {seed} episode {seed + 500000}: {res.reason}"
+                        f" (the scenario's own goal on this throw: {'fails too' if also else 'assembles'})"
+                    )
         if (k + 1) % 25 == 0:
             print(
                 f"{k + 1} demonstrations: {exact} exact, {assembled} of {ran} assembled",
@@ -160,6 +174,7 @@ def main(argv=None) -> int:
         "episodes": ran,
         "sensor": args.sensor,
         "learned_goal_assembled_rate": round(assembled / ran, 4) if ran else None,
+        "failed_episodes_also_failing_with_scenario_goal": failed_also,
         "per_scenario": per,
         "failures": failures[:10],
         "wall_s": round(time.perf_counter() - t_wall, 1),

@@ -191,7 +191,7 @@ def _read_header(obj: Any, path: str, err) -> dict[str, Any]:
     extra = sorted(set(obj) - known)
     if extra:
         raise err(1, extra[0], f"unknown header key (known: {', '.join(sorted(known))})")
-    rate = obj.get("rate_hz")
+    rate: Any = obj.get("rate_hz")
     if not _finite(rate) or rate <= 0:
         raise err(1, "rate_hz", f"{rate!r} (must be a number > 0, Hz)")
     ch = obj.get("channels")
@@ -257,7 +257,7 @@ def _read_header(obj: Any, path: str, err) -> dict[str, Any]:
                 1, f"{f}.name", f"{fx['name']!r} (fixtures of the cell: {sorted(cell.fixtures)})"
             )
         inst = cell.fixture(fx["name"])
-        op = fx.get("opening", inst.model.max_opening)
+        op: Any = fx.get("opening", inst.model.max_opening)
         if not _finite(op) or not 0 <= op <= inst.model.max_opening + 1e-9:
             raise err(1, f"{f}.opening", f"{op!r} (0 .. {inst.model.max_opening} m)")
         fixtures.append(SceneFixture(fx["name"], float(op)))
@@ -279,7 +279,7 @@ def _samples(lines: Iterable[tuple[int, str]], n_ch: int, err):
     ts: list[float] = []
     ws: list[list[float]] = []
     fs: list[list[float]] = []
-    last_t = -math.inf
+    last_t: float = -math.inf
     nan7 = [math.nan] * 7
     for no, text in lines:
         if not text.strip():
@@ -293,7 +293,7 @@ def _samples(lines: Iterable[tuple[int, str]], n_ch: int, err):
         extra = sorted(set(s) - {"t", "wrist", "flex"})
         if extra:
             raise err(no, extra[0], "unknown sample key (t, wrist, flex)")
-        t = s.get("t")
+        t: Any = s.get("t")
         if not _finite(t):
             raise err(no, "t", f"{t!r} (a finite number, s)")
         if t <= last_t:

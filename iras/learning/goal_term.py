@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import re
 from pathlib import Path
-from typing import Any
+from typing import Any, overload
 
 from iras.errors import IrasError
 from iras.planning.terms import LIST, Term
@@ -173,6 +173,10 @@ def looks_like_goal_file(value: str) -> bool:
     return value.endswith((".pl", ".goal")) or "/" in value
 
 
+@overload
+def goal_argument(value: str) -> str: ...
+@overload
+def goal_argument(value: None) -> None: ...
 def goal_argument(value: str | None) -> str | None:
     """A ``--goal`` value as goal text: a file's goal term (:func:`read_goal_file`) when the
     value names a file (:func:`looks_like_goal_file`), else the value itself."""

@@ -381,14 +381,12 @@ class _Learner:
             Tf = invert(fx.T_world_fixture)
             local = verts @ Tf[:3, :3].T + Tf[:3, 3]
             base = fx.model.faces.get("base")
-            plate_z = float(base.point[2]) if base is not None else 0.0
-            _k, ij, _plane, lo, hi = (
-                fixture_face_rectangle(fx, "base", self.openings.get(fx_name, fx.model.max_opening))
-                if base is not None
-                else (2, (0, 1), 0.0, None, None)
-            )
-            if lo is None:
+            if base is None:  # a fixture without a base plate holds nothing set down
                 continue
+            plate_z = float(base.point[2])
+            _k, ij, _plane, lo, hi = fixture_face_rectangle(
+                fx, "base", self.openings.get(fx_name, fx.model.max_opening)
+            )
             over = np.all(
                 (local[:, list(ij)] >= lo - 0.005) & (local[:, list(ij)] <= hi + 0.005), axis=1
             )
@@ -452,9 +450,9 @@ class _Learner:
         found.sort(key=lambda f: (order.index(f[1]), f[2]))
         pairs: list[tuple[str, str]] = []
         res: list[float] = []
-        for pf, ff, d, ang, _ in found:
-            if all(ff != b and pf != a for a, b in pairs):
-                pairs.append((pf, ff))
+        for pf_id, ff_id, d, ang, _ in found:
+            if all(ff_id != b and pf_id != a for a, b in pairs):
+                pairs.append((pf_id, ff_id))
                 res.append(max(d / CONTACT_DIST, ang / CONTACT_ANGLE))
         if len(pairs) < 2:
             touched = ", ".join(f"{a}-{b}" for a, b in pairs) or "no face"
@@ -707,7 +705,7 @@ def _fluents(ln: _Learner, t_end: float) -> tuple[list[Any], list[dict[str, Any]
             "mate_vector": round(f.confidence["mate_vector"], 3),
         }
         if st is not None and st.kind == "fixture":
-            term = (
+            term: tuple[Any, ...] = (
                 "assembled",
                 name,
                 common[0],
