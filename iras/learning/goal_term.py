@@ -64,7 +64,10 @@ def term_text(term: Term) -> str:
 
 
 def goal_text(fluents: list[Term]) -> str:
-    """The goal as one list term, one fluent a line (the layout of ``goals.pl``)."""
+    """The goal as one list term: on one line for one fluent, else one fluent a line (the
+    layout of ``goals.pl``)."""
+    if len(fluents) == 1:
+        return f"[{term_text(fluents[0])}]"
     return "[ " + ",\n  ".join(term_text(f) for f in fluents) + "\n]"
 
 

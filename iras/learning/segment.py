@@ -11,7 +11,7 @@
   hand is still below :data:`STILL_SPEED`.
 - **A hold** is one closure: its *grasp window* is the still stretch around the moment the
   fingers closed (the wrist stays still while they close, then lifts), its *release window*
-  the still stretch around the moment they open, each less half a speed window at its ends;
+  the still stretch around the moment they open, each less :data:`MOTION_END_S` at its ends;
   the learner averages the wrist over each. Reach runs from the previous release (or the start)
   to the grasp, transport from the lift to the release window.
 """
@@ -29,6 +29,9 @@ from iras.learning.errors import LearnError
 STILL_SPEED = 0.02
 #: Central-difference span of the speed (s).
 SPEED_WINDOW_S = 0.2
+#: Left out at each end of a still stretch (s): the slow end of a motion stays below
+#: STILL_SPEED for a while, and its samples would pull the average towards the path.
+MOTION_END_S = 0.2
 #: A closure shorter than this is a twitch, not a grasp (s).
 MIN_HOLD_S = 0.3
 #: Samples this close to a flexion crossing are left out of the windows (s).
@@ -175,10 +178,10 @@ def segment(demo: Demonstration) -> Segmentation:
         # close), and the one around the opening, less half a speed window at each end
         g0, g1 = _still_stretch(v, a, lo_limit=0, hi_limit=b)
         r0, r1 = _still_stretch(v, b, lo_limit=g1, hi_limit=len(t) - 1)
-        g0 = int(np.searchsorted(t, t[g0] + SPEED_WINDOW_S / 2))
-        g1 = int(np.searchsorted(t, t[g1] - SPEED_WINDOW_S / 2))
-        r0 = int(np.searchsorted(t, t[r0] + SPEED_WINDOW_S / 2))
-        r1 = int(np.searchsorted(t, t[r1] - SPEED_WINDOW_S / 2))
+        g0 = int(np.searchsorted(t, t[g0] + MOTION_END_S))
+        g1 = int(np.searchsorted(t, t[g1] - MOTION_END_S))
+        r0 = int(np.searchsorted(t, t[r0] + MOTION_END_S))
+        r1 = int(np.searchsorted(t, t[r1] - MOTION_END_S))
         grasp = np.arange(g0, max(g0, g1))
         release = np.arange(min(r0, r1), r1)
         grasp, release = grasp[valid[grasp]], release[valid[release]]
