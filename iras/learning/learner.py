@@ -1,5 +1,9 @@
 """The learner: a demonstration (glove + wrist tracker + the located scene) -> a goal term.
 
+The learner is one module over 600 lines (CONTRIBUTING): its steps share one state (the parts'
+poses, what is mated into what, the facts found), which the release classification, the frame
+choice and the fluents read and write; splitting it along those steps is a follow-up.
+
 It reads nothing but the demonstration and the cell database (part models with their faces and
 mate features, the cell's fixtures with their faces and areas; :mod:`iras.geometry`): never a
 scenario, never the simulator. Steps (``docs/learning.md``):

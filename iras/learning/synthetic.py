@@ -1,5 +1,8 @@
 """Synthetic demonstrations: a human hand performs a scenario's goal in the simulated cell.
 
+Over 600 lines (CONTRIBUTING): the demonstrator's hand, grasps, paths and noise are one
+simulation sharing its random stream; splitting it is a follow-up.
+
 :func:`make_demonstration` ``(scenario, seed)`` throws the scenario's parts with the
 simulator's throw (:meth:`iras.sim.cell.KinematicCell.throw`: the initial scene), reads the
 scenario's goal to know what to demonstrate (which part goes into the fixture with which
