@@ -37,7 +37,9 @@ def test_unexpected_exception_is_one_line_with_a_log(monkeypatch, tmp_path, caps
 
 
 def test_closed_stdout_pipe_is_not_a_traceback():
-    proc = subprocess.Popen([str(IRAS), "cell"], stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    # `iras plan` (SWI-Prolog started, a plan printed on stdout) rather than `iras cell`, whose
+    # grasp enumeration of every part costs a fresh process about 6 s of CPU for the same path
+    proc = subprocess.Popen([str(IRAS), "plan"], stdout=subprocess.PIPE, stderr=subprocess.PIPE)
     proc.stdout.close()  # the reader goes away before iras writes
     _, err = proc.communicate(timeout=120)
     assert b"Traceback" not in err and b"BrokenPipeError" not in err

@@ -152,10 +152,16 @@ def test_console_loads_everything_in_one_process(capsys):
 
 def test_cache_hit_in_a_new_process_restores_the_pose_ids(cache):
     """Pose ids (PTm, FTm) live in each process's pose table: a plan read from the cache in a
-    fresh process must name the same poses there."""
+    fresh process must name the same poses there. The plan is made and stored here (this
+    process's table already holds the poses of the tests before, so its ids are not those a
+    fresh process would give), then read in one new process."""
     import os
     import subprocess
     import sys
+
+    import numpy as np
+
+    from iras.geometry.poses import pose_entry
 
     script = (
         "import json, numpy as np\n"
@@ -165,21 +171,25 @@ def test_cache_hit_in_a_new_process_restores_the_pose_ids(cache):
         "ok = all(np.allclose(pose_entry(k).T_world_part, v) for k, v in p.poses.items())\n"
         "print(json.dumps({'cache': i.cache, 'ok': ok, 'n': len(p.poses)}))\n"
     )
+    p, i = plan_goal("paper")
+    here = {
+        "cache": i.cache,
+        "ok": all(np.allclose(pose_entry(k).T_world_part, v) for k, v in p.poses.items()),
+        "n": len(p.poses),
+    }
     env = {**os.environ, "IRAS_PLAN_CACHE": str(cache)}
-    runs = [
-        json.loads(
-            subprocess.run(
-                [sys.executable, "-c", script],
-                env=env,
-                cwd=REPO,
-                capture_output=True,
-                text=True,
-                check=True,
-            )
-            .stdout.strip()
-            .splitlines()[-1]
+    fresh = json.loads(
+        subprocess.run(
+            [sys.executable, "-c", script],
+            env=env,
+            cwd=REPO,
+            capture_output=True,
+            text=True,
+            check=True,
         )
-        for _ in range(2)
-    ]
+        .stdout.strip()
+        .splitlines()[-1]
+    )
+    runs = [here, fresh]
     assert [r["cache"] for r in runs] == ["miss", "hit"]
     assert all(r["ok"] and r["n"] == 2 for r in runs)
