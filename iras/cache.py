@@ -36,7 +36,7 @@ from iras.files import WriteFailed, write_atomic
 FORMAT = "iras-cache/1"
 
 #: The kinds of artefact, each a sub-folder of the root.
-KINDS = ("plans", "gstar", "exemplars", "calibration")
+KINDS = ("plans", "gstar", "grasps", "exemplars", "calibration")
 
 
 def _to_stderr(line: str) -> None:

@@ -41,11 +41,12 @@ from __future__ import annotations
 
 import functools
 import math
-from collections.abc import Iterable, Iterator
+from collections.abc import Iterable, Iterator, Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
 
+from iras.errors import IrasError
 from iras.geometry.collision import (
     Box,
     PartCollider,
@@ -432,9 +433,66 @@ def enumerate_grasps(
 
 @functools.lru_cache(maxsize=16)
 def _cached_grasps(part: PartModel, q: GraspQuantization) -> tuple[Grasp, ...]:
+    """The grasps of ``part``: from this process's memory, else from the disk cache (keyed
+    by the part file's content, the gripper, the quantization and the geometry sources, as
+    G* is: :func:`iras.geometry.gstar.key.grasps_key`), else enumerated and stored."""
+    from iras.cache import load_arrays, store_arrays
     from iras.geometry.cell import load_cell
+    from iras.geometry.gstar.key import grasps_key
 
-    return tuple(enumerate_grasps(part, load_cell().gripper, q))
+    try:
+        key = grasps_key(part, q)
+    except (OSError, IrasError):  # a part with no file of its own: enumerated, not stored
+        key = None
+    if key is not None:
+        stored = load_arrays("grasps", key)
+        if stored is not None:
+            try:
+                return _grasps_from_arrays(part.name, stored)
+            except (KeyError, ValueError, IndexError):
+                pass  # a layout of another version: enumerated again and stored over
+    out = tuple(enumerate_grasps(part, load_cell().gripper, q))
+    if key is not None:
+        store_arrays("grasps", key, _grasps_to_arrays(out))
+    return out
+
+
+def _grasps_to_arrays(gs: Sequence[Grasp]) -> dict[str, np.ndarray]:
+    """The grasps as plain arrays (ids and features as strings; the boxes flattened with a
+    count per grasp)."""
+    boxes = [b for g in gs for b in g.boxes_part]
+    return {
+        "ids": np.array([g.id for g in gs], dtype=str),
+        "features": np.array([g.feature for g in gs], dtype=str),
+        "T_part_tcp": np.array([g.T_part_tcp for g in gs], dtype=float).reshape(-1, 4, 4),
+        "width": np.array([g.width for g in gs], dtype=float),
+        "pregrasp_opening": np.array([g.pregrasp_opening for g in gs], dtype=float),
+        "box_count": np.array([len(g.boxes_part) for g in gs], dtype=np.int64),
+        "box_size": np.array([b[0] for b in boxes], dtype=float).reshape(-1, 3),
+        "box_T": np.array([b[1] for b in boxes], dtype=float).reshape(-1, 4, 4),
+    }
+
+
+def _grasps_from_arrays(part_name: str, a: dict[str, np.ndarray]) -> tuple[Grasp, ...]:
+    """The grasps of :func:`_grasps_to_arrays`' arrays."""
+    out, k = [], 0
+    for i, n in enumerate(a["box_count"].tolist()):
+        boxes = tuple((a["box_size"][j].copy(), a["box_T"][j].copy()) for j in range(k, k + n))
+        k += n
+        out.append(
+            Grasp(
+                id=str(a["ids"][i]),
+                part=part_name,
+                feature=str(a["features"][i]),
+                T_part_tcp=a["T_part_tcp"][i].copy(),
+                width=float(a["width"][i]),
+                pregrasp_opening=float(a["pregrasp_opening"][i]),
+                boxes_part=boxes,
+            )
+        )
+    if k != len(a["box_size"]):
+        raise ValueError("box counts do not add up")
+    return tuple(out)
 
 
 def grasps(part: PartModel, quantization: GraspQuantization | None = None) -> list[Grasp]:

@@ -167,3 +167,33 @@ def test_flipped_grasp_occupies_the_same_volume():
             [box_corners(s, F @ T) for s, T in gripper_collision_boxes(g.pregrasp_opening)]
         )
         assert np.allclose(np.sort(a, axis=0), np.sort(b, axis=0), atol=1e-12)
+
+
+def test_grasps_come_back_from_the_disk_cache_as_enumerated(tmp_path, monkeypatch):
+    import numpy as np
+
+    from iras.geometry.cell import load_cell
+    from iras.geometry.grasps import _cached_grasps, enumerate_grasps
+    from iras.geometry.gstar.key import grasps_key
+
+    monkeypatch.setenv("IRAS_CACHE_DIR", str(tmp_path))
+    part = load_part("peg")
+    _cached_grasps.cache_clear()
+    first = grasps(part)  # enumerated and stored
+    (entry,) = (tmp_path / "grasps").iterdir()
+    assert entry.name == f"{grasps_key(part, None)}.npz"
+    _cached_grasps.cache_clear()
+    again = grasps(part)  # read back
+    fresh = enumerate_grasps(part, load_cell().gripper)
+    for a, b, c in zip(again, first, fresh, strict=True):
+        assert a.id == b.id == c.id and a.feature == c.feature and a.part == "peg"
+        assert np.array_equal(a.T_part_tcp, c.T_part_tcp)
+        assert a.width == c.width and a.pregrasp_opening == c.pregrasp_opening
+        assert len(a.boxes_part) == len(c.boxes_part)
+        for (s1, T1), (s2, T2) in zip(a.boxes_part, c.boxes_part, strict=True):
+            assert np.array_equal(s1, s2) and np.array_equal(T1, T2)
+    # a damaged entry is reported, enumerated again and stored over
+    entry.write_bytes(entry.read_bytes()[:100])
+    _cached_grasps.cache_clear()
+    assert [g.id for g in grasps(part)] == [g.id for g in fresh]
+    _cached_grasps.cache_clear()

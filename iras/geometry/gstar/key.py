@@ -101,6 +101,13 @@ def _source_digest() -> bytes:
 _SOURCE_DIGEST: bytes | None = None
 
 
+def grasps_key(part, quantization=None) -> str:
+    """The cache key of ``part``'s enumerated grasps (hex SHA-256): what G*'s key holds
+    that the grasps depend on (the part file and its mesh file, the gripper, the
+    quantization, the geometry sources, the libraries' versions), under another name."""
+    return gstar_key(part, quantization=quantization, filter_id="grasp enumeration only")
+
+
 def gstar_key(
     part,
     *,
