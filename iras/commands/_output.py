@@ -39,6 +39,8 @@ class GuardedStream:
     def write(self, text: str) -> int:
         try:
             return self._stream.write(text)
+        except BrokenPipeError:
+            raise  # the reader went away (``iras cell | head``): not an error of ours
         except OSError as exc:
             self.failed = True
             raise OutputError(self._name, exc.strerror or str(exc)) from None
@@ -46,6 +48,8 @@ class GuardedStream:
     def flush(self) -> None:
         try:
             self._stream.flush()
+        except BrokenPipeError:
+            raise
         except OSError as exc:
             self.failed = True
             raise OutputError(self._name, exc.strerror or str(exc)) from None

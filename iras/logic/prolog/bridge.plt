@@ -50,11 +50,24 @@ test(python_text_of_prolog_text, T == already_text) :-
 test(python_text_of_a_number, T == 42) :-
     bridge:python_text(42, T).
 
-test(rule_file_that_halts_is_an_error, Msg == "the rule file calls halt: a rule file may not end the process") :-
+%  A rule file that halts is refused before it runs (rule_safety.pl).
+test(rule_file_that_halts_is_refused) :-
     tmp_file_stream(text, File, S),
     format(S, ":- halt.~n", []),
     close(S),
     bridge:load_rule_file(File, bridge_halt_test, Problems),
+    delete_file(File),
+    memberchk([error, _, 1, Msg], Problems),
+    sub_string(Msg, _, _, _, "not allowed in a rule file").
+
+%  iras's own files load through load_source_file/3, where a halt while loading
+%  is cancelled and reported, not obeyed.
+test(source_file_that_halts_is_an_error,
+     Msg == "the rule file calls halt: a rule file may not end the process") :-
+    tmp_file_stream(text, File, S),
+    format(S, ":- halt.~n", []),
+    close(S),
+    bridge:load_source_file(File, bridge_halt_test, Problems),
     delete_file(File),
     memberchk([error, _, _, Msg], Problems).
 
