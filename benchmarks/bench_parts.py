@@ -24,11 +24,19 @@ them (``regrasps`` below shows it per pose class): the odd-gon heads (``tri``, `
 refuses them; a hexagonal head lying on a side has its three face pairs at 30 degrees to the
 vertical: on the 36 mm head (``hex``) the lower finger reaches below the table, so only its
 shaft is picked up there, and the mate's grasps are picked up only from the peg standing on
-its shaft tip (about 1 % of throws); the 48 mm head (``hex_big_mesh``) is picked up by its
-tilted faces; the flat
-head (``box_flat``) also rests tipped on its shoulder edge and shaft tip, pose classes on no
-named face (no fiducial faces up there); the 130 mm block (``box_long_block``) is longer than
-the gripper camera sees whole from its training views.
+its shaft tip (about 1 % of throws: ``iras cell --check`` warns, and the pair is refused at
+layer ``geometry``); the 48 mm head (``hex_big_mesh``) is picked up by its tilted faces; the
+flat head (``box_flat``) also rests tipped on its shoulder edge and shaft tip (pose classes on
+convex-hull facets, p = 0.18 and 0.14, which vision trains with the fiducial of a tilted
+face); the 130 mm block (``box_long_block``) is longer than the gripper camera sees whole at
+some training offsets (those views are drawn again).
+
+Measured (this machine, 50 throws per pair, seed 20000, 2 jobs, shared with other work: the
+training times are about 2.5x a quiet machine's): ``pairs`` 26, ``pairs_ok`` 22 (every pair
+not refused), ``min_success_rate`` 0.98 (``box_mesh_table``: one sensing failure), 21 pairs
+at 1.0, ``train_s_per_part`` 29.9 (11.8 on a quieter run), refused: ``tri``, ``pent``,
+``hept`` (plan: no grasp permits the mate), ``hex`` (geometry: 98.9 % of throws without a
+regrasp chain); ``wall_s`` 4060.
 
 **Per pair**, in a data folder of its own (``parts/``, ``scenarios/<pair>.json``): both part
 files checked as ``iras cell --check FILE --json`` does (an error refuses the pair: layer
