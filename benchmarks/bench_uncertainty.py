@@ -105,6 +105,7 @@ def main() -> None:
     ap.add_argument("--png", default=str(HERE / "out" / "uncertainty.png"))
     args = ap.parse_args()
     from iras.commands.batch import run_batch
+    from iras.interfaces.noise import parse_noise
 
     t0 = time.perf_counter()
     levels = [float(v) for v in args.levels.split(",") if v]
@@ -122,7 +123,7 @@ def main() -> None:
                 scenario=args.scenario,
                 sensor="vision",
                 progress=False,
-                noise=spec,
+                noise=parse_noise(spec) if spec else None,
                 uncertainty=setting == "on",
             )
             out[f"success_{setting}"].append(s["success_rate"])

@@ -25,7 +25,7 @@ from iras.commands.run import (
     noise_from_args,
     scenario_from_args,
 )
-from iras.errors import InvalidValue
+from iras.errors import InvalidValue, IrasError
 
 HELP = (
     "run many assembly episodes (seeds S .. S+N-1) in worker processes and summarize "
@@ -58,6 +58,18 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     add_noise_arguments(parser)
 
 
+class WorkerStartFailed(IrasError):
+    """A batch worker could not set itself up (a part it cannot load, a cache it cannot
+    write, a bad noise setting): the batch ends with the worker's message, and the pool
+    never starts the worker again and again."""
+
+    exit_code = 2
+
+
+#: Why this worker could not set itself up (None: it could).
+_init_error: str | None = None
+
+
 def _init(
     scenario,
     sensor: str,
@@ -71,6 +83,15 @@ def _init(
     without them). ``data_folders``: the parent's user data folders (a forkserver keeps the
     environment of its start, which may be another batch's). ``noise`` (a NoiseSpec; the
     scenario's when None) and ``uncertainty`` go to the :class:`EpisodeRunner`."""
+    global _init_error
+    try:
+        _set_up(scenario, sensor, plan_dict, data_folders, noise, uncertainty)
+    except Exception as exc:  # kept for the first task: an initializer that raises is respawned
+        text = " ".join(str(exc).split())
+        _init_error = f"{type(exc).__name__}: {text[:500]}"
+
+
+def _set_up(scenario, sensor, plan_dict, data_folders, noise, uncertainty) -> None:
     global _runner
     from iras.datafolders import ENV, set_data_folders
     from iras.harness.episode import EpisodeRunner
@@ -96,6 +117,8 @@ def _init(
 def _one(job: tuple[int, str]) -> dict[str, Any]:
     from iras.sim.faults import parse_faults
 
+    if _init_error is not None:
+        raise WorkerStartFailed(f"a batch worker could not start: {_init_error}")
     seed, spec = job
     res = _runner.run(seed, parse_faults(spec))
     return summary_row(res)

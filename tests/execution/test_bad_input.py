@@ -65,3 +65,18 @@ def test_nan_noise_names_the_file_and_key(tmp_path):
     with pytest.raises(InvalidValue) as e:
         load_scenario(str(f))
     assert str(f) in str(e.value) and "sensor_noise.theta_rad" in str(e.value)
+
+
+def test_a_batch_worker_that_cannot_start_ends_the_batch_with_its_message():
+    # an initializer that raises is started again and again by multiprocessing's pool:
+    # the worker keeps the error and its first task reports it
+    import time
+
+    from iras.commands.batch import WorkerStartFailed, run_batch
+
+    t0 = time.perf_counter()
+    with pytest.raises(WorkerStartFailed, match="a batch worker could not start: InvalidValue"):
+        run_batch(
+            4, jobs=2, scenario="peg_in_block_clamp", sensor="truth", progress=False, noise=""
+        )
+    assert time.perf_counter() - t0 < 120
