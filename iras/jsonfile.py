@@ -70,7 +70,7 @@ def parse_json(raw: bytes | str, path: str | Path = "<text>", top: type | None =
             path, "arrays or objects nested deeper than the JSON reader follows"
         ) from None
     if top is not None and not isinstance(data, top):
-        kind = {dict: "an object", list: "an array"}.get(top, top.__name__)
+        kind = "an object" if top is dict else "an array" if top is list else top.__name__
         raise JsonFileError(path, f"the top level must be {kind}, not {type(data).__name__}")
     return data
 

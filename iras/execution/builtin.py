@@ -438,18 +438,26 @@ def run_assemble(ctx, a: PlannedAction) -> str | None:
         seen["jam_seen"] = seen.get("jam_seen", 0) + 1
         ctx.recover("mate_jammed", depth_mm=round(jam.depth * 1000, 2), force_n=round(jam.force, 1))
         try:
-            wide = {}
+            radius, tries = SPIRAL_MAX_RADIUS, 40  # the search's usual reach
             if search_radius is not None and search_radius > SPIRAL_MAX_RADIUS:
-                wide = dict(max_radius=search_radius, max_tries=spiral_tries(search_radius) + 5)
+                radius, tries = search_radius, spiral_tries(search_radius) + 5
             search = insert_with_search(
-                m, held, fixed, T_tcp_stop, axis_out, jam, mate.peg.length - MATE_STOP_SHORT, **wide
+                m,
+                held,
+                fixed,
+                T_tcp_stop,
+                axis_out,
+                jam,
+                mate.peg.length - MATE_STOP_SHORT,
+                max_tries=tries,
+                max_radius=radius,
             )
         except IrasError as e:
             raise ActionFailed(a.text, f"mating error not recovered: {e}") from None
         ctx.res.recoveries[-1].update(
             tries=len(search.tried),
             jams=search.jams,
-            offset_mm=[round(v * 1000, 2) for v in search.found],
+            offset_mm=[round(v * 1000, 2) for v in search.found or []],
         )
         note = f"seated after a fine-motion search ({len(search.tried)} tries)"
     ok, wr = m.check_seated(axis_out)

@@ -24,7 +24,7 @@ from __future__ import annotations
 import contextlib
 import math
 import time
-from collections.abc import Iterator, Mapping
+from collections.abc import Callable, Iterator, Mapping
 from dataclasses import asdict, dataclass, field
 from typing import Any
 
@@ -239,7 +239,7 @@ class Execution:
             self.res.uncertainty_checks.append(rec.as_dict())
             self.log(f"     {rec.line()}")
             return rec
-        fn = {
+        fn: Callable[..., CheckRecord] = {
             "pickup": self.unc.check_pickup,
             "fixture": self.unc.check_fixture,
             "assemble": self.unc.check_assemble,
@@ -262,7 +262,9 @@ class Execution:
         base, mate = str(consumer.args[1]), mated_pose(str(consumer.args[2]))
         model = self.belief.models[part]
         T = self.belief[part].T_world_part
-        out = set()
+        out: set[str] = set()
+        if T is None:
+            return out
         with self.timing("uncertainty"):
             for g in grasp_ids:
                 grasp = grasp_by_id(model, g)
@@ -416,7 +418,7 @@ class Execution:
             self.recover("sensed_again", part=part, looks=len(tried), reason=failure.reason)
         self._forget_alike_at(part, det.x, det.y)
         b = self.belief.sensed(det)
-        if self.unc is not None:
+        if self.unc is not None and b.T_world_part is not None:
             self.unc.located(det, b.T_world_part, self.belief.models[part].center_mass)
         self.log(
             f"     sensed {part}: {det.pose_class} at ({det.x:.4f}, {det.y:.4f}) m, "

@@ -107,8 +107,8 @@ def parse_noise(spec: str | dict | None, where: str = "--noise") -> NoiseSpec:
     """
     if spec is None or spec == "":
         return NoiseSpec()
+    items: list[tuple[str, float]] = []
     if isinstance(spec, str):
-        items = []
         for part in spec.split(","):
             part = part.strip()
             if not part:
@@ -117,13 +117,12 @@ def parse_noise(spec: str | dict | None, where: str = "--noise") -> NoiseSpec:
                 raise InvalidValue(
                     where, spec, f"{part!r} is not key=value (keys: {', '.join(KEYS)})"
                 )
-            k, v = (s.strip() for s in part.split("=", 1))
+            key, text = (s.strip() for s in part.split("=", 1))
             try:
-                items.append((k, float(v)))
+                items.append((key, float(text)))
             except ValueError:
-                raise InvalidValue(f"{where} {k}", v, "must be a number") from None
+                raise InvalidValue(f"{where} {key}", text, "must be a number") from None
     elif isinstance(spec, dict):
-        items = []
         for k, v in spec.items():
             if not isinstance(v, int | float) or isinstance(v, bool):
                 raise InvalidValue(f"{where} {k}", v, "must be a number")

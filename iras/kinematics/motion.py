@@ -150,7 +150,7 @@ def cartesian_line(
         shifted = w + TWO_PI * np.rint((q[[3, 5]] - w) / TWO_PI)
         cand[:, [3, 5]] = np.where((shifted >= lo46) & (shifted <= hi46), shifted, w)
         d = np.abs(cand - q).max(axis=1)
-        d[~valid_i] = np.inf
+        d[np.logical_not(valid_i)] = np.inf
         k = int(np.argmin(d))
         return cand[k], float(d[k])
 

@@ -96,7 +96,7 @@ def take_image(s: SimState, camera: str, at_xy: Sequence[float] | None = None) -
         return source.render(scene_objects(s), T_cam, s.rng_render)
     img = source.render(scene_objects(s), T_true, s.rng_render)
     T_nominal = T_cam if T_cam is not None else getattr(source, "T_world_camera", None)
-    return with_nominal_camera(img, T_nominal)
+    return img if T_nominal is None else with_nominal_camera(img, T_nominal)
 
 
 def true_camera_pose(s: SimState, camera: str, source: Any, T_cam: Mat4 | None) -> Mat4 | None:

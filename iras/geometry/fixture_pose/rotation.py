@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
+from typing import Any
 
 import numpy as np
 
@@ -57,18 +58,19 @@ def _to_z(eta, root):
     return _mm(_ry(root(wx, wz, 0.0, 1)), Rx)
 
 
-def _unit_normals(vs: object, what: str) -> list[tuple[float, float, float]]:
+def _unit_normals(vs: Any, what: str) -> list[tuple[float, float, float]]:
     """Two nonzero, finite 3-vectors as unit float triples, or :class:`InvalidValue`."""
     try:
-        n = len(vs)  # type: ignore[arg-type]
+        n = len(vs)
     except TypeError:
         n = -1
     if n != 2:
         raise InvalidValue(what, vs, "two normals are needed")
-    return [
-        _unit(tuple(check_vector(v, f"{what}[{i}]", nonzero=True).tolist()))
-        for i, v in enumerate(vs)
-    ]  # type: ignore[arg-type]
+    out: list[tuple[float, float, float]] = []
+    for i, v in enumerate(vs):
+        x, y, z = (float(c) for c in check_vector(v, f"{what}[{i}]", nonzero=True))
+        out.append(_unit((x, y, z)))
+    return out
 
 
 def align_first_pair(xi1: Vec3, eta1: Vec3, method: str = "brent") -> Mat3:

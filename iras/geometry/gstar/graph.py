@@ -127,10 +127,10 @@ class GStar:
         )
         return Rz @ T0
 
-    def vertex_poses(self, xy: Sequence[float] | None = None) -> np.ndarray:
+    def vertex_poses(self, xy: Sequence[float] | np.ndarray | None = None) -> np.ndarray:
         """``(V, 4, 4)`` the pose of every vertex above ``xy`` (the regrasp point if None)."""
-        xy = self.regrasp_xy if xy is None else xy
-        return np.stack([self.T_world_part(v, xy) for v in range(self.n_vertices)])
+        at = self.regrasp_xy if xy is None else xy
+        return np.stack([self.T_world_part(v, at) for v in range(self.n_vertices)])
 
     def placement_of(self, T_world_part: Mat4) -> tuple[Placement, Mat4]:
         """The placement (class, yaw; not a vertex) of a resting pose, and the canonical
@@ -287,8 +287,8 @@ class GStar:
     def _start(self, start, start_grasps) -> tuple[Placement, np.ndarray, Mat4 | None]:
         Tc = None
         if isinstance(start, int | np.integer):
-            p = self.placements[self._vertex_of(start)]
-            m = self.feasible[self._vertex_of(start)]
+            p = self.placements[self._vertex_of(int(start))]
+            m = self.feasible[self._vertex_of(int(start))]
         else:
             if isinstance(start, Placement):
                 p = start
