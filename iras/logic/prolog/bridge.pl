@@ -109,14 +109,7 @@ python_text(Value, Text) :-
 %
 %   @error existence_error(source_sink, File) if File does not exist.
 load_rule_file(File, Module, Problems) :-
-    must_be(atom, File),
-    must_be(atom, Module),
-    (   exists_file(File)
-    ->  true
-    ;   existence_error(source_sink, File)
-    ),
-    retractall(problem(_, _, _, _)),
-    retractall(halt_refused),
+    start_load(File, Module),
     check_rule_file(File, Module, Refused),
     (   Refused \== []
     ->  Problems = Refused                   % nothing of the file was run
@@ -149,6 +142,10 @@ within_seconds(Seconds, Goal) :-
 %
 %   @error existence_error(source_sink, File) if File does not exist.
 load_source_file(File, Module, Problems) :-
+    start_load(File, Module),
+    collect_load(File, load_files(Module:File, [if(true)]), Problems).
+
+start_load(File, Module) :-
     must_be(atom, File),
     must_be(atom, Module),
     (   exists_file(File)
@@ -156,8 +153,7 @@ load_source_file(File, Module, Problems) :-
     ;   existence_error(source_sink, File)
     ),
     retractall(problem(_, _, _, _)),
-    retractall(halt_refused),
-    collect_load(File, load_files(Module:File, [if(true)]), Problems).
+    retractall(halt_refused).
 
 collect_load(File, Load, Problems) :-
     setup_call_cleanup(
