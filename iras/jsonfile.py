@@ -40,13 +40,19 @@ def quote(value: Any, limit: int = QUOTE_CHARS) -> str:
     return text if len(text) <= limit else f"{text[:limit]}... ({len(text)} characters)"
 
 
-def parse_json(raw: bytes | str, path: str | Path = "<text>", top: type | None = None) -> Any:
+def parse_json(
+    raw: bytes | str,
+    path: str | Path = "<text>",
+    top: type | None = None,
+    object_pairs_hook=None,
+) -> Any:
     """Parse ``raw`` (bytes decoded as UTF-8) as JSON.
 
     Raises:
         JsonFileError: not UTF-8 (with the byte offset), too large, invalid JSON (line and
             column), nested deeper than Python's JSON reader follows (about a thousand
             levels: a RecursionError, caught), or (with ``top``) a top level of another type.
+            ``object_pairs_hook`` is :func:`json.loads`'s (its own errors pass through).
     """
     if len(raw) > MAX_JSON_BYTES:
         raise JsonFileError(path, f"{len(raw)} bytes: larger than {MAX_JSON_BYTES} bytes")
@@ -60,7 +66,7 @@ def parse_json(raw: bytes | str, path: str | Path = "<text>", top: type | None =
     else:
         text = raw
     try:
-        data = json.loads(text)
+        data = json.loads(text, object_pairs_hook=object_pairs_hook)
     except json.JSONDecodeError as exc:
         raise JsonFileError(
             path, f"invalid JSON at line {exc.lineno} column {exc.colno}: {exc.msg}"
@@ -75,7 +81,7 @@ def parse_json(raw: bytes | str, path: str | Path = "<text>", top: type | None =
     return data
 
 
-def read_json_file(path: str | Path, top: type | None = None) -> Any:
+def read_json_file(path: str | Path, top: type | None = None, object_pairs_hook=None) -> Any:
     """:func:`parse_json` of the file's bytes (at most :data:`MAX_JSON_BYTES` read).
 
     Raises:
@@ -87,7 +93,7 @@ def read_json_file(path: str | Path, top: type | None = None) -> Any:
             raw = fh.read(MAX_JSON_BYTES + 1)
     except OSError as exc:
         raise JsonFileError(p, f"cannot read: {exc.strerror or exc}") from None
-    return parse_json(raw, p, top)
+    return parse_json(raw, p, top, object_pairs_hook)
 
 
 __all__ = [

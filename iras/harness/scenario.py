@@ -266,18 +266,14 @@ class _Duplicate(ValueError):
 
 def _load(path: Path) -> Scenario:
     where = f"scenario file {path}"
+    from iras.jsonfile import JsonFileError, read_json_file
+
     try:
-        text = path.read_text(encoding="utf-8")
-    except (OSError, UnicodeDecodeError) as e:
-        raise InvalidValue("scenario file", str(path), f"cannot be read: {e}") from None
-    try:
-        d = json.loads(text, object_pairs_hook=_no_duplicates)
+        d = read_json_file(path, dict, object_pairs_hook=_no_duplicates)
     except _Duplicate as e:
         raise InvalidValue(f"key {e.args[0]!r} in {where}", e.args[0], "given twice") from None
-    except json.JSONDecodeError as e:
-        raise InvalidValue("scenario file", str(path), f"not readable JSON: {e}") from None
-    if not isinstance(d, dict):
-        raise InvalidValue("scenario file", str(path), "must hold a JSON object")
+    except JsonFileError as e:
+        raise InvalidValue("scenario file", str(path), e.why) from None
 
     def bad(key: str, value: Any, why: str) -> InvalidValue:
         return InvalidValue(f"{key} in {where}", value, why)

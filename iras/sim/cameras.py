@@ -30,7 +30,6 @@ cell (z up, table top at z = 0). Units: metres, pixels, grey levels.
 from __future__ import annotations
 
 import functools
-import json
 import math
 import weakref
 from collections.abc import Sequence
@@ -163,9 +162,11 @@ def look_down_rotation(yaw: float = 0.0) -> Mat3:
 
 @functools.lru_cache(maxsize=4)
 def load_camera_file(path: str = str(CAMERAS_PATH)) -> dict[str, Any]:
-    """The parsed ``cameras.json`` (cached)."""
-    with open(path, encoding="utf-8") as fh:
-        return json.load(fh)
+    """The parsed ``cameras.json`` (cached; :func:`iras.jsonfile.read_json_file`: a file that
+    cannot be read as a JSON object is one line naming it)."""
+    from iras.jsonfile import read_json_file
+
+    return read_json_file(path, dict)
 
 
 def _table_rect() -> tuple[float, float, float, float]:
