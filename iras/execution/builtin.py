@@ -136,7 +136,8 @@ def run_pickup(ctx, a: PlannedAction) -> str | None:
     opening = None  # the jaws' opening on the approach when the reasoning widens it
     rec = ctx.uncertainty_check("pickup", a, part, grasp, b.T_world_part)
     if rec is not None and rec.holds is False:
-        opening = _wider_opening(ctx, rec, part, grasp, b.T_world_part, q_approach)
+        approach = ctx.posted_approach(a, "reachable", 3, table_approach(ctx))
+        opening = _wider_opening(ctx, rec, part, grasp, b.T_world_part, approach, q_approach)
         if opening is None:
             # Sec. VIII item 5: look again (a fresh look bounds the pose anew)
             if ctx.decided.get(("look_again", a.id), 0) >= 1:
@@ -169,7 +170,7 @@ def run_pickup(ctx, a: PlannedAction) -> str | None:
     return f"grasp {grasp_id}, jaw width ok"
 
 
-def _wider_opening(ctx, rec, part, grasp, T_world_part, q_ref):
+def _wider_opening(ctx, rec, part, grasp, T_world_part, approach, q_ref):
     """Eq. 11's tolerance is half the spare opening of the jaws: open them wider, so that
     the bound of the grasp point's offset along the closing axis fits with
     ``OPEN_WIDER_MARGIN`` to spare, when the gripper opens that far, the wider pads clear
@@ -194,7 +195,7 @@ def _wider_opening(ctx, rec, part, grasp, T_world_part, q_ref):
             ctx.scene,
             [grasp],
             T_world_part,
-            approach=table_approach(ctx),
+            approach=approach,
             q_ref=q_ref,
             check_line=True,
             opening=need,
