@@ -32,6 +32,7 @@ from iras.execution.planner import jaws_clear, pairs_of, release_reach
 from iras.execution.recovery import insert_with_search, spiral_tries
 from iras.execution.tolerances import (
     FINE_MOTION_MAX_RADIUS,
+    LOOK_AGAIN_MAX,
     MATE_STOP_SHORT,
     OPEN_WIDER_MARGIN,
     REGRASP_YAW_STEP,
@@ -137,13 +138,18 @@ def run_pickup(ctx, a: PlannedAction) -> str | None:
     rec = ctx.uncertainty_check("pickup", a, part, grasp, b.T_world_part)
     if rec is not None and rec.holds is False:
         approach = ctx.posted_approach(a, "reachable", 3, table_approach(ctx))
-        opening = _wider_opening(ctx, rec, part, grasp, b.T_world_part, approach, q_approach)
+        opening, why_not = _wider_opening(
+            ctx, rec, part, grasp, b.T_world_part, approach, q_approach
+        )
         if opening is None:
-            # Sec. VIII item 5: look again (a fresh look bounds the pose anew)
-            if ctx.decided.get(("look_again", a.id), 0) >= 1:
-                raise rec.too_large(["open_wider", "look_again"])
-            ctx.decided[("look_again", a.id)] = 1
-            ctx.note_strategy(rec, "look_again")
+            # Sec. VIII item 5: look again (a fresh look bounds the pose anew), once per part
+            # and located pose (a regrasp chain spliced anew gives its pickups new ids)
+            tried = [f"open_wider ({why_not})"]
+            if ctx.looked_again.get(part, 0) >= LOOK_AGAIN_MAX:
+                raise rec.too_large([*tried, "look_again"])
+            ctx.looked_again[part] = ctx.looked_again.get(part, 0) + 1
+            ctx.note_strategy(rec, f"look_again (open_wider: {why_not})")
+            ctx.recover("uncertainty_look_again", part=part, worst=rec.violation()[0])
             ctx.relocate(part, pvar, "uncertainty: look again")
             ctx.reset_part(part, gvar)
             return None
@@ -175,20 +181,20 @@ def _wider_opening(ctx, rec, part, grasp, T_world_part, approach, q_ref):
     the bound of the grasp point's offset along the closing axis fits with
     ``OPEN_WIDER_MARGIN`` to spare, when the gripper opens that far, the wider pads clear
     the other parts and the arm still reaches the grasp along a free line. Returns
-    ``(opening, q_approach, q_grasp)``, or None when it cannot (the strategy is noted)."""
+    ``((opening, q_approach, q_grasp), "")`` (the strategy is noted), or ``(None, why)``."""
     from iras.uncertainty import check, pickup_condition
 
     need = grasp.width + 2.0 * (
         max(abs(float(rec.result.inf.min())), abs(float(rec.result.sup.max()))) + OPEN_WIDER_MARGIN
     )
     if need > ctx.cell_model.gripper.max_opening:
-        return None
+        return None, f"{need * 1000:.1f} mm is more than the gripper opens"
     cond = pickup_condition(T_world_part, grasp.T_part_tcp, grasp.width, need)
     unc = ctx.unc.parts.get(part)
     if unc is None or not check(cond, unc.box | ctx.unc.grip).holds:
-        return None
+        return None, f"eq. 11 fails even at {need * 1000:.1f} mm"
     if not jaws_clear(ctx.belief, part, grasp, T_world_part, ctx.cell_model.gripper, need):
-        return None
+        return None, f"another part lies between the jaws at {need * 1000:.1f} mm"
     with ctx.timing("execution_planning"):
         rr = reachable(
             ctx.robot,
@@ -201,9 +207,9 @@ def _wider_opening(ctx, rec, part, grasp, T_world_part, approach, q_ref):
             opening=need,
         )
     if not rr.feasible[0]:
-        return None
+        return None, f"at {need * 1000:.1f} mm: {rr.reason[0]}"
     ctx.note_strategy(rec, f"open_wider (to {need * 1000:.1f} mm)")
-    return need, rr.q_approach[0], rr.q_target[0]
+    return (need, rr.q_approach[0], rr.q_target[0]), ""
 
 
 def run_putdown(ctx, a: PlannedAction) -> str | None:
@@ -518,6 +524,7 @@ def _reduce_for_mate(ctx, a: PlannedAction, rec, held, fixed, mate, grasp) -> fl
         else:
             ctx.prefer_grasps[held] = found["ok"]
             ctx.note_strategy(rec, "grasp_pair")
+            ctx.recover("uncertainty_grasp_pair", part=held, worst=rec.violation()[0])
             ctx.log(f"     spliced {', '.join(ctx.net.actions[i].text for i in new)}")
             return None
     if radius <= FINE_MOTION_MAX_RADIUS:

@@ -256,6 +256,12 @@ class ExecutionPlanner:
         own = self._own(ctx, pickup, grasp_var, pos_var)
         table = pickup_grasps(model, b.pose_class)
         at_pose = self._evaluate_all(ctx, pickup, own, table, check_line=False)
+        # grasps whose pickup no opening of the jaws makes safe (eq. 11 over the part's box)
+        # are left out while others remain: the chain starts with a grasp that can be taken
+        unsafe = ctx.grasps_unsafe_to_pick(part, list(at_pose))
+        if unsafe and len(unsafe) < len(at_pose):
+            for g in unsafe:
+                del at_pose[g]
         # the approach lines are checked only for the grasps about to be used (below)
         line_checked: dict[str, bool] = {}
 

@@ -145,6 +145,8 @@ class Execution:
         self.unc = UncertaintyTracker(self.noise, cell_model) if self.uncertainty else None
         #: part -> grasp ids a reduction strategy prefers for its next pickup
         self.prefer_grasps: dict[str, set[str]] = {}
+        #: part -> how often the uncertainty reasoning has located it again
+        self.looked_again: dict[str, int] = {}
 
     # -- context for executors and evaluators --------------------------------------------------
     def q(self):
@@ -270,6 +272,33 @@ class Execution:
                 grasp = grasp_by_id(model, g)
                 pred = self.unc.predicted_mate_after_pickup(part, base, mate, model, grasp, T)
                 if pred is not None and not pred.holds:
+                    out.add(g)
+        return out
+
+    def grasps_unsafe_to_pick(self, part: str, grasp_ids) -> set[str]:
+        """Of ``grasp_ids``, those whose pickup of ``part`` from where it lies eq. 11 does
+        not guarantee even with the jaws opened as wide as the gripper opens; empty when the
+        reasoning is off or the part's box is unknown."""
+        if self.unc is None:
+            return set()
+        pb = self.unc.parts.get(part)
+        T = self.belief[part].T_world_part
+        if pb is None or pb.state != "table" or T is None:
+            return set()
+        from iras.uncertainty import check, pickup_condition
+
+        model = self.belief.models[part]
+        widest = float(self.cell_model.gripper.max_opening)
+        box = pb.box | self.unc.grip
+        out: set[str] = set()
+        with self.timing("uncertainty"):
+            for g in grasp_ids:
+                grasp = grasp_by_id(model, g)
+                if widest <= grasp.width:
+                    out.add(g)
+                    continue
+                cond = pickup_condition(T, grasp.T_part_tcp, grasp.width, widest)
+                if not check(cond, box).holds:
                     out.add(g)
         return out
 

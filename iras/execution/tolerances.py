@@ -55,6 +55,9 @@ FINE_MOTION_MAX_RADIUS = 0.008
 #: When the uncertainty reasoning opens the jaws wider for a pickup, the bound of the grasp
 #: point's offset along the closing axis fits with this much to spare on each side (m).
 OPEN_WIDER_MARGIN = 0.001
+#: How often the uncertainty reasoning looks at one part again to narrow its box (each look
+#: is also a recovery, counted against MAX_RECOVERIES).
+LOOK_AGAIN_MAX = 1
 #: The first trial offset follows the lateral force reading by this gain (m/N).
 FORCE_GUIDE_GAIN = 0.00005
 
