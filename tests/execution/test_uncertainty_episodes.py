@@ -50,8 +50,9 @@ def test_a_pickup_no_strategy_makes_safe_ends_the_episode_before_it():
     assert "may reach" in res.reason and "where 5.00 mm is allowed" in res.reason
     assert "look_again" in res.reason
     assert not any(e["name"] == "pickup" for e in res.executed)
-    strategies = [c.get("strategy") for c in res.uncertainty_checks]
-    assert "look_again" in strategies
+    strategies = [c.get("strategy") or "" for c in res.uncertainty_checks]
+    assert any(s.startswith("look_again (open_wider: ") for s in strategies)
+    assert [r["kind"] for r in res.recoveries].count("uncertainty_look_again") == 1
 
 
 def test_vision_at_four_millimetres_of_camera_error_opens_wider_and_assembles():
@@ -63,3 +64,13 @@ def test_vision_at_four_millimetres_of_camera_error_opens_wider_and_assembles():
     assert any(s.startswith("open_wider") for s in strategies)
     assert res.uncertainty_checks[-1]["kind"] == "assemble"
     assert res.uncertainty_checks[-1]["holds"]
+
+
+def test_strategies_cannot_loop_when_a_regrasp_chain_is_spliced_again():
+    # this throw once looked at the block again and again: each look re-spliced the regrasp
+    # chain, whose pickups got new ids, and the look-again count was kept per pickup id
+    noise = parse_noise("overhead_xy_mm=3,camera_xy_mm=3,camera_theta_deg=0.75")
+    res = EpisodeRunner("peg_in_block_clamp", sensor="vision", noise=noise).run(seed=30001)
+    looks = [r for r in res.recoveries if r["kind"] == "uncertainty_look_again"]
+    assert len({r["part"] for r in looks}) == len(looks)  # at most one per part
+    assert res.success or res.reason.startswith("UncertaintyTooLarge"), res.reason
