@@ -27,6 +27,10 @@ class's outline), ``"unreachable_view"`` (the arm cannot put the camera above a 
 the gripper image is blocked: mostly darker than the table, as with a part held in the
 gripper), ``"not_found"``. A model without exemplars raises
 :class:`NoExemplars` (an :class:`~iras.errors.UnknownPart`).
+
+Over 600 lines: :class:`VisionSensor` is one search over looks (overhead blobs, gripper looks,
+re-centring, judging, bounds) whose steps share the sensor's state; the pure pieces already
+live in :mod:`~iras.sensing.looks`, :mod:`~iras.sensing.judging` and :mod:`~iras.sensing.bounds`.
 """
 
 from __future__ import annotations
