@@ -161,31 +161,26 @@ def _rotation(x1, x2, e1, e2, root):
     return _mm(_mm(_mm(_tr(Q), _rz(psi)), Q), R1)
 
 
+def _cross_norm(u, v) -> float:
+    """|u x v| of two 3-vectors (plain floats)."""
+    a0, a1, a2 = u
+    b0, b1, b2 = v
+    c0, c1, c2 = a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0
+    return math.sqrt(c0 * c0 + c1 * c1 + c2 * c2)
+
+
 def _check_pairs(
     x1, x2, e1, e2, part: str = "object", fixture: str = "fixture", pairs=None
 ) -> None:
-    a0, a1, a2 = x1
-    b0, b1, b2 = x2
-    c0, c1, c2 = a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0
-    if math.sqrt(c0 * c0 + c1 * c1 + c2 * c2) < PARALLEL_NORMALS_TOL:
-        raise CoplanarFacePairs(
-            part,
-            fixture,
-            _listed(pairs),
-            "the two object faces have parallel normals, so the rotation "
-            "about them is not determined (coplanar pairs)",
-        )
-    a0, a1, a2 = e1
-    b0, b1, b2 = e2
-    c0, c1, c2 = a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0
-    if math.sqrt(c0 * c0 + c1 * c1 + c2 * c2) < PARALLEL_NORMALS_TOL:
-        raise CoplanarFacePairs(
-            part,
-            fixture,
-            _listed(pairs),
-            "the two fixture faces have parallel normals, so the rotation "
-            "about them is not determined (coplanar pairs)",
-        )
+    for which, u, v in (("object", x1, x2), ("fixture", e1, e2)):
+        if _cross_norm(u, v) < PARALLEL_NORMALS_TOL:
+            raise CoplanarFacePairs(
+                part,
+                fixture,
+                _listed(pairs),
+                f"the two {which} faces have parallel normals, so the rotation "
+                "about them is not determined (coplanar pairs)",
+            )
     cx, ce = _dot(x1, x2), _dot(e1, e2)
     if abs(cx - ce) > FACE_ANGLE_TOL:
         raise ImpossibleFacePairs(
